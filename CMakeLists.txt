@@ -32,6 +32,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Debian's python3-* packages are visible only to the system interpreter.
 set(HANDRIG_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with Debian's numpy/cvxopt/matplotlib/can")
 
+# Leaf libraries shared by the parts below (kinematics, the hand's description, SUNDIALS handles).
+add_subdirectory(common)
 if(HANDRIG_WITH_DRIVERS)
   add_subdirectory(drivers)
 endif()

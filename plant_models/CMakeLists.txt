@@ -1,12 +1,11 @@
-# plant_models/: the emulated hand and object. Each subfolder is one target with one job:
-#   kinematics/  handrig::kinematics   SE(3), product-of-exponentials FK, Jacobians, IK (Eigen only;
-#                                      may move to a shared place so the controller can reuse it)
+# plant_models/: the emulated hand and object. Each subfolder is one target with one job (the
+# kinematics and the hand's description they share with the controller are in common/):
 #   servo/       handrig::joint_servo  joint motor + servo dynamics integrated by SUNDIALS CVODE
 #   contact/     handrig::contact_world object, kinematic fingertips and contact in ODE
 #   sensors/     handrig::plant_sensors F/T sensor and 16x16 tactile array models (Eigen only)
 #   hand/        handrig::hand_plant   the three-fingered hand: owns one world, steps it per SYNC
 # ODE and SUNDIALS are linked PRIVATE and appear in no public header: nothing outside the .cpp
 # files of contact/ and servo/ can include them. The plant models know no controller and no CAN.
-foreach(part kinematics servo contact sensors hand)
+foreach(part servo contact sensors hand)
   add_subdirectory(${part})
 endforeach()

@@ -2,7 +2,6 @@
 #   dP/dt = -beta grad_T Phi(P),
 # integrated with SUNDIALS CVODE. A leaf target of its own so that handrig::gfo keeps Eigen as its
 # only dependency: SUNDIALS is linked PRIVATE and appears in no public header.
-find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 
 add_library(handrig_gfo_flow
   src/continuous_flow.cpp
@@ -11,7 +10,7 @@ add_library(handrig::gfo_flow ALIAS handrig_gfo_flow)
 target_include_directories(handrig_gfo_flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_gfo_flow
   PUBLIC handrig::gfo
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  PRIVATE handrig::sundials_handles
           handrig::build_options)
 target_compile_features(handrig_gfo_flow PUBLIC cxx_std_20)
 

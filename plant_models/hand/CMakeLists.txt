@@ -1,17 +1,16 @@
-# handrig_hand_plant: the three-fingered hand (geometry, grasp placement) and the plant that owns
-# one contact world, one servo bank and the sensors. ODE and SUNDIALS come in only through the
+# handrig_hand_plant: the plant of the three-fingered hand described by handrig::hand_description;
+# it owns one contact world, one servo bank and the sensors. ODE and SUNDIALS come in only through the
 # PRIVATE-linked contact_world and joint_servo, whose headers do not mention them.
-add_library(handrig_hand_plant src/hand_model.cpp src/hand_plant.cpp)
+add_library(handrig_hand_plant src/hand_plant.cpp)
 add_library(handrig::hand_plant ALIAS handrig_hand_plant)
 target_include_directories(handrig_hand_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_hand_plant
-  PUBLIC handrig::kinematics handrig::contact_world handrig::joint_servo handrig::plant_sensors
+  PUBLIC handrig::hand_description handrig::contact_world handrig::joint_servo handrig::plant_sensors
   PRIVATE handrig::build_options)
 target_compile_features(handrig_hand_plant PUBLIC cxx_std_20)
 
-# Expected values: IK placement against the contact sites it was asked for; static equilibrium of
-# the symmetric grasp (G x = -f_gravity); the F/T reading against the simulated contact force.
-handrig_add_gtest(hand_model_test SOURCES tests/hand_model_test.cpp LIBS handrig::hand_plant)
+# Expected values: static equilibrium of the symmetric grasp (G x = -f_gravity); the F/T reading
+# against the simulated contact force.
 handrig_add_gtest(hand_plant_test SOURCES tests/hand_plant_test.cpp LIBS handrig::hand_plant)
 
 add_executable(hand_plant_bench bench/hand_plant_bench.cpp)

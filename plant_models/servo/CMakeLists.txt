@@ -1,13 +1,12 @@
 # handrig_joint_servo: each joint's motor and servo loop, J q'' + b q' = tau_motor + tau_ext, with
 # a velocity-limited, torque-limited PD law, integrated by SUNDIALS CVODE (BDF, dense Newton with
 # an analytic Jacobian) between SYNCs. SUNDIALS is PRIVATE: the public header shows only doubles.
-find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 
 add_library(handrig_joint_servo src/joint_servo.cpp)
 add_library(handrig::joint_servo ALIAS handrig_joint_servo)
 target_include_directories(handrig_joint_servo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_joint_servo
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  PRIVATE handrig::sundials_handles
           handrig::build_options)
 target_compile_features(handrig_joint_servo PUBLIC cxx_std_20)
 

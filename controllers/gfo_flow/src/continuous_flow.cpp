@@ -2,6 +2,8 @@
 
 #include "handrig/gfo/solver.hpp"
 
+#include "handrig/sundials/handles.hpp"
+
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
@@ -31,29 +33,11 @@ std::string_view to_string(FlowError error) {
 
 namespace {
 
-// RAII for the SUNDIALS objects. Each deleter is the library's own destructor; the ones that take
-// the address of the handle (SUNContext_Free, CVodeFree) get a local copy.
-struct ContextDeleter {
-  void operator()(SUNContext context) const { SUNContext_Free(&context); }
-};
-struct VectorDeleter {
-  void operator()(N_Vector vector) const { N_VDestroy(vector); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix matrix) const { SUNMatDestroy(matrix); }
-};
-struct LinearSolverDeleter {
-  void operator()(SUNLinearSolver solver) const { SUNLinSolFree(solver); }
-};
-struct CvodeDeleter {
-  void operator()(void* memory) const { CVodeFree(&memory); }
-};
-
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+using sundials::ContextPtr;
+using sundials::CvodePtr;
+using sundials::LinearSolverPtr;
+using sundials::MatrixPtr;
+using sundials::VectorPtr;
 
 // CVodeGetReturnFlagName returns a malloc'd string in SUNDIALS 6; copy it and free it.
 std::string flag_name(int flag) {

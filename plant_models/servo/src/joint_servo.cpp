@@ -1,5 +1,7 @@
 #include "handrig/plant/joint_servo.hpp"
 
+#include "handrig/sundials/handles.hpp"
+
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
@@ -19,31 +21,12 @@ namespace handrig::plant {
 
 namespace {
 
-// RAII for the SUNDIALS objects; the deleters taking the handle's address get a local copy.
-struct ContextDeleter {
-  void operator()(SUNContext context) const { SUNContext_Free(&context); }
-};
-struct VectorDeleter {
-  void operator()(N_Vector vector) const { N_VDestroy(vector); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix matrix) const { SUNMatDestroy(matrix); }
-};
-struct LinearSolverDeleter {
-  void operator()(SUNLinearSolver solver) const { SUNLinSolFree(solver); }
-};
-struct NonlinearSolverDeleter {
-  void operator()(SUNNonlinearSolver solver) const { SUNNonlinSolFree(solver); }
-};
-struct CvodeDeleter {
-  void operator()(void* memory) const { CVodeFree(&memory); }
-};
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
-using NonlinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+using sundials::ContextPtr;
+using sundials::CvodePtr;
+using sundials::LinearSolverPtr;
+using sundials::MatrixPtr;
+using sundials::VectorPtr;
+using sundials::NonlinearSolverPtr;
 
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error{std::string{"JointServoBank: "} + what + " failed, flag " +

@@ -15,7 +15,7 @@
 
 #include "handrig/plant/contact_world.hpp"
 #include "handrig/plant/ft_sensor.hpp"
-#include "handrig/plant/hand_model.hpp"
+#include "handrig/hand/hand_model.hpp"
 #include "handrig/plant/joint_servo.hpp"
 #include "handrig/plant/tactile_array.hpp"
 
@@ -24,6 +24,15 @@
 #include <vector>
 
 namespace handrig::plant {
+
+// The hand this plant simulates is the shared description's (common/hand_description).
+using hand::ContactSite;
+using hand::FingerJoints;
+using hand::FingerModel;
+using hand::HandGeometry;
+using hand::HandModel;
+using hand::kFingerJoints;
+using hand::kFingers;
 
 struct HandPlantConfig {
   double sync_period_s{1e-3};  ///< the SYNC period: the step of step(command)

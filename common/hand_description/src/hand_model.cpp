@@ -1,9 +1,9 @@
-#include "handrig/plant/hand_model.hpp"
+#include "handrig/hand/hand_model.hpp"
 
 #include <stdexcept>
 #include <string>
 
-namespace handrig::plant {
+namespace handrig::hand {
 
 HandModel make_hand_model(const HandGeometry& geometry) {
   const FingerLinks& l{geometry.links};
@@ -81,4 +81,4 @@ std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kin:
   return q;
 }
 
-}  // namespace handrig::plant
+}  // namespace handrig::hand

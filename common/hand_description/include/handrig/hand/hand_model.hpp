@@ -1,7 +1,9 @@
 #pragma once
 // The geometry of the three-fingered hand (HKUST hand-like: each finger a Motoman K-3S-like 6R
 // arm carrying a force/torque sensor and a hemispherical tactile fingertip), and the placement of
-// the fingertips on a sphere. Pure kinematics: Eigen and handrig::kinematics only.
+// the fingertips on a sphere. Pure kinematics: Eigen and handrig::kinematics only. Shared by the
+// plant models (which simulate this hand) and the controller (which drives it), as a robot
+// description is shared by a simulator and a controller.
 //
 // World frame W: z up, origin on the floor at the hand's centre. Finger i's base frame B_i sits on
 // the floor at radius `base_radius_m`, angle phi_i about W's z, with its x axis pointing at W's
@@ -22,7 +24,7 @@
 #include <cstddef>
 #include <numbers>
 
-namespace handrig::plant {
+namespace handrig::hand {
 
 inline constexpr std::size_t kFingers{3};
 inline constexpr int kFingerJoints{6};
@@ -83,4 +85,4 @@ std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kin:
                                                const std::array<ContactSite, kFingers>& sites,
                                                double depth_m);
 
-}  // namespace handrig::plant
+}  // namespace handrig::hand

@@ -1,10 +1,10 @@
-#include "handrig/plant/hand_model.hpp"
+#include "handrig/hand/hand_model.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-namespace handrig::plant {
+namespace handrig::hand {
 namespace {
 
 TEST(HandModel, HomeConfiguration_PutsEachFingertipOnItsRadiusPointingInward) {
@@ -66,4 +66,4 @@ TEST(HandModel, FingerBodyJacobian_MatchesFiniteDifferences) {
 }
 
 }  // namespace
-}  // namespace handrig::plant
+}  // namespace handrig::hand
