@@ -1,1 +1,16 @@
-# rig: nothing built here yet (see README.md)
+# rig/: what users run. The `rig` command (cli/) and the libraries behind its subcommands:
+#   emulate/   `rig emulate`: the emulated hand as its own process on the bus
+#   record/    the run directory: CSV signals, events, summary.json, written so a kill leaves a record
+#   report/    `rig report` / `rig compare`: the paper's figures from a run (matplotlib)
+#   experiments/  the shipped experiments (YAML)
+# rig/ links everything else and nothing links rig/.
+if(NOT (HANDRIG_WITH_CONTROLLERS AND HANDRIG_WITH_DRIVERS AND HANDRIG_WITH_PLANT_MODELS))
+  message(STATUS "rig/ needs controllers, drivers and plant models: not built")
+  return()
+endif()
+foreach(part emulate record report)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+add_subdirectory(cli)

@@ -1,0 +1,8 @@
+# The `rig` command: one file per subcommand, each adding itself to the CLI11 app.
+find_package(CLI11 REQUIRED)
+add_executable(rig
+  main.cpp
+  emulate_command.cpp
+  run_command.cpp
+  report_command.cpp)
+target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::build_options)

@@ -1,0 +1,23 @@
+// rig: run experiments against the emulated hand, emulate the hand, report runs.
+#include "commands.hpp"
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+  CLI::App app{"rig: hardware-in-the-loop experiments for a multifingered hand over SocketCAN"};
+  app.require_subcommand(1);
+  int exit_status{0};
+  handrig::rig_cli::add_emulate_command(app, exit_status);
+  handrig::rig_cli::add_run_command(app, exit_status);
+  handrig::rig_cli::add_report_commands(app, exit_status);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "rig: %s\n", error.what());
+    return 1;
+  }
+  return exit_status;
+}

@@ -1,0 +1,17 @@
+// Placeholder until this subcommand is written: it refuses clearly instead of pretending.
+#include "commands.hpp"
+
+#include <cstdio>
+
+namespace handrig::rig_cli {
+
+void add_run_command(CLI::App& app, int& exit_status) {
+  CLI::App* command{app.add_subcommand("run", "not built yet")};
+  command->allow_extras();
+  command->callback([&exit_status] {
+    std::fprintf(stderr, "rig run: not built yet\n");
+    exit_status = 2;
+  });
+}
+
+}  // namespace handrig::rig_cli
