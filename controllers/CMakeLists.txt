@@ -1,7 +1,8 @@
 # controllers/: the computation of the manipulation controller, knowing no CAN.
 # gfo/ is the grasping-force optimizer (Eigen only); gfo_flow/ integrates its continuous flow with
-# SUNDIALS; gfo_cli/ is the `gfo` command.
-foreach(part gfo gfo_flow gfo_cli)
+# SUNDIALS; gfo_cli/ is the `gfo` command; grasp_controller/ the controller's cycle and phases.
+# manipulation/ is the contact kinematics, the law (53) and the joint mapping (no CAN).
+foreach(part gfo gfo_flow gfo_cli grasp_controller manipulation)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
