@@ -38,11 +38,13 @@ def main() -> int:
         for counter in (1, 2, 3):
             bus.send(can.Message(arbitration_id=0x080, is_extended_id=False, data=[counter]))
             feedback = receive(bus, 0x180 + node)
-            statusword, mode = struct.unpack_from("<Hb", feedback.data, 0)
+            # Byte 3 echoes the counter of the SYNC the feedback answers.
+            statusword, mode, sync_counter = struct.unpack_from("<HbB", feedback.data, 0)
             positions = struct.unpack_from("<6i", feedback.data, 4)
             errors = struct.unpack_from("<6h", feedback.data, 52)
             print(f"sync {counter} fd {int(feedback.is_fd)} brs {int(feedback.bitrate_switch)} "
                   f"len {len(feedback.data)} statusword 0x{statusword:04x} mode {mode} "
+                  f"sync_counter {sync_counter} "
                   f"position0_urad {positions[0]} position5_urad {positions[5]} "
                   f"following_error0_10urad {errors[0]}", flush=True)
             if counter == 1:

@@ -126,9 +126,16 @@ TEST_F(NodesInterop, CanplayerReplaysARecordedSession_IntoTheProxies) {
     const ForceTorqueReading& ft = controller.force_torque[f]->reading();
     EXPECT_DOUBLE_EQ(ft.sample.force_n[2], 0.5 * static_cast<double>(f + 1));
     EXPECT_EQ(ft.sample.sample_counter, 23);  // samples 0..23 at SYNCs 1..24
+    EXPECT_TRUE(ft.stamp.fresh);
+    EXPECT_EQ(ft.stamp.sync_counter, 24);
     EXPECT_EQ(controller.force_torque[f]->lost_samples(), 0U);
     // Scans read at SYNCs 1 and 11 completed at 5 and 15; the one of SYNC 21 is still partial.
     EXPECT_EQ(controller.tactile[f]->scans_completed(), 2U);
+    EXPECT_EQ(controller.tactile[f]->reading().stamp.sync_counter, 11);
+    // Every TPDO of the log echoes the SYNC it followed: nothing is late.
+    EXPECT_EQ(controller.joints[f]->counters().late_frames, 0U);
+    EXPECT_EQ(controller.force_torque[f]->counters().late_frames, 0U);
+    EXPECT_EQ(controller.tactile[f]->counters().late_frames, 0U);
   }
   EXPECT_EQ(controller.joints[0]->counters().malformed_frames, 1U);
   EXPECT_EQ(controller.sink.reports, 1);
@@ -158,12 +165,12 @@ TEST_F(NodesInterop, PythonCan_BringsAJointNodeUpAndReadsItsTpdos) {
   const std::vector<std::string> lines = read_lines(out_path);
   // 0.123456 rad = 123456 urad; -0.654321 rad = -654321 urad; 0.0002 rad = 20 x 10 urad.
   // Statuswords: switch on disabled 0x0240 at SYNC 1; the shutdown sent after it is applied at
-  // SYNC 2: ready to switch on 0x0231, and it stays there at SYNC 3.
+  // SYNC 2: ready to switch on 0x0231, and it stays there at SYNC 3. Each echoes its SYNC's counter.
   const std::vector<std::string> expected{
       "bootup len 1 state 0x00",
-      "sync 1 fd 1 brs 1 len 64 statusword 0x0240 mode 0 position0_urad 123456 position5_urad -654321 following_error0_10urad 20",
-      "sync 2 fd 1 brs 1 len 64 statusword 0x0231 mode 0 position0_urad 123456 position5_urad -654321 following_error0_10urad 20",
-      "sync 3 fd 1 brs 1 len 64 statusword 0x0231 mode 0 position0_urad 123456 position5_urad -654321 following_error0_10urad 20",
+      "sync 1 fd 1 brs 1 len 64 statusword 0x0240 mode 0 sync_counter 1 position0_urad 123456 position5_urad -654321 following_error0_10urad 20",
+      "sync 2 fd 1 brs 1 len 64 statusword 0x0231 mode 0 sync_counter 2 position0_urad 123456 position5_urad -654321 following_error0_10urad 20",
+      "sync 3 fd 1 brs 1 len 64 statusword 0x0231 mode 0 sync_counter 3 position0_urad 123456 position5_urad -654321 following_error0_10urad 20",
   };
   EXPECT_EQ(lines, expected);
   EXPECT_EQ(node.drive_state(), canopen::DriveState::ready_to_switch_on);

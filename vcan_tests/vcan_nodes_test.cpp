@@ -173,6 +173,9 @@ TEST_F(NodesOnVcan, TwoProcesses_FullCyclicExchangeInLockstep) {
   for (std::size_t f = 0; f < kFingers; ++f) {
     EXPECT_EQ(controller.force_torque[f]->lost_samples(), 0U);
     EXPECT_EQ(controller.joints[f]->counters().cycles_without_data, 0U);
+    // Lockstep waits for each cycle's answers: none may come late.
+    EXPECT_EQ(controller.joints[f]->counters().late_frames, 0U);
+    EXPECT_EQ(controller.force_torque[f]->counters().late_frames, 0U);
     // 300 cycles: scans read at SYNCs 1, 11, ..., 291; each complete 4 cycles later: 30 scans.
     EXPECT_EQ(controller.tactile[f]->scans_completed(), 30U);
     EXPECT_EQ(controller.tactile[f]->scans_incomplete(), 0U);

@@ -18,6 +18,7 @@ JointFeedback sample_feedback() {
   JointFeedback feedback{};
   feedback.statusword = 0x0237;
   feedback.mode_display = OperationMode::cyclic_synchronous_position;
+  feedback.sync_counter = 17;
   for (std::size_t j = 0; j < kJointsPerFinger; ++j) {
     feedback.position_rad[j] = 0.1 * static_cast<double>(j) - 0.2;
     feedback.velocity_rad_per_s[j] = 0.5 - 0.05 * static_cast<double>(j);
@@ -40,6 +41,7 @@ ForceTorqueSample sample_wrench() {
   sample.force_n = {1.5, -0.25, 12.0};
   sample.torque_n_m = {0.01, -0.02, 0.003};
   sample.sample_counter = 42;
+  sample.sync_counter = 17;
   return sample;
 }
 

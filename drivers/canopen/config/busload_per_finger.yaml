@@ -16,12 +16,12 @@ buses:
       # finger 0: joint controller 0x10, F/T sensor 0x20, tactile array 0x30
       - {name: JointCommand_J0,  id: 0x210, payload_bytes: 32, fd: true, brs: true, period_sync_cycles: 1}
       - {name: JointFeedback_J0, id: 0x190, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 1}
-      - {name: FtSample_F0,      id: 0x1A0, payload_bytes: 16, fd: true, brs: true, period_sync_cycles: 1}
+      - {name: FtSample_F0,      id: 0x1A0, payload_bytes: 20, fd: true, brs: true, period_sync_cycles: 1}
       - {name: Tactile_T0_frame0, id: 0x1B0, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 0}
       - {name: Tactile_T0_frame1, id: 0x1B0, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 1}
       - {name: Tactile_T0_frame2, id: 0x1B0, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 2}
       - {name: Tactile_T0_frame3, id: 0x1B0, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 3}
-      - {name: Tactile_T0_frame4, id: 0x1B0, payload_bytes: 12, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 4}
+      - {name: Tactile_T0_frame4, id: 0x1B0, payload_bytes: 16, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 4}
       - {name: Heartbeat_J0, id: 0x710, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 15}
       - {name: Heartbeat_F0, id: 0x720, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 16}
       - {name: Heartbeat_T0, id: 0x730, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 17}
@@ -35,12 +35,12 @@ buses:
       # finger 1: joint controller 0x11, F/T sensor 0x21, tactile array 0x31
       - {name: JointCommand_J1,  id: 0x211, payload_bytes: 32, fd: true, brs: true, period_sync_cycles: 1}
       - {name: JointFeedback_J1, id: 0x191, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 1}
-      - {name: FtSample_F1,      id: 0x1A1, payload_bytes: 16, fd: true, brs: true, period_sync_cycles: 1}
+      - {name: FtSample_F1,      id: 0x1A1, payload_bytes: 20, fd: true, brs: true, period_sync_cycles: 1}
       - {name: Tactile_T1_frame0, id: 0x1B1, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 0}
       - {name: Tactile_T1_frame1, id: 0x1B1, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 1}
       - {name: Tactile_T1_frame2, id: 0x1B1, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 2}
       - {name: Tactile_T1_frame3, id: 0x1B1, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 3}
-      - {name: Tactile_T1_frame4, id: 0x1B1, payload_bytes: 12, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 4}
+      - {name: Tactile_T1_frame4, id: 0x1B1, payload_bytes: 16, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 4}
       - {name: Heartbeat_J1, id: 0x711, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 15}
       - {name: Heartbeat_F1, id: 0x721, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 16}
       - {name: Heartbeat_T1, id: 0x731, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 17}
@@ -54,12 +54,12 @@ buses:
       # finger 2: joint controller 0x12, F/T sensor 0x22, tactile array 0x32
       - {name: JointCommand_J2,  id: 0x212, payload_bytes: 32, fd: true, brs: true, period_sync_cycles: 1}
       - {name: JointFeedback_J2, id: 0x192, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 1}
-      - {name: FtSample_F2,      id: 0x1A2, payload_bytes: 16, fd: true, brs: true, period_sync_cycles: 1}
+      - {name: FtSample_F2,      id: 0x1A2, payload_bytes: 20, fd: true, brs: true, period_sync_cycles: 1}
       - {name: Tactile_T2_frame0, id: 0x1B2, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 0}
       - {name: Tactile_T2_frame1, id: 0x1B2, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 1}
       - {name: Tactile_T2_frame2, id: 0x1B2, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 2}
       - {name: Tactile_T2_frame3, id: 0x1B2, payload_bytes: 64, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 3}
-      - {name: Tactile_T2_frame4, id: 0x1B2, payload_bytes: 12, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 4}
+      - {name: Tactile_T2_frame4, id: 0x1B2, payload_bytes: 16, fd: true, brs: true, period_sync_cycles: 10, offset_sync_cycles: 4}
       - {name: Heartbeat_J2, id: 0x712, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 15}
       - {name: Heartbeat_F2, id: 0x722, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 16}
       - {name: Heartbeat_T2, id: 0x732, payload_bytes: 1, period_ms: 100, offset_sync_cycles: 17}

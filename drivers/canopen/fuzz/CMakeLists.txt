@@ -42,8 +42,21 @@ foreach(fuzzer ${HANDRIG_CANOPEN_FUZZERS})
   target_link_options(fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
-# The seed corpus: the unit tests' golden frames, converted at build time.
+# The seed corpus: the unit tests' golden frames, converted at build time. The converter checks
+# every seed against the codecs, built plainly here: it runs at build time, not under the fuzzer.
+add_library(canopen_codec_plain STATIC
+  ${CANOPEN_DIR}/src/ids.cpp
+  ${CANOPEN_DIR}/src/nmt.cpp
+  ${CANOPEN_DIR}/src/sync.cpp
+  ${CANOPEN_DIR}/src/emcy.cpp
+  ${CANOPEN_DIR}/src/joint_controller.cpp
+  ${CANOPEN_DIR}/src/force_torque.cpp
+  ${CANOPEN_DIR}/src/tactile.cpp)
+target_include_directories(canopen_codec_plain PUBLIC ${CANOPEN_DIR}/include
+                                                      ${CANOPEN_DIR}/../can/include)
 add_executable(make_seed_corpus make_seed_corpus.cpp)
+target_link_libraries(make_seed_corpus PRIVATE canopen_codec_plain)
+target_compile_options(make_seed_corpus PRIVATE -Wall -Wextra -Wconversion)
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/seeds/.stamp
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/seeds

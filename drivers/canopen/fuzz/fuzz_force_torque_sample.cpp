@@ -18,6 +18,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
     fuzz::require(decode_force_torque_sample(again, force_torque_node(0), twice) ==
                   CodecStatus::ok);
     fuzz::require(twice.force_n == sample.force_n && twice.torque_n_m == sample.torque_n_m);
+    fuzz::require(twice.sample_counter == sample.sample_counter && twice.status == sample.status);
+    fuzz::require(twice.sync_counter == sample.sync_counter &&
+                  twice.sync_counter <= kMaxSyncCounterOverflow);
   }
   return 0;
 }

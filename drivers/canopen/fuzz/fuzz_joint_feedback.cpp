@@ -20,6 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
     fuzz::require(twice.position_rad == feedback.position_rad);
     fuzz::require(twice.velocity_rad_per_s == feedback.velocity_rad_per_s);
     fuzz::require(twice.following_error_rad == feedback.following_error_rad);
+    fuzz::require(twice.sync_counter == feedback.sync_counter &&
+                  twice.sync_counter <= kMaxSyncCounterOverflow);
     DriveState state{};
     (void)decode_statusword(feedback.statusword, state);
   }

@@ -7,6 +7,7 @@ namespace {
 
 constexpr std::size_t kCounterOffset = 12;
 constexpr std::size_t kStatusOffset = 14;
+constexpr std::size_t kSyncCounterOffset = 16;
 constexpr std::uint16_t kTareActiveBit = 0x0100;
 constexpr std::uint16_t kSensorFaultBit = 0x8000;
 
@@ -40,6 +41,7 @@ constexpr bool is_command(std::uint8_t raw) noexcept {
 CodecStatus encode_force_torque_sample(NodeId node, const ForceTorqueSample& sample,
                                        can::Frame& frame) noexcept {
   if (!is_valid(node)) return CodecStatus::bad_node_id;
+  if (sample.sync_counter > kMaxSyncCounterOverflow) return CodecStatus::value_out_of_range;
   can::Frame out =
       detail::make_frame(cob_id(FunctionCode::tpdo1, node), true, kForceTorqueSampleLength);
   for (std::size_t axis = 0; axis < 3; ++axis) {
@@ -56,6 +58,7 @@ CodecStatus encode_force_torque_sample(NodeId node, const ForceTorqueSample& sam
   }
   detail::put_u16(out.data, kCounterOffset, sample.sample_counter);
   detail::put_u16(out.data, kStatusOffset, pack_status(sample.status));
+  detail::put_u8(out.data, kSyncCounterOffset, sample.sync_counter);
   frame = out;
   return CodecStatus::ok;
 }
@@ -66,7 +69,10 @@ CodecStatus decode_force_torque_sample(const can::Frame& frame, NodeId node,
   if (frame.id != cob_id(FunctionCode::tpdo1, node)) return CodecStatus::wrong_id;
   if (!detail::has_format(frame, true)) return CodecStatus::wrong_format;
   if (frame.len != kForceTorqueSampleLength) return CodecStatus::wrong_length;
+  const std::uint8_t sync_counter = frame.data[kSyncCounterOffset];
+  if (sync_counter > kMaxSyncCounterOverflow) return CodecStatus::value_out_of_range;
   ForceTorqueSample decoded{};
+  decoded.sync_counter = sync_counter;
   for (std::size_t axis = 0; axis < 3; ++axis) {
     const std::int32_t force = detail::get_i16(frame.data, 2 * axis);
     const std::int32_t torque = detail::get_i16(frame.data, 6 + 2 * axis);

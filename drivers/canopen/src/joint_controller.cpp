@@ -5,6 +5,7 @@
 namespace handrig::canopen {
 namespace {
 
+constexpr std::size_t kFeedbackSyncCounterOffset = 3;
 constexpr std::size_t kTargetsOffset = 4;
 constexpr std::size_t kPositionsOffset = 4;
 constexpr std::size_t kVelocitiesOffset = 28;
@@ -85,10 +86,12 @@ CodecStatus encode_joint_feedback(NodeId node, const JointFeedback& feedback,
   if (!is_valid(node)) return CodecStatus::bad_node_id;
   const auto raw_mode = static_cast<std::int8_t>(feedback.mode_display);
   if (!is_display_mode(raw_mode)) return CodecStatus::value_out_of_range;
+  if (feedback.sync_counter > kMaxSyncCounterOverflow) return CodecStatus::value_out_of_range;
   can::Frame out =
       detail::make_frame(cob_id(FunctionCode::tpdo1, node), true, kJointFeedbackLength);
   detail::put_u16(out.data, 0, feedback.statusword);
   detail::put_u8(out.data, 2, static_cast<std::uint8_t>(raw_mode));
+  detail::put_u8(out.data, kFeedbackSyncCounterOffset, feedback.sync_counter);
   for (std::size_t joint = 0; joint < kJointsPerFinger; ++joint) {
     std::int32_t position = 0;
     std::int32_t velocity = 0;
@@ -119,9 +122,12 @@ CodecStatus decode_joint_feedback(const can::Frame& frame, NodeId node,
   }
   const auto raw_mode = static_cast<std::int8_t>(frame.data[2]);
   if (!is_display_mode(raw_mode)) return CodecStatus::value_out_of_range;
+  const std::uint8_t sync_counter = frame.data[kFeedbackSyncCounterOffset];
+  if (sync_counter > kMaxSyncCounterOverflow) return CodecStatus::value_out_of_range;
   JointFeedback decoded{};
   decoded.statusword = detail::get_u16(frame.data, 0);
   decoded.mode_display = static_cast<OperationMode>(raw_mode);
+  decoded.sync_counter = sync_counter;
   for (std::size_t joint = 0; joint < kJointsPerFinger; ++joint) {
     const std::int32_t position = detail::get_i32(frame.data, kPositionsOffset + 4 * joint);
     const std::int32_t velocity = detail::get_i32(frame.data, kVelocitiesOffset + 4 * joint);

@@ -7,6 +7,7 @@ namespace {
 
 constexpr std::size_t kHeaderLength = 2;
 constexpr std::size_t kLastFrameStatusOffset = kHeaderLength + kTaxelsInLastFrame;  // 10
+constexpr std::size_t kLastFrameSyncCounterOffset = kLastFrameStatusOffset + 2;       // 12
 constexpr std::uint16_t kTaxelFaultBit = 0x0001;
 constexpr std::uint16_t kScanOverrunBit = 0x0002;
 constexpr std::size_t kLastFrameIndex = kTactileFramesPerScan - 1;
@@ -24,6 +25,9 @@ CodecStatus encode_tactile_frame(NodeId node, const TactileScan& scan, std::size
                                  can::Frame& frame) noexcept {
   if (!is_valid(node)) return CodecStatus::bad_node_id;
   if (frame_index >= kTactileFramesPerScan) return CodecStatus::bad_frame_index;
+  if (frame_index == kLastFrameIndex && scan.sync_counter > kMaxSyncCounterOverflow) {
+    return CodecStatus::value_out_of_range;
+  }
   can::Frame out =
       detail::make_frame(cob_id(FunctionCode::tpdo1, node), true, length_of_frame(frame_index));
   detail::put_u8(out.data, 0, static_cast<std::uint8_t>(frame_index));
@@ -37,6 +41,7 @@ CodecStatus encode_tactile_frame(NodeId node, const TactileScan& scan, std::size
     if (scan.status.taxel_fault) status |= kTaxelFaultBit;
     if (scan.status.scan_overrun) status |= kScanOverrunBit;
     detail::put_u16(out.data, kLastFrameStatusOffset, status);
+    detail::put_u8(out.data, kLastFrameSyncCounterOffset, scan.sync_counter);
   }
   frame = out;
   return CodecStatus::ok;
@@ -51,6 +56,10 @@ CodecStatus decode_tactile_frame(const can::Frame& frame, NodeId node,
   const std::size_t index = frame.data[0];
   if (index >= kTactileFramesPerScan) return CodecStatus::bad_frame_index;
   if (frame.len != length_of_frame(index)) return CodecStatus::wrong_length;
+  if (index == kLastFrameIndex &&
+      frame.data[kLastFrameSyncCounterOffset] > kMaxSyncCounterOverflow) {
+    return CodecStatus::value_out_of_range;
+  }
   TactileFramePayload decoded{};
   decoded.frame_index = static_cast<std::uint8_t>(index);
   decoded.scan_counter = frame.data[1];
@@ -62,6 +71,7 @@ CodecStatus decode_tactile_frame(const can::Frame& frame, NodeId node,
     const std::uint16_t status = detail::get_u16(frame.data, kLastFrameStatusOffset);
     decoded.status.taxel_fault = (status & kTaxelFaultBit) != 0;
     decoded.status.scan_overrun = (status & kScanOverrunBit) != 0;
+    decoded.sync_counter = frame.data[kLastFrameSyncCounterOffset];
   }
   payload = decoded;
   return CodecStatus::ok;
@@ -82,6 +92,10 @@ TactileAssemblyReport TactileScanAssembler::add(const TactileFramePayload& paylo
   if (payload.taxel_count != taxels_in_frame(payload.frame_index)) {
     return {TactileAssemblyStatus::bad_frame, payload.scan_counter, 0, CodecStatus::wrong_length};
   }
+  if (payload.frame_index == kLastFrameIndex && payload.sync_counter > kMaxSyncCounterOverflow) {
+    return {TactileAssemblyStatus::bad_frame, payload.scan_counter, 0,
+            CodecStatus::value_out_of_range};
+  }
   TactileAssemblyReport report{TactileAssemblyStatus::frame_accepted, payload.scan_counter, 0,
                                CodecStatus::ok};
   if (received_frames_ == 0) {
@@ -99,7 +113,10 @@ TactileAssemblyReport TactileScanAssembler::add(const TactileFramePayload& paylo
   for (std::size_t i = 0; i < payload.taxel_count; ++i) {
     partial_.taxels[first_taxel + i] = payload.taxels[i];
   }
-  if (payload.frame_index == kLastFrameIndex) partial_.status = payload.status;
+  if (payload.frame_index == kLastFrameIndex) {
+    partial_.status = payload.status;
+    partial_.sync_counter = payload.sync_counter;
+  }
   received_frames_ = static_cast<std::uint8_t>(received_frames_ | bit);
   if (received_frames_ == kAllTactileFrames) {
     completed_ = partial_;

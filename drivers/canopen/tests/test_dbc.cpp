@@ -146,7 +146,7 @@ void check_frame(const can::Frame& frame, const std::map<std::string, double>& e
 TEST(CanopenDbc, EveryMessage_HasTheCodecsLength) {
   const std::map<std::string, unsigned> length_by_prefix{
       {"NMT", 2}, {"SYNC", 1}, {"EMCY_", 8}, {"Heartbeat_", 1}, {"JointCommand_", 32},
-      {"JointFeedback_", 64}, {"FtSample_", 16}, {"FtCommand_", 1}, {"Tactile_", 64}};
+      {"JointFeedback_", 64}, {"FtSample_", 20}, {"FtCommand_", 1}, {"Tactile_", 64}};
   ASSERT_EQ(dbc().size(), 3U + 3U * 11U);  // NMT, SYNC, master heartbeat; 11 per finger
   for (const auto& [id, message] : dbc()) {
     bool known = false;
@@ -164,7 +164,9 @@ TEST(CanopenDbc, JointFeedback_SignalsMatchCodec) {
   JointFeedback feedback{};
   feedback.statusword = 0x0237;
   feedback.mode_display = OperationMode::cyclic_synchronous_velocity;
-  std::map<std::string, double> expected{{"Statusword", 0x0237}, {"ModeDisplay", 9}};
+  feedback.sync_counter = 239;
+  std::map<std::string, double> expected{
+      {"Statusword", 0x0237}, {"ModeDisplay", 9}, {"SyncCounter", 239}};
   for (std::size_t i = 0; i < kJointsPerFinger; ++i) {
     const double k = static_cast<double>(i) - 2.5;
     feedback.position_rad[i] = 1.234567 * k;
@@ -209,13 +211,14 @@ TEST(CanopenDbc, ForceTorque_SignalsMatchCodec) {
   sample.sample_counter = 65000;
   sample.status.saturated = {false, true, false, false, true, false};
   sample.status.sensor_fault = true;
+  sample.sync_counter = 123;
   can::Frame frame{};
   ASSERT_EQ(encode_force_torque_sample(force_torque_node(1), sample, frame), CodecStatus::ok);
   check_frame(frame, {{"Fx", -1.25}, {"Fy", 3.5}, {"Fz", 30.0}, {"Tx", 0.125}, {"Ty", -0.3},
                       {"Tz", 0.00007}, {"SampleCounter", 65000}, {"Saturated_Fx", 0},
                       {"Saturated_Fy", 1}, {"Saturated_Fz", 0}, {"Saturated_Tx", 0},
                       {"Saturated_Ty", 1}, {"Saturated_Tz", 0}, {"TareActive", 0},
-                      {"SensorFault", 1}});
+                      {"SensorFault", 1}, {"SyncCounter", 123}});
   ASSERT_EQ(encode_force_torque_command(force_torque_node(0), ForceTorqueCommand::clear_tare, frame),
             CodecStatus::ok);
   check_frame(frame, {{"FtCommand", 2}});
@@ -228,6 +231,7 @@ TEST(CanopenDbc, TactileFrames_MultiplexedSignalsMatchCodec) {
     scan.taxels[k] = static_cast<std::uint8_t>((k * 7) & 0xFF);
   }
   scan.status.taxel_fault = true;
+  scan.sync_counter = 77;
   for (std::size_t index = 0; index < kTactileFramesPerScan; ++index) {
     can::Frame frame{};
     ASSERT_EQ(encode_tactile_frame(tactile_node(2), scan, index, frame), CodecStatus::ok);
@@ -243,6 +247,7 @@ TEST(CanopenDbc, TactileFrames_MultiplexedSignalsMatchCodec) {
     if (index == 4) {
       expected["TaxelFault"] = 1;
       expected["ScanOverrun"] = 0;
+      expected["SyncCounter"] = 77;
     }
     check_frame(frame, expected);
   }

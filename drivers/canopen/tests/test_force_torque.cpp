@@ -14,7 +14,7 @@ using testing::expect_frames_equal;
 using testing::golden_frame;
 using testing::sentinel_frame;
 
-// DBC BO_ 417 (0x1A1) FtSample_F1, FD 16 bytes:
+// DBC BO_ 417 (0x1A1) FtSample_F1, FD 20 bytes:
 //   Fx 0|16, Fy 16|16, Fz 32|16 signed, factor 0.001 N:
 //     1.5 N = 1500 = 0x05DC -> DC 05; -0.25 N = -250 = 0xFF06 -> 06 FF; 12 N = 12000 = 0x2EE0 -> E0 2E
 //   Tx 48|16, Ty 64|16, Tz 80|16 signed, factor 1e-5 N*m:
@@ -22,9 +22,10 @@ using testing::sentinel_frame;
 //   SampleCounter 96|16 = 0x1234 -> 34 12
 //   Saturated_Tz 117|1 = 1, TareActive 120|1 = 1, other status bits 0: bytes 14..15 = 0x0120
 //   -> 20 01
+//   SyncCounter 128|8 = 17 -> 11; reserved 136|24 -> 00 00 00
 const can::Frame kSample = golden_frame(0x1A1, true,
                                         {0xDC, 0x05, 0x06, 0xFF, 0xE0, 0x2E, 0xE8, 0x03, 0x30, 0xF8,
-                                         0xFF, 0x7F, 0x34, 0x12, 0x20, 0x01});
+                                         0xFF, 0x7F, 0x34, 0x12, 0x20, 0x01, 0x11, 0x00, 0x00, 0x00});
 
 ForceTorqueSample golden_sample() {
   ForceTorqueSample sample{};
@@ -33,6 +34,7 @@ ForceTorqueSample golden_sample() {
   sample.sample_counter = 0x1234;
   sample.status.saturated[5] = true;
   sample.status.tare_active = true;
+  sample.sync_counter = 17;
   return sample;
 }
 
@@ -53,6 +55,31 @@ TEST(CanopenForceTorque, DecodeSample_Golden_GivesValuesExactly) {
   EXPECT_EQ(sample.torque_n_m, expected.torque_n_m);
   EXPECT_EQ(sample.sample_counter, 0x1234);
   EXPECT_EQ(sample.status, expected.status);
+  EXPECT_EQ(sample.sync_counter, 17);
+}
+
+TEST(CanopenForceTorque, DecodeSample_ReservedBytesIgnored) {
+  auto frame = kSample;
+  frame.data[17] = 0xFF;
+  frame.data[19] = 0xA5;
+  ForceTorqueSample sample{};
+  ASSERT_EQ(decode_force_torque_sample(frame, NodeId{0x21}, sample), CodecStatus::ok);
+  EXPECT_EQ(sample.sync_counter, 17);
+}
+
+TEST(CanopenForceTorque, SyncCounter_BeyondCiA301Range_RefusedBothWays) {
+  ForceTorqueSample sample = golden_sample();
+  sample.sync_counter = 241;
+  can::Frame frame = sentinel_frame();
+  EXPECT_EQ(encode_force_torque_sample(NodeId{0x21}, sample, frame), CodecStatus::value_out_of_range);
+  expect_frame_is_sentinel(frame);
+  sample.sync_counter = 240;
+  ASSERT_EQ(encode_force_torque_sample(NodeId{0x21}, sample, frame), CodecStatus::ok);
+  EXPECT_EQ(frame.data[16], 0xF0);
+  auto beyond = kSample;
+  beyond.data[16] = 0xF1;
+  ForceTorqueSample decoded{};
+  EXPECT_EQ(decode_force_torque_sample(beyond, NodeId{0x21}, decoded), CodecStatus::value_out_of_range);
 }
 
 TEST(CanopenForceTorque, StatusBits_EachAxisAndFault) {
@@ -92,8 +119,11 @@ TEST(CanopenForceTorque, DecodeSample_BadFrames_RefusedOutputUntouched) {
   classic.fd = false;
   EXPECT_EQ(decode_force_torque_sample(classic, NodeId{0x21}, sample), CodecStatus::wrong_format);
   auto long_frame = kSample;
-  long_frame.len = 20;
+  long_frame.len = 24;
   EXPECT_EQ(decode_force_torque_sample(long_frame, NodeId{0x21}, sample), CodecStatus::wrong_length);
+  auto old_layout = kSample;
+  old_layout.len = 16;  // the layout before the SYNC counter echo
+  EXPECT_EQ(decode_force_torque_sample(old_layout, NodeId{0x21}, sample), CodecStatus::wrong_length);
   auto reserved_count = kSample;
   reserved_count.data[8] = 0x00;
   reserved_count.data[9] = 0x80;  // Ty = -32768: reserved

@@ -43,7 +43,8 @@ const std::array<double, 6> kCsvTargets{-20.0, 20.0, 0.5, -0.5, 0.000001, -0.000
 
 // DBC BO_ 401 (0x191) JointFeedback_J1, FD 64 bytes:
 //   Statusword 0|16 = 0x0237 (operation enabled + voltage + remote) -> 37 02
-//   ModeDisplay 16|8 = 8 -> 08, reserved -> 00
+//   ModeDisplay 16|8 = 8 -> 08
+//   SyncCounter 24|8 = 240, the highest CiA 301 counter -> F0
 //   Position_q0..5 32+32i|32, factor 1e-6 rad: 0.5, -0.25, 1.0, 0, -1.5, 2.0 rad
 //     500000 = 0x0007A120 -> 20 A1 07 00;  -250000 = 0xFFFC2F70 -> 70 2F FC FF
 //     1000000 = 0x000F4240 -> 40 42 0F 00; 0 -> 00 00 00 00
@@ -56,7 +57,7 @@ const std::array<double, 6> kCsvTargets{-20.0, 20.0, 0.5, -0.5, 0.000001, -0.000
 //     1 -> 01 00; -2 -> FE FF; 0 -> 00 00; 32767 -> FF 7F; -32767 = 0x8001 -> 01 80; 100 -> 64 00
 const can::Frame kFeedback = golden_frame(
     0x191, true,
-    {0x37, 0x02, 0x08, 0x00,                                                  // header
+    {0x37, 0x02, 0x08, 0xF0,                                                  // header
      0x20, 0xA1, 0x07, 0x00, 0x70, 0x2F, 0xFC, 0xFF, 0x40, 0x42, 0x0F, 0x00,  // q0..q2
      0x00, 0x00, 0x00, 0x00, 0xA0, 0x1C, 0xE9, 0xFF, 0x80, 0x84, 0x1E, 0x00,  // q3..q5
      0xA0, 0x86, 0x01, 0x00, 0xC0, 0xF2, 0xFC, 0xFF, 0x00, 0x00, 0x00, 0x00,  // qd0..qd2
@@ -67,6 +68,7 @@ JointFeedback golden_feedback() {
   JointFeedback feedback{};
   feedback.statusword = 0x0237;
   feedback.mode_display = OperationMode::cyclic_synchronous_position;
+  feedback.sync_counter = 240;
   feedback.position_rad = {0.5, -0.25, 1.0, 0.0, -1.5, 2.0};
   feedback.velocity_rad_per_s = {0.1, -0.2, 0.0, 3.0, -0.001, 20.0};
   feedback.following_error_rad = {0.00001, -0.00002, 0.0, 0.32767, -0.32767, 0.001};
@@ -194,6 +196,7 @@ TEST(CanopenJointFeedback, Decode_Golden_GivesValuesExactly) {
   const JointFeedback expected = golden_feedback();
   EXPECT_EQ(feedback.statusword, expected.statusword);
   EXPECT_EQ(feedback.mode_display, expected.mode_display);
+  EXPECT_EQ(feedback.sync_counter, 240);
   EXPECT_EQ(feedback.position_rad, expected.position_rad);
   EXPECT_EQ(feedback.velocity_rad_per_s, expected.velocity_rad_per_s);
   EXPECT_EQ(feedback.following_error_rad, expected.following_error_rad);
@@ -206,6 +209,9 @@ TEST(CanopenJointFeedback, Encode_FollowingErrorBeyondInt16Range_Refused) {
   EXPECT_EQ(encode_joint_feedback(NodeId{0x11}, feedback, frame), CodecStatus::value_out_of_range);
   feedback = golden_feedback();
   feedback.velocity_rad_per_s[5] = -20.0000006;
+  EXPECT_EQ(encode_joint_feedback(NodeId{0x11}, feedback, frame), CodecStatus::value_out_of_range);
+  feedback = golden_feedback();
+  feedback.sync_counter = 241;  // above the CiA 301 maximum 240: no SYNC carries it
   EXPECT_EQ(encode_joint_feedback(NodeId{0x11}, feedback, frame), CodecStatus::value_out_of_range);
   feedback = golden_feedback();
   feedback.mode_display = static_cast<OperationMode>(3);
@@ -236,6 +242,9 @@ TEST(CanopenJointFeedback, Decode_BadFrames_RefusedOutputUntouched) {
   auto far_q = kFeedback;
   far_q.data[27] = 0x7F;  // q5 = 0x7F1E8480, far beyond 10 rad
   EXPECT_EQ(decode_joint_feedback(far_q, node, feedback), CodecStatus::value_out_of_range);
+  auto bad_sync = kFeedback;
+  bad_sync.data[3] = 0xF1;  // sync counter 241
+  EXPECT_EQ(decode_joint_feedback(bad_sync, node, feedback), CodecStatus::value_out_of_range);
   auto fast_qd = kFeedback;
   fast_qd.data[51] = 0x02;  // qd5 = 0x02312D00 = 36777216 urad/s
   EXPECT_EQ(decode_joint_feedback(fast_qd, node, feedback), CodecStatus::value_out_of_range);
@@ -251,6 +260,23 @@ TEST(CanopenJointFeedback, ModeNone_Accepted) {
   JointFeedback decoded{};
   ASSERT_EQ(decode_joint_feedback(frame, NodeId{0x11}, decoded), CodecStatus::ok);
   EXPECT_EQ(decoded.mode_display, OperationMode::none);
+}
+
+TEST(CanopenJointFeedback, SyncCounter_EachValueInByte3AndBack) {
+  // Byte 3 alone carries the echo, every other byte stays the golden frame's: 0 (a SYNC
+  // without counter), 1 (the lowest CiA 301 counter) and 123 = 0x7B (240 is the golden's own).
+  for (const std::uint8_t counter : {std::uint8_t{0}, std::uint8_t{1}, std::uint8_t{0x7B}}) {
+    JointFeedback feedback = golden_feedback();
+    feedback.sync_counter = counter;
+    can::Frame expected = kFeedback;
+    expected.data[3] = counter;
+    can::Frame frame{};
+    ASSERT_EQ(encode_joint_feedback(NodeId{0x11}, feedback, frame), CodecStatus::ok);
+    expect_frames_equal(frame, expected);
+    JointFeedback decoded{};
+    ASSERT_EQ(decode_joint_feedback(expected, NodeId{0x11}, decoded), CodecStatus::ok);
+    EXPECT_EQ(decoded.sync_counter, counter);
+  }
 }
 
 }  // namespace

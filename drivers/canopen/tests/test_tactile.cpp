@@ -14,10 +14,12 @@ using testing::sentinel_frame;
 
 const NodeId kNode{0x30};
 
-// The golden scan: taxel k holds count k (0..255), scan counter 7, scan overrun flagged.
+// The golden scan: taxel k holds count k (0..255), scan counter 7, scan overrun flagged,
+// sampled at the SYNC with counter 9.
 TactileScan golden_scan() {
   TactileScan scan{};
   scan.scan_counter = 7;
+  scan.sync_counter = 9;
   for (std::size_t k = 0; k < kTaxelsPerScan; ++k) scan.taxels[k] = static_cast<std::uint8_t>(k);
   scan.status.scan_overrun = true;
   return scan;
@@ -31,10 +33,12 @@ const can::Frame kFrame0 = golden_frame(
      0x0E, 0x0F, 0x10, 0x11, 0x12, 0x13, 0x14, 0x15, 0x16, 0x17, 0x18, 0x19, 0x1A, 0x1B, 0x1C, 0x1D,
      0x1E, 0x1F, 0x20, 0x21, 0x22, 0x23, 0x24, 0x25, 0x26, 0x27, 0x28, 0x29, 0x2A, 0x2B, 0x2C, 0x2D,
      0x2E, 0x2F, 0x30, 0x31, 0x32, 0x33, 0x34, 0x35, 0x36, 0x37, 0x38, 0x39, 0x3A, 0x3B, 0x3C, 0x3D});
-// frame 4 (m4, 12 bytes): FrameIndex = 4, ScanCounter = 7, Taxel_248..255 = 0xF8..0xFF,
-// TaxelFault m4 80|1 = 0, ScanOverrun m4 81|1 = 1: bytes 10..11 = 0x0002 -> 02 00.
-const can::Frame kFrame4 =
-    golden_frame(0x1B0, true, {0x04, 0x07, 0xF8, 0xF9, 0xFA, 0xFB, 0xFC, 0xFD, 0xFE, 0xFF, 0x02, 0x00});
+// frame 4 (m4, 16 bytes): FrameIndex = 4, ScanCounter = 7, Taxel_248..255 = 0xF8..0xFF,
+// TaxelFault m4 80|1 = 0, ScanOverrun m4 81|1 = 1: bytes 10..11 = 0x0002 -> 02 00,
+// SyncCounter m4 96|8 = 9 -> 09, reserved bytes 13..15 -> 00 00 00.
+const can::Frame kFrame4 = golden_frame(0x1B0, true,
+                                        {0x04, 0x07, 0xF8, 0xF9, 0xFA, 0xFB, 0xFC, 0xFD, 0xFE, 0xFF,
+                                         0x02, 0x00, 0x09, 0x00, 0x00, 0x00});
 
 can::Frame encoded(const TactileScan& scan, std::size_t index) {
   can::Frame frame{};
@@ -64,6 +68,7 @@ TEST(CanopenTactile, Decode_Golden) {
   EXPECT_EQ(payload.taxel_count, 62);
   EXPECT_EQ(payload.taxels[61], 61);
   EXPECT_EQ(payload.status, TactileStatus{});
+  EXPECT_EQ(payload.sync_counter, 0);  // only frame 4 carries it
   ASSERT_EQ(decode_tactile_frame(kFrame4, kNode, payload), CodecStatus::ok);
   EXPECT_EQ(payload.frame_index, 4);
   EXPECT_EQ(payload.taxel_count, 8);
@@ -71,6 +76,26 @@ TEST(CanopenTactile, Decode_Golden) {
   EXPECT_EQ(payload.taxels[7], 0xFF);
   EXPECT_TRUE(payload.status.scan_overrun);
   EXPECT_FALSE(payload.status.taxel_fault);
+  EXPECT_EQ(payload.sync_counter, 9);
+}
+
+TEST(CanopenTactile, LastFrame_ReservedBytesIgnoredSyncCounterRangeChecked) {
+  auto reserved = kFrame4;
+  reserved.data[13] = 0xFF;
+  reserved.data[15] = 0x5A;
+  TactileFramePayload payload{};
+  ASSERT_EQ(decode_tactile_frame(reserved, kNode, payload), CodecStatus::ok);
+  EXPECT_EQ(payload.sync_counter, 9);
+  auto beyond = kFrame4;
+  beyond.data[12] = 0xF1;  // 241: no SYNC carries it
+  EXPECT_EQ(decode_tactile_frame(beyond, kNode, payload), CodecStatus::value_out_of_range);
+  TactileScan scan = golden_scan();
+  scan.sync_counter = 241;
+  can::Frame frame = sentinel_frame();
+  EXPECT_EQ(encode_tactile_frame(kNode, scan, 4, frame), CodecStatus::value_out_of_range);
+  expect_frame_is_sentinel(frame);
+  // Frames 0..3 do not carry it, so they encode whatever the scan says.
+  EXPECT_EQ(encode_tactile_frame(kNode, scan, 0, frame), CodecStatus::ok);
 }
 
 TEST(CanopenTactile, Encode_BadIndexOrNode_RefusedFrameUntouched) {
@@ -94,11 +119,14 @@ TEST(CanopenTactile, Decode_BadFrames_RefusedOutputUntouched) {
   bad_index.data[0] = 5;
   EXPECT_EQ(decode_tactile_frame(bad_index, kNode, payload), CodecStatus::bad_frame_index);
   auto last_index_full_length = kFrame0;
-  last_index_full_length.data[0] = 4;  // frame 4 must be 12 bytes
+  last_index_full_length.data[0] = 4;  // frame 4 must be 16 bytes
   EXPECT_EQ(decode_tactile_frame(last_index_full_length, kNode, payload), CodecStatus::wrong_length);
   auto first_index_short = kFrame4;
   first_index_short.data[0] = 0;  // frames 0..3 must be 64 bytes
   EXPECT_EQ(decode_tactile_frame(first_index_short, kNode, payload), CodecStatus::wrong_length);
+  auto old_layout = kFrame4;
+  old_layout.len = 12;  // frame 4 before the SYNC counter echo
+  EXPECT_EQ(decode_tactile_frame(old_layout, kNode, payload), CodecStatus::wrong_length);
   EXPECT_EQ(payload.scan_counter, 99);
 }
 
@@ -113,6 +141,7 @@ TEST(CanopenTactileAssembler, AllFramesInOrder_CompleteScan) {
   EXPECT_EQ(report.scan_counter, 7);
   EXPECT_EQ(assembler.completed_scan().taxels, scan.taxels);
   EXPECT_EQ(assembler.completed_scan().status, scan.status);
+  EXPECT_EQ(assembler.completed_scan().sync_counter, 9);  // from frame 4
   EXPECT_FALSE(assembler.scan_in_progress());
   EXPECT_EQ(assembler.expire().status, TactileAssemblyStatus::nothing_pending);
 }
@@ -185,6 +214,9 @@ TEST(CanopenTactileAssembler, BadFrame_ReportedWithCodecStatusAndIgnored) {
   EXPECT_EQ(assembler.add(inconsistent).codec_status, CodecStatus::wrong_length);
   inconsistent.frame_index = 6;
   EXPECT_EQ(assembler.add(inconsistent).codec_status, CodecStatus::bad_frame_index);
+  inconsistent.frame_index = 4;
+  inconsistent.sync_counter = 241;  // no SYNC carries it
+  EXPECT_EQ(assembler.add(inconsistent).codec_status, CodecStatus::value_out_of_range);
 }
 
 TEST(CanopenTactileAssembler, ScanCounterWrap_NotMixed) {

@@ -93,7 +93,8 @@ for f in FINGERS:
                                                           9: "CyclicSynchronousVelocity"}))
 
     lines = [sig("Statusword", 0, 16, False, lo=0, hi=65535),
-             sig("ModeDisplay", 16, 8, True, lo=0, hi=9)]
+             sig("ModeDisplay", 16, 8, True, lo=0, hi=9),
+             sig("SyncCounter", 24, 8, False, lo=0, hi=240)]
     lines += [sig(f"Position_q{i}", 32 + 32 * i, 32, True, 0.000001, 0, -10, 10, "rad")
               for i in range(6)]
     lines += [sig(f"Velocity_q{i}", 224 + 32 * i, 32, True, 0.000001, 0, -20, 20, "rad/s")
@@ -101,7 +102,8 @@ for f in FINGERS:
     lines += [sig(f"FollowingError_q{i}", 416 + 16 * i, 16, True, 0.00001, 0, -0.32767, 0.32767,
                   "rad") for i in range(6)]
     messages.append((0x180 + jn, f"JointFeedback_{J}", 64, J, lines, True, 1,
-                     "TPDO1 of the joint controller, sampled at SYNC; byte 3 reserved."))
+                     "TPDO1 of the joint controller, sampled at SYNC; SyncCounter echoes the "
+                     "counter of that SYNC (0: it had none)."))
     value_tables.append((0x180 + jn, "ModeDisplay", {0: "None", 8: "CyclicSynchronousPosition",
                                                       9: "CyclicSynchronousVelocity"}))
 
@@ -116,15 +118,17 @@ for f in FINGERS:
         lines.append(sig(f"Saturated_{axis}", 112 + i, 1, False, lo=0, hi=1))
     lines.append(sig("TareActive", 120, 1, False, lo=0, hi=1))
     lines.append(sig("SensorFault", 127, 1, False, lo=0, hi=1))
-    messages.append((0x180 + fn, f"FtSample_{F}", 16, F, lines, True, 1,
+    lines.append(sig("SyncCounter", 128, 8, False, lo=0, hi=240))
+    messages.append((0x180 + fn, f"FtSample_{F}", 20, F, lines, True, 1,
                      "TPDO1 of the F/T sensor: wrench on the fingertip in the sensor frame; "
-                     "count -32768 reserved."))
+                     "count -32768 reserved; SyncCounter echoes the counter of the SYNC the "
+                     "sample was taken at (0: it had none); bytes 17..19 reserved, 0."))
     messages.append((0x200 + fn, f"FtCommand_{F}", 1, "Master",
                      [sig("FtCommand", 0, 8, False, lo=1, hi=2, receivers=[F])], False, 0,
                      "RPDO1 of the F/T sensor, sent on demand."))
     value_tables.append((0x200 + fn, "FtCommand", {1: "Tare", 2: "ClearTare"}))
 
-    # Tactile array: 5 frames per scan, multiplexed on FrameIndex; frame 4 is 12 bytes long.
+    # Tactile array: 5 frames per scan, multiplexed on FrameIndex; frame 4 is 16 bytes long.
     lines = [sig("FrameIndex", 0, 8, False, lo=0, hi=4, mux="M"),
              sig("ScanCounter", 8, 8, False, lo=0, hi=255)]
     for frame in range(5):
@@ -135,10 +139,13 @@ for f in FINGERS:
                              mux=f"m{frame}"))
     lines.append(sig("TaxelFault", 80, 1, False, lo=0, hi=1, mux="m4"))
     lines.append(sig("ScanOverrun", 81, 1, False, lo=0, hi=1, mux="m4"))
+    lines.append(sig("SyncCounter", 96, 8, False, lo=0, hi=240, mux="m4"))
     messages.append((0x180 + tn, f"Tactile_{T}", 64, T, lines, True, 10,
                      "TPDO1 of the tactile array: one scan in 5 frames, one per SYNC from the "
-                     "scan's SYNC on; frames 0..3 are 64 bytes, frame 4 is 12 bytes. Taxel k is "
-                     "row k/16, column k%16."))
+                     "scan's SYNC on; frames 0..3 are 64 bytes, frame 4 is 16 bytes (bytes "
+                     "13..15 reserved, 0). SyncCounter (frame 4) is the counter of the SYNC the "
+                     "scan was sampled at, 4 SYNCs before frame 4. Taxel k is row k/16, "
+                     "column k%16."))
 
     for node_id, node in ((jn, J), (fn, F), (tn, T)):
         emcy(node_id, node)

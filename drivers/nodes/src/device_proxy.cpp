@@ -100,7 +100,29 @@ void DeviceProxy::poll(std::chrono::microseconds now) noexcept {
 
 void DeviceProxy::begin_cycle(std::uint8_t sync_counter, std::chrono::microseconds now) noexcept {
   cycle_sync_counter_ = sync_counter;
+  ++cycles_;
+  sync_history_[cycles_ % kSyncHistoryLength] = sync_counter;
   on_cycle_begin(now);
+}
+
+bool DeviceProxy::find_sync_cycle(std::uint8_t sync_counter, std::uint64_t& cycle) const noexcept {
+  // 0 is what every SYNC without counter carries: it dates nothing.
+  if (sync_counter == 0) return false;
+  const std::uint64_t remembered = cycles_ < kSyncHistoryLength ? cycles_ : kSyncHistoryLength;
+  for (std::uint64_t age = 0; age < remembered; ++age) {
+    const std::uint64_t candidate = cycles_ - age;
+    if (sync_history_[candidate % kSyncHistoryLength] == sync_counter) {
+      cycle = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::optional<std::uint32_t> DeviceProxy::sync_age_cycles(std::uint8_t sync_counter) const noexcept {
+  std::uint64_t cycle = 0;
+  if (!find_sync_cycle(sync_counter, cycle)) return std::nullopt;
+  return static_cast<std::uint32_t>(cycles_ - cycle);
 }
 
 void DeviceProxy::write_commands(std::chrono::microseconds /*now*/, can::Channel& /*channel*/) noexcept {}
@@ -135,6 +157,12 @@ void DeviceProxy::drop(const can::Frame& frame, CodecStatus reason) noexcept {
 
 void DeviceProxy::note_process_data() noexcept {
   ++counters_.frames_accepted;
+  seen_ = true;
+  nmt_state_ = NmtState::operational;
+}
+
+void DeviceProxy::note_late_process_data() noexcept {
+  ++counters_.late_frames;
   seen_ = true;
   nmt_state_ = NmtState::operational;
 }

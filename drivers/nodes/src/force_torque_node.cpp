@@ -34,7 +34,7 @@ void ForceTorqueNode::on_receive_pdo(const can::Frame& frame, canopen::MessageKi
   pending_ = command == canopen::ForceTorqueCommand::tare ? PendingTare::tare : PendingTare::clear;
 }
 
-void ForceTorqueNode::on_sync(const SyncContext& /*sync*/, can::Channel& channel) noexcept {
+void ForceTorqueNode::on_sync(const SyncContext& sync, can::Channel& channel) noexcept {
   WrenchReading raw{};
   const HardwareFault fault = hardware_->read(raw);
   if (fault.emcy_code != active_hardware_fault_) {
@@ -68,6 +68,7 @@ void ForceTorqueNode::on_sync(const SyncContext& /*sync*/, can::Channel& channel
 
   canopen::ForceTorqueSample sample{};
   sample.sample_counter = sample_counter_++;
+  sample.sync_counter = sync.counter;
   sample.status.tare_active = tare_active_;
   sample.status.sensor_fault = fault.active();
   for (std::size_t axis = 0; axis < 6; ++axis) {

@@ -1,7 +1,5 @@
 #include "handrig/nodes/force_torque_proxy.hpp"
 
-#include <algorithm>
-
 namespace handrig::nodes {
 
 using canopen::CodecStatus;
@@ -15,11 +13,11 @@ void ForceTorqueProxy::on_device_reset() noexcept {
 }
 
 void ForceTorqueProxy::on_cycle_begin(std::chrono::microseconds /*now*/) noexcept {
-  if (frames_this_cycle_ == 0 && sample_seen_ && nmt_state() == canopen::NmtState::operational) {
+  if (!on_time_this_cycle_ && sample_seen_ && nmt_state() == canopen::NmtState::operational) {
     ++mutable_counters().cycles_without_data;
   }
   reading_.stamp.fresh = false;
-  frames_this_cycle_ = 0;
+  on_time_this_cycle_ = false;
 }
 
 void ForceTorqueProxy::on_process_data(const can::Frame& frame, canopen::MessageKind /*kind*/,
@@ -31,34 +29,43 @@ void ForceTorqueProxy::on_process_data(const can::Frame& frame, canopen::Message
     drop(frame, status);
     return;
   }
-  if (sample_seen_) {
-    // Modulo 2^16: 0 is the same sample again, above half the range an older one.
-    const auto ahead = static_cast<std::uint16_t>(sample.sample_counter - reading_.sample.sample_counter);
-    if (ahead == 0) {
-      ++mutable_counters().duplicate_frames;
-      return;
-    }
-    if (ahead > 0x8000U) {
-      ++mutable_counters().stale_frames;
-      return;
-    }
-    if (frames_this_cycle_ != 0) {
-      // Two different samples in one cycle: a late one from an earlier cycle came with this
-      // cycle's. The newer counter wins, but the cycle is ambiguous and not called fresh.
-      ++mutable_counters().ambiguous_cycles;
-      reading_.sample = sample;
-      reading_.stamp.fresh = false;
-      ++frames_this_cycle_;
-      return;
-    }
-    lost_samples_ += static_cast<std::uint16_t>(ahead - 1U);
+  // Modulo 2^16: 0 is the same sample again, above half the range an older one.
+  const auto ahead =
+      sample_seen_ ? static_cast<std::uint16_t>(sample.sample_counter - reading_.sample.sample_counter)
+                   : std::uint16_t{1};
+  if (sample_seen_ && ahead == 0) {
+    ++mutable_counters().duplicate_frames;
+    return;
   }
-  ++frames_this_cycle_;
-  first_frame_of_cycle_ = frame;
+  const bool newer = ahead <= 0x8000U;
+  if (sample.sync_counter != cycle_sync_counter()) {
+    // Sampled at an earlier SYNC: never fresh, and kept only while nothing newer is there.
+    note_late_process_data();
+    if (newer && !on_time_this_cycle_) take(sample, ahead, received_at, false);
+    return;
+  }
+  if (!newer) {
+    ++mutable_counters().stale_frames;
+    return;
+  }
+  if (on_time_this_cycle_) {
+    // Two different samples both claim this SYNC (without SYNC counters every echo is 0, so a
+    // late one beside the new one looks so). The newer counter wins, but not as fresh data.
+    ++mutable_counters().ambiguous_cycles;
+    take(sample, ahead, received_at, false);
+    return;
+  }
+  on_time_this_cycle_ = true;
   note_process_data();
+  take(sample, ahead, received_at, true);
+}
+
+void ForceTorqueProxy::take(const canopen::ForceTorqueSample& sample, std::uint16_t ahead,
+                            std::chrono::microseconds received_at, bool fresh) noexcept {
+  if (sample_seen_) lost_samples_ += static_cast<std::uint16_t>(ahead - 1U);
   sample_seen_ = true;
   reading_.sample = sample;
-  reading_.stamp = {.sync_counter = cycle_sync_counter(), .received_at = received_at, .fresh = true};
+  reading_.stamp = {.sync_counter = sample.sync_counter, .received_at = received_at, .fresh = fresh};
 }
 
 void ForceTorqueProxy::write_commands(std::chrono::microseconds /*now*/, can::Channel& channel) noexcept {

@@ -120,7 +120,7 @@ void JointControllerNode::detect_fault(const HardwareFault& fault, can::Channel&
   }
 }
 
-void JointControllerNode::on_sync(const SyncContext& /*sync*/, can::Channel& channel) noexcept {
+void JointControllerNode::on_sync(const SyncContext& sync, can::Channel& channel) noexcept {
   // States that end by themselves end one cycle after they began (the ramp / the reaction).
   if (drive_state_ == DriveState::quick_stop_active) {
     transition_to(canopen::apply_event(drive_state_, DriveEvent::quick_stop_complete).next);
@@ -144,14 +144,16 @@ void JointControllerNode::on_sync(const SyncContext& /*sync*/, can::Channel& cha
       }
     }
   }
-  send_feedback(channel);
+  send_feedback(sync.counter, channel);
 }
 
-void JointControllerNode::send_feedback(can::Channel& channel) noexcept {
+void JointControllerNode::send_feedback(std::uint8_t sync_counter, can::Channel& channel) noexcept {
   canopen::JointFeedback feedback{};
   feedback.statusword = canopen::statusword_for(
       drive_state_, {.following_error = following_error_latched_});
   feedback.mode_display = active_mode_;
+  // The echo is what lets the master tell this answer from a late one of an earlier SYNC.
+  feedback.sync_counter = sync_counter;
   feedback.position_rad = sample_.position_rad;
   feedback.velocity_rad_per_s = sample_.velocity_rad_per_s;
   feedback.following_error_rad = sample_.following_error_rad;

@@ -45,16 +45,17 @@ void JointControllerProxy::command_velocities(const JointArray& velocity_rad_per
 void JointControllerProxy::on_device_reset() noexcept {
   feedback_seen_ = false;
   reading_ = {};
+  reading_cycle_ = 0;
   reset_phase_ = ResetPhase::idle;
 }
 
 void JointControllerProxy::on_cycle_begin(std::chrono::microseconds /*now*/) noexcept {
-  if (reading_.stamp.fresh == false && frames_this_cycle_ == 0 && nmt_state() == canopen::NmtState::operational &&
-      feedback_seen_) {
+  if (!on_time_this_cycle_ && nmt_state() == canopen::NmtState::operational && feedback_seen_) {
     ++mutable_counters().cycles_without_data;
   }
   reading_.stamp.fresh = false;
-  frames_this_cycle_ = 0;
+  on_time_this_cycle_ = false;
+  ambiguous_this_cycle_ = false;
   commanded_this_cycle_ = false;
 }
 
@@ -69,25 +70,44 @@ void JointControllerProxy::on_process_data(const can::Frame& frame, canopen::Mes
     drop(frame, status);
     return;
   }
-  if (frames_this_cycle_ != 0) {
-    if (same_payload(frame, first_frame_of_cycle_)) {
-      ++mutable_counters().duplicate_frames;
-    } else if (frames_this_cycle_ == 1) {
-      // Which of the two answers this SYNC is unknowable (the layout has no counter): mark the
-      // reading not fresh rather than risk presenting the older one as this cycle's.
-      ++mutable_counters().ambiguous_cycles;
-      reading_.stamp.fresh = false;
-      frames_this_cycle_ = 2;
+  if (feedback.sync_counter != cycle_sync_counter()) {
+    // The answer to an earlier SYNC: never this cycle's data. Its values are still the newest
+    // the controller has if no later SYNC was answered yet (e.g. it arrived just before the
+    // on-time frame, which then replaces it).
+    note_late_process_data();
+    std::uint64_t cycle = 0;
+    if (find_sync_cycle(feedback.sync_counter, cycle) && (!feedback_seen_ || cycle > reading_cycle_)) {
+      take(feedback, drive_state, received_at, cycle, false);
     }
     return;
   }
-  frames_this_cycle_ = 1;
+  if (on_time_this_cycle_) {
+    if (same_payload(frame, first_frame_of_cycle_)) {
+      ++mutable_counters().duplicate_frames;
+    } else if (!ambiguous_this_cycle_) {
+      // Two different frames both claim this SYNC (without SYNC counters every echo is 0, so a
+      // late one beside the new one looks so): mark the reading not fresh rather than risk
+      // presenting the older one as this cycle's.
+      ++mutable_counters().ambiguous_cycles;
+      reading_.stamp.fresh = false;
+      ambiguous_this_cycle_ = true;
+    }
+    return;
+  }
+  on_time_this_cycle_ = true;
   first_frame_of_cycle_ = frame;
   note_process_data();
+  take(feedback, drive_state, received_at, cycle_number(), true);
+}
+
+void JointControllerProxy::take(const canopen::JointFeedback& feedback, DriveState drive_state,
+                                std::chrono::microseconds received_at, std::uint64_t cycle,
+                                bool fresh) noexcept {
   const DriveState previous = reading_.drive_state;
   reading_.feedback = feedback;
   reading_.drive_state = drive_state;
-  reading_.stamp = {.sync_counter = cycle_sync_counter(), .received_at = received_at, .fresh = true};
+  reading_.stamp = {.sync_counter = feedback.sync_counter, .received_at = received_at, .fresh = fresh};
+  reading_cycle_ = cycle;
   feedback_seen_ = true;
   // A drive that dropped out of operation enabled on its own (quick stop, fault) stays out until
   // the controller asks again.

@@ -37,7 +37,7 @@ void TactileNode::on_receive_pdo(const can::Frame& /*frame*/, canopen::MessageKi
   // The tactile profile defines no receive PDO; identify_message never names one for it.
 }
 
-void TactileNode::on_sync(const SyncContext& /*sync*/, can::Channel& channel) noexcept {
+void TactileNode::on_sync(const SyncContext& sync, can::Channel& channel) noexcept {
   if (cycle_in_period_ == 0) {
     TactileImage image{};
     const HardwareFault fault = hardware_->read(image);
@@ -50,6 +50,8 @@ void TactileNode::on_sync(const SyncContext& /*sync*/, can::Channel& channel) no
       signal_event(canopen::emcy_code::tactile_scan_overrun, {canopen::kEmcyWholeDevice, 0, 0, 0, 0}, channel);
     }
     scan_.scan_counter = next_scan_counter_++;
+    // Frame 4 carries it 4 SYNCs later: the master learns the scan's age from it.
+    scan_.sync_counter = sync.counter;
     scan_.taxels = image.taxels;
     scan_.status = {.taxel_fault = fault.emcy_code == canopen::emcy_code::tactile_taxel_fault,
                     .scan_overrun = image.scan_overrun};

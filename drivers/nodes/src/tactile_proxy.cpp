@@ -9,7 +9,17 @@ TactileProxy::TactileProxy(const ProxyConfig& config, canopen::TactileScanSchedu
 
 void TactileProxy::on_device_reset() noexcept {
   assembler_ = {};
+  scan_seen_ = false;  // the device's scan counter restarts at 0
   cycles_since_scan_start_ = 0;
+}
+
+bool TactileProxy::completed_on_time(std::uint8_t scan_sync_counter) const noexcept {
+  // Without SYNC counters the echo is 0 and dates nothing: completing in this cycle is all
+  // there is to go by.
+  if (cycle_sync_counter() == 0) return scan_sync_counter == 0;
+  std::uint64_t cycle = 0;
+  return find_sync_cycle(scan_sync_counter, cycle) &&
+         cycle_number() - cycle == canopen::kTactileFramesPerScan - 1;
 }
 
 void TactileProxy::on_cycle_begin(std::chrono::microseconds /*now*/) noexcept {
@@ -38,13 +48,25 @@ void TactileProxy::on_process_data(const can::Frame& frame, canopen::MessageKind
       cycles_since_scan_start_ = 0;
       note_process_data();
       return;
-    case TactileAssemblyStatus::scan_complete:
-      note_process_data();
+    case TactileAssemblyStatus::scan_complete: {
+      const canopen::TactileScan& scan = assembler_.completed_scan();
+      const bool on_time = completed_on_time(scan.sync_counter);
+      if (on_time) {
+        note_process_data();
+      } else {
+        note_late_process_data();
+      }
       ++scans_completed_;
-      reading_.scan = assembler_.completed_scan();
-      reading_.stamp = {.sync_counter = cycle_sync_counter(), .received_at = received_at, .fresh = true};
       cycles_since_scan_start_ = 0;
+      // Modulo 256, ahead by less than half the range is newer. A late scan older than the
+      // reading (possible only with frames reordered across scans) must not replace it.
+      const auto ahead = static_cast<std::uint8_t>(scan.scan_counter - reading_.scan.scan_counter);
+      if (!on_time && scan_seen_ && (ahead == 0 || ahead >= 0x80U)) return;
+      scan_seen_ = true;
+      reading_.scan = scan;
+      reading_.stamp = {.sync_counter = scan.sync_counter, .received_at = received_at, .fresh = on_time};
       return;
+    }
     default:
       if (!was_in_progress) cycles_since_scan_start_ = 0;
       note_process_data();

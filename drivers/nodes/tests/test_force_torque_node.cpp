@@ -1,5 +1,5 @@
 // The force/torque node: sample scaling and counter, saturation clamping, tare and its refusal
-// while saturated, sensor fault.
+// while saturated, sensor fault, the SYNC counter echo.
 
 #include <gtest/gtest.h>
 
@@ -116,6 +116,21 @@ TEST_F(ForceTorqueNodeTest, TareCommandWithWrongLength_PdoLengthErrorEvent) {
   ASSERT_EQ(out.size(), 1U);
   EXPECT_EQ(NodeBench::emcy(out[0]).error_code, canopen::emcy_code::pdo_length_error);
   EXPECT_EQ(node.counters().malformed_frames, 1U);
+}
+
+TEST_F(ForceTorqueNodeTest, Sample_EchoesTheCounterOfItsSyncInByte16) {
+  // docs/handrig.dbc FtSample SyncCounter 128|8 in a 20-byte frame, reserved bytes 17..19 zero.
+  for (const std::uint8_t counter : {std::uint8_t{5}, std::uint8_t{6}, std::uint8_t{0}, std::uint8_t{240}}) {
+    std::vector<can::Frame> out;
+    (void)sample_at(counter, &out);
+    const auto frames = NodeBench::with_id(out, 0x1A0);
+    ASSERT_EQ(frames.size(), 1U);
+    ASSERT_EQ(frames[0].len, 20);
+    EXPECT_EQ(frames[0].data[16], counter);
+    EXPECT_EQ(frames[0].data[17], 0);
+    EXPECT_EQ(frames[0].data[18], 0);
+    EXPECT_EQ(frames[0].data[19], 0);
+  }
 }
 
 }  // namespace

@@ -85,7 +85,12 @@ TEST(HandLockstep, CyclicExchange_ValuesRoundTripWithDocumentedScaling) {
   EXPECT_DOUBLE_EQ(ft.sample.torque_n_m[0], 0.01235);
   EXPECT_DOUBLE_EQ(ft.sample.torque_n_m[2], -0.3);
   EXPECT_EQ(ft.sample.sample_counter, 5);  // samples 0..5 in SYNCs 1..6
+  EXPECT_EQ(ft.sample.sync_counter, 6);
   EXPECT_EQ(hand.ft_proxies[1]->lost_samples(), 0U);
+  // In lockstep every TPDO answers the SYNC of its cycle.
+  EXPECT_EQ(joint.feedback.sync_counter, 6);
+  EXPECT_EQ(hand.joint_proxies[1]->counters().late_frames, 0U);
+  EXPECT_EQ(hand.ft_proxies[1]->counters().late_frames, 0U);
 }
 
 TEST(HandLockstep, CyclicVelocityMode_SetPointsReachTheHardware) {
@@ -119,7 +124,10 @@ TEST(HandLockstep, TactileScan_ArrivesWholeAfterFiveCycles) {
   const TactileReading& tactile = hand.tactile_proxies[0]->reading();
   ASSERT_EQ(hand.tactile_proxies[0]->scans_completed(), 1U);
   EXPECT_TRUE(tactile.stamp.fresh);
-  EXPECT_EQ(tactile.stamp.sync_counter, 5);
+  // The stamp is the SYNC the scan was read at (frame 4 echoes it), 4 cycles before this one.
+  EXPECT_EQ(tactile.stamp.sync_counter, 1);
+  EXPECT_EQ(tactile.scan.sync_counter, 1);
+  EXPECT_EQ(hand.tactile_proxies[0]->sync_age_cycles(tactile.stamp.sync_counter), 4U);
   EXPECT_EQ(tactile.scan.scan_counter, 0);
   EXPECT_EQ(tactile.scan.taxels[0], 0);
   EXPECT_EQ(tactile.scan.taxels[85], 255);   // 85 * 3

@@ -1,5 +1,5 @@
 // The joint controller node: CiA 402 transitions driven by RPDO controlwords applied at the next
-// SYNC, power stage, RPDO watchdog, following error window, fault reset.
+// SYNC, power stage, RPDO watchdog, following error window, fault reset, the SYNC counter echo.
 
 #include <gtest/gtest.h>
 
@@ -134,6 +134,18 @@ TEST_F(JointNodeTest, LeavingNmtOperational_StopsAFollowingDrive) {
   EXPECT_EQ(node.drive_state(), DriveState::switch_on_disabled);
   EXPECT_FALSE(joints.energised);
   EXPECT_EQ(joints.quick_stops, 1);
+}
+
+TEST_F(JointNodeTest, Feedback_EchoesTheCounterOfTheSyncItAnswersInByte3) {
+  // docs/handrig.dbc JointFeedback SyncCounter 24|8: byte 3 is the counter of the SYNC handled,
+  // across the wrap 240 -> 1, and 0 after a SYNC without counter (0 bytes).
+  for (const std::uint8_t counter : {std::uint8_t{1}, std::uint8_t{2}, std::uint8_t{239}, std::uint8_t{240},
+                                     std::uint8_t{1}, std::uint8_t{0}, std::uint8_t{2}}) {
+    const auto feedback = NodeBench::with_id(bench.exchange(node, {NodeBench::sync(counter)}), 0x190);
+    ASSERT_EQ(feedback.size(), 1U) << "SYNC " << int{counter};
+    ASSERT_EQ(feedback[0].len, 64);
+    EXPECT_EQ(feedback[0].data[3], counter);
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The tactile node's scan schedule: a scan read at SYNCs 1, 11, 21, ... of operation, frame i
-// sent after the i-th SYNC from there, scan counter +1 per scan; overrun as an event EMCY.
+// sent after the i-th SYNC from there, scan counter +1 per scan, the scan SYNC's counter in frame
+// 4; overrun as an event EMCY.
 
 #include <gtest/gtest.h>
 
@@ -55,6 +56,21 @@ TEST(TactileNodeConfig, PeriodBelowFiveCycles_ThrowsAtSetUp) {
   ScriptedTactile array;
   EXPECT_THROW((TactileNode{{.node = {.node = canopen::NodeId{0x30}}, .schedule = {.period_sync_cycles = 4}}, array}),
                std::invalid_argument);
+}
+
+TEST_F(TactileNodeTest, LastFrame_CarriesTheCounterOfTheScanSync) {
+  // docs/handrig.dbc Tactile SyncCounter m4 96|8: frame 4 (16 bytes) goes out after SYNC k + 4
+  // and carries k, the SYNC the scan was read at; here k = 37 and, for the next scan, 47.
+  for (std::uint8_t sync = 37; sync <= 51; ++sync) {
+    const auto frames = NodeBench::with_id(bench.exchange(node, {NodeBench::sync(sync)}), 0x1B2);
+    if (sync != 41 && sync != 51) continue;
+    ASSERT_EQ(frames.size(), 1U) << "SYNC " << int{sync};
+    ASSERT_EQ(frames[0].len, 16);
+    EXPECT_EQ(frames[0].data[0], 4);
+    EXPECT_EQ(frames[0].data[12], sync - 4);
+    EXPECT_EQ(frames[0].data[13], 0);
+    EXPECT_EQ(frames[0].data[15], 0);
+  }
 }
 
 }  // namespace

@@ -11,7 +11,8 @@
 //   TPDO1 (0x180 + node, drive -> master), 64 bytes: JointFeedback
 //     0..1  statusword       u16
 //     2     mode display      i8  (0 = none yet, 8, 9)
-//     3     reserved, 0
+//     3     sync counter      u8  the counter of the SYNC the feedback was sampled at (1..240,
+//                                 0 for a SYNC without counter)
 //     4..27  6 x actual position   i32  1 urad/count
 //     28..51 6 x actual velocity   i32  1 urad/s per count
 //     52..63 6 x following error   i16  10 urad/count
@@ -26,6 +27,7 @@
 #include "handrig/can/frame.hpp"
 #include "handrig/canopen/codec_status.hpp"
 #include "handrig/canopen/ids.hpp"
+#include "handrig/canopen/sync.hpp"
 
 namespace handrig::canopen {
 
@@ -63,6 +65,9 @@ struct JointCommand {
 struct JointFeedback {
   std::uint16_t statusword{0};
   OperationMode mode_display{OperationMode::none};
+  /// Echo of the SYNC this feedback was sampled at: its CiA 301 counter (1..240), 0 if that SYNC
+  /// had no counter. Lets the master tell a late frame from the answer to the current SYNC.
+  std::uint8_t sync_counter{0};
   /// Actual joint positions [rad], |q| <= 10 rad.
   std::array<double, kJointsPerFinger> position_rad{};
   /// Actual joint velocities [rad/s], |qd| <= 20 rad/s.
@@ -80,6 +85,7 @@ struct JointFeedback {
 [[nodiscard]] CodecStatus decode_joint_command(const can::Frame& frame, NodeId node,
                                                JointCommand& command) noexcept;
 
+/// value_out_of_range also for a sync_counter above 240 (no SYNC carries one).
 [[nodiscard]] CodecStatus encode_joint_feedback(NodeId node, const JointFeedback& feedback,
                                                 can::Frame& frame) noexcept;
 [[nodiscard]] CodecStatus decode_joint_feedback(const can::Frame& frame, NodeId node,

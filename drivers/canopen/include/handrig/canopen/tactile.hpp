@@ -6,8 +6,13 @@
 //   byte 0      frame index  u8  0..4
 //   byte 1      scan counter u8  +1 per scan, wraps 255 -> 0; equal in all frames of a scan
 //   frames 0..3: bytes 2..63 = taxels 62*i .. 62*i+61        (length 64)
-//   frame 4:     bytes 2..9  = taxels 248..255, bytes 10..11 = status u16   (length 12)
-//                status bit 0 taxel fault, bit 1 scan overrun (the previous scan was dropped)
+//   frame 4:     bytes 2..9  = taxels 248..255, bytes 10..11 = status u16,
+//                byte 12 = sync counter u8, bytes 13..15 reserved 0          (length 16)
+//                status bit 0 taxel fault, bit 1 scan overrun (the previous scan was dropped);
+//                sync counter: the counter of the SYNC the scan was sampled at (1..240, 0 for
+//                a SYNC without counter). Frame 4 goes out 4 SYNCs after that one, so this is
+//                what tells the master how old the scan is; frames 0..3 need no copy of it, the
+//                scan counter keeps them apart from other scans.
 //
 // Taxel k is row k / 16, column k % 16 (row-major; row 0 distal, column 0 on the finger's
 // radial side), 1 count = kTactilePressureKpaPerCount. A scan starts on every N-th SYNC
@@ -20,6 +25,7 @@
 #include "handrig/can/frame.hpp"
 #include "handrig/canopen/codec_status.hpp"
 #include "handrig/canopen/ids.hpp"
+#include "handrig/canopen/sync.hpp"
 
 namespace handrig::canopen {
 
@@ -30,7 +36,7 @@ inline constexpr std::size_t kTactileFramesPerScan = 5;
 inline constexpr std::size_t kTaxelsPerFullFrame = 62;
 inline constexpr std::size_t kTaxelsInLastFrame = kTaxelsPerScan - 4 * kTaxelsPerFullFrame;  // 8
 inline constexpr std::uint8_t kTactileFullFrameLength = 64;
-inline constexpr std::uint8_t kTactileLastFrameLength = 12;
+inline constexpr std::uint8_t kTactileLastFrameLength = 16;
 /// Pressure per taxel count [kPa/count]; 255 counts = 102 kPa.
 inline constexpr double kTactilePressureKpaPerCount = 0.4;
 
@@ -46,6 +52,8 @@ struct TactileScan {
   /// Raw taxel counts, row-major (index 16 * row + column); see kTactilePressureKpaPerCount.
   std::array<std::uint8_t, kTaxelsPerScan> taxels{};
   TactileStatus status{};
+  /// The counter of the SYNC the scan was sampled at (1..240; 0 if that SYNC had none).
+  std::uint8_t sync_counter{0};
 };
 
 /// The contents of one decoded frame of a scan.
@@ -57,6 +65,8 @@ struct TactileFramePayload {
   std::uint8_t taxel_count{0};
   /// Carried by frame 4 only; all false in frames 0..3.
   TactileStatus status{};
+  /// The sampling SYNC's counter; carried by frame 4 only, 0 in frames 0..3.
+  std::uint8_t sync_counter{0};
 };
 
 /// How often the device scans: every period_sync_cycles-th SYNC (default 10: 100 Hz at 1 kHz).
@@ -64,12 +74,13 @@ struct TactileScanSchedule {
   std::uint16_t period_sync_cycles{10};
 };
 
-/// Encodes frame `frame_index` (0..4) of a scan; bad_frame_index outside that range.
+/// Encodes frame `frame_index` (0..4) of a scan; bad_frame_index outside that range,
+/// value_out_of_range for frame 4 of a scan whose sync_counter is above 240.
 [[nodiscard]] CodecStatus encode_tactile_frame(NodeId node, const TactileScan& scan,
                                                std::size_t frame_index,
                                                can::Frame& frame) noexcept;
 /// Decodes one frame; bad_frame_index for an index above 4, wrong_length for a length not
-/// matching its index.
+/// matching its index, value_out_of_range for a sync counter above 240 in frame 4.
 [[nodiscard]] CodecStatus decode_tactile_frame(const can::Frame& frame, NodeId node,
                                                TactileFramePayload& payload) noexcept;
 

@@ -4,13 +4,17 @@
 // of its node (handle), told when a cycle starts (begin_cycle: the master sent SYNC) and asked
 // for its receive PDOs (write_commands); BusMaster does all three for a set of proxies.
 //
-// Every reading carries the SYNC counter and receive time it belongs to and a `fresh` flag that
-// is true only in the cycle it was received in; a frame that does not decode is counted, reported
-// to the DiagnosticSink and dropped, so an old value is never presented as a new one.
-// After construction nothing allocates; nothing throws in the cycle.
+// Every reading carries the counter of the SYNC it was sampled at (the device echoes it in its
+// TPDO), its receive time and a `fresh` flag that is true only for the answer to the current
+// cycle's SYNC: a frame echoing an older SYNC is late (counted, never fresh), and a frame that
+// does not decode is counted, reported to the DiagnosticSink and dropped, so an old value is
+// never presented as a new one. After construction nothing allocates; nothing throws in the cycle.
 
+#include <array>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 
 #include "handrig/can/channel.hpp"
 #include "handrig/canopen/codec_status.hpp"
@@ -68,15 +72,27 @@ struct ProxyConfig {
 };
 
 struct ProxyCounters {
-  std::uint64_t frames_accepted{0};     ///< decoded and used
+  /// Decoded and used: heartbeats, EMCY, and process data answering the current cycle's SYNC
+  /// (late process data is counted in late_frames instead).
+  std::uint64_t frames_accepted{0};
   std::uint64_t malformed_frames{0};    ///< wrong length / format / value out of range: dropped
   std::uint64_t unknown_frames{0};      ///< an id of this node its profile does not define: dropped
   std::uint64_t duplicate_frames{0};    ///< the same process data twice in one cycle: second ignored
-  /// Two different process data frames in one cycle (e.g. a delayed one beside the new one):
-  /// which belongs to this SYNC cannot be told, so the cycle's reading is marked not fresh.
+  /// Process data echoing another SYNC counter than the current cycle's: the answer to an earlier
+  /// SYNC, delivered late. Never fresh; its values are kept only if newer than the reading's.
+  /// (Tactile: counted per scan whose completing frame came after frame 4's cycle.)
+  std::uint64_t late_frames{0};
+  /// Two different process data frames in one cycle that both echo its SYNC counter, so that which
+  /// one answers this SYNC cannot be told: the cycle's reading is marked not fresh. Without SYNC
+  /// counters (every echo 0) this is the case of a late frame beside the new one; with them only
+  /// a faulty sender or a corrupted frame gets here.
   std::uint64_t ambiguous_cycles{0};
-  std::uint64_t stale_frames{0};        ///< older than the last one accepted (F/T sample counter)
-  std::uint64_t cycles_without_data{0}; ///< operational cycles that ended without process data
+  /// Echoing the current SYNC but with an F/T sample counter behind the reading's (a sensor that
+  /// restarted unseen, or a corrupted counter): dropped.
+  std::uint64_t stale_frames{0};
+  /// Operational cycles that ended with no process data answering their SYNC (nothing, or only
+  /// late frames).
+  std::uint64_t cycles_without_data{0};
   std::uint64_t emergencies{0};         ///< EMCY received (faults and events)
   std::uint64_t heartbeat_timeouts{0};
   std::uint64_t boot_ups{0};
@@ -84,11 +100,14 @@ struct ProxyCounters {
 
 /// The time base of a reading.
 struct ReadingStamp {
-  /// The counter of the SYNC the reading answers (the last SYNC before its reception), 0 if the
-  /// SYNC had none or nothing was received yet.
+  /// The counter of the SYNC the reading was sampled at, as the device echoed it (a tactile scan:
+  /// the SYNC it was read at, 4 cycles before it completed); 0 if that SYNC had none or nothing
+  /// was received yet.
   std::uint8_t sync_counter{0};
   std::chrono::microseconds received_at{0};
-  /// Received in the current cycle (since the last begin_cycle) and unambiguous.
+  /// Received in the current cycle (since the last begin_cycle) as the unambiguous answer to its
+  /// SYNC: the echoed counter equals the current SYNC's (a tactile scan: the scan completed in the
+  /// cycle its frame 4 is due).
   bool fresh{false};
 };
 
@@ -128,6 +147,13 @@ class DeviceProxy {
   [[nodiscard]] const canopen::EmergencyMessage& last_emergency() const noexcept { return last_emergency_; }
   [[nodiscard]] const ProxyCounters& counters() const noexcept { return counters_; }
 
+  /// How many cycles ago the SYNC with `sync_counter` began (0: the current cycle's), found among
+  /// the last kSyncHistoryLength SYNCs; empty for counter 0 or a counter none of them had. With
+  /// counters repeating every N SYNCs (overflow value) the most recent one is meant, so an age is
+  /// unambiguous only below N. E.g. the age of a reading's stamp.sync_counter.
+  [[nodiscard]] std::optional<std::uint32_t> sync_age_cycles(std::uint8_t sync_counter) const noexcept;
+  static constexpr std::size_t kSyncHistoryLength = 32;
+
  protected:
   /// A transmit PDO of this device (identified as `kind`): decode it, or call drop().
   virtual void on_process_data(const can::Frame& frame, canopen::MessageKind kind,
@@ -140,9 +166,17 @@ class DeviceProxy {
   [[nodiscard]] virtual bool application_fault() const noexcept { return false; }
 
   void drop(const can::Frame& frame, canopen::CodecStatus reason) noexcept;
-  /// Process data was accepted: the device is operational (PDOs flow only there).
+  /// Process data answering the current SYNC was accepted: the device is operational (PDOs flow
+  /// only there).
   void note_process_data() noexcept;
+  /// Process data of an earlier SYNC arrived: counted late; it still shows the device operational.
+  void note_late_process_data() noexcept;
   [[nodiscard]] std::uint8_t cycle_sync_counter() const noexcept { return cycle_sync_counter_; }
+  /// begin_cycle calls so far: the number of the current cycle (0 before the first).
+  [[nodiscard]] std::uint64_t cycle_number() const noexcept { return cycles_; }
+  /// The number (as cycle_number()) of the most recent of the remembered cycles whose SYNC had
+  /// `sync_counter`; false for counter 0 or if none had it.
+  [[nodiscard]] bool find_sync_cycle(std::uint8_t sync_counter, std::uint64_t& cycle) const noexcept;
   [[nodiscard]] bool reachable() const noexcept { return seen_ && !lost_; }
   [[nodiscard]] bool operational_wanted() const noexcept { return operational_wanted_; }
   ProxyCounters& mutable_counters() noexcept { return counters_; }
@@ -163,6 +197,9 @@ class DeviceProxy {
   std::uint8_t device_error_register_{0};
   canopen::EmergencyMessage last_emergency_{};
   std::uint8_t cycle_sync_counter_{0};
+  std::uint64_t cycles_{0};
+  /// Counters of the last SYNCs; cycle c's at index c % kSyncHistoryLength.
+  std::array<std::uint8_t, kSyncHistoryLength> sync_history_{};
   ProxyCounters counters_{};
 };
 

@@ -1,8 +1,9 @@
 #pragma once
-// A fingertip force/torque sensor on the bus: DeviceNode plus TPDO1 (the wrench) on every SYNC
-// and the tare command (RPDO1). The tare offset lives here, in the node: the published wrench is
-// raw minus offset. A tare is applied at the SYNC after it was received, on that SYNC's raw
-// sample, and refused (EMCY 0xFF11, offset unchanged) if any axis of that sample is saturated.
+// A fingertip force/torque sensor on the bus: DeviceNode plus TPDO1 (the wrench, echoing the
+// counter of the SYNC it was sampled at) on every SYNC and the tare command (RPDO1). The tare
+// offset lives here, in the node: the published wrench is raw minus offset. A tare is applied at
+// the SYNC after it was received, on that SYNC's raw sample, and refused (EMCY 0xFF11, offset
+// unchanged) if any axis of that sample is saturated.
 
 #include <array>
 #include <cstdint>

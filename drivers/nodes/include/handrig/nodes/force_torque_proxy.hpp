@@ -1,6 +1,11 @@
 #pragma once
 // The controller's side of a fingertip force/torque sensor: the wrench with its time stamp,
 // the sample counter checked for lost and stale samples, and the tare command.
+//
+// Fresh is only the sample echoing the current cycle's SYNC counter. A sample echoing an earlier
+// SYNC is late (ProxyCounters::late_frames): it updates the values, with its own old stamp and
+// fresh = false, only if its sample counter is ahead of the reading's, so a late sample never
+// replaces a newer one and the on-time sample of a cycle wins whenever it arrives.
 
 #include <cstdint>
 
@@ -40,10 +45,13 @@ class ForceTorqueProxy final : public DeviceProxy {
  private:
   enum class Pending : std::uint8_t { none, tare, clear };
 
+  /// Makes `sample` the reading; `ahead` is its sample counter minus the reading's (mod 2^16).
+  void take(const canopen::ForceTorqueSample& sample, std::uint16_t ahead,
+            std::chrono::microseconds received_at, bool fresh) noexcept;
+
   ForceTorqueReading reading_{};
   bool sample_seen_{false};
-  can::Frame first_frame_of_cycle_{};
-  std::uint8_t frames_this_cycle_{0};
+  bool on_time_this_cycle_{false};  // a sample echoing this cycle's SYNC was taken
   Pending pending_{Pending::none};
   std::uint64_t lost_samples_{0};
 };

@@ -1,8 +1,9 @@
 #pragma once
 // A finger's joint controller on the bus: DeviceNode plus the CiA 402 drive state machine,
 // synchronous RPDO (the command received in cycle k is applied at SYNC k+1), TPDO1 feedback on
-// every SYNC, the RPDO watchdog (quick stop after `rpdo_timeout_cycles` SYNCs without a command
-// while operation is enabled) and the following error window.
+// every SYNC (echoing that SYNC's counter), the RPDO watchdog (quick stop after
+// `rpdo_timeout_cycles` SYNCs without a command while operation is enabled) and the following
+// error window.
 
 #include <cstdint>
 
@@ -45,7 +46,8 @@ class JointControllerNode final : public DeviceNode {
   void run_command(canopen::DriveCommand command, can::Channel& channel) noexcept;
   void transition_to(canopen::DriveState next) noexcept;
   void detect_fault(const HardwareFault& fault, can::Channel& channel) noexcept;
-  void send_feedback(can::Channel& channel) noexcept;
+  /// `sync_counter`: the counter of the SYNC being handled (0: it had none), echoed in byte 3.
+  void send_feedback(std::uint8_t sync_counter, can::Channel& channel) noexcept;
 
   JointControllerNodeConfig config_{};
   JointHardware* hardware_{nullptr};

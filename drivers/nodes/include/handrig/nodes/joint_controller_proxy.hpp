@@ -7,6 +7,12 @@
 // (command_positions / command_velocities): a stalled control law then trips the drive's RPDO
 // watchdog, which is the point of it. A drive that leaves operation enabled by itself (quick
 // stop, fault) is not re-enabled behind the controller's back: enable() must be called again.
+//
+// The feedback echoes the counter of the SYNC it was sampled at. Only the feedback echoing the
+// current cycle's SYNC is fresh; one echoing an earlier SYNC is late (ProxyCounters::late_frames)
+// and, if still newer than the reading, updates its values with its own old stamp and
+// fresh = false. So a late frame and the on-time one in the same cycle are told apart, and the
+// on-time one wins whichever comes first.
 
 #include <array>
 #include <cstdint>
@@ -61,10 +67,16 @@ class JointControllerProxy final : public DeviceProxy {
  private:
   enum class ResetPhase : std::uint8_t { idle, send_low, send_high };
 
+  /// Makes `feedback` the reading, sampled in cycle `cycle` (cycle_number() numbering).
+  void take(const canopen::JointFeedback& feedback, canopen::DriveState drive_state,
+            std::chrono::microseconds received_at, std::uint64_t cycle, bool fresh) noexcept;
+
   JointReading reading_{};
   bool feedback_seen_{false};
+  std::uint64_t reading_cycle_{0};  // the cycle whose SYNC the reading answers
   can::Frame first_frame_of_cycle_{};
-  std::uint8_t frames_this_cycle_{0};
+  bool on_time_this_cycle_{false};  // a frame echoing this cycle's SYNC was taken
+  bool ambiguous_this_cycle_{false};
   bool enable_wanted_{false};
   bool disable_wanted_{false};
   ResetPhase reset_phase_{ResetPhase::idle};

@@ -1,7 +1,8 @@
 #pragma once
 // A fingertip tactile array on the bus: DeviceNode plus the scan schedule of docs/protocol.md:
 // a scan is read at every N-th SYNC processed in operational (the first one included) and its
-// frame i (0..4) is sent after the i-th SYNC from there, one frame per cycle.
+// frame i (0..4) is sent after the i-th SYNC from there, one frame per cycle. Frame 4 carries the
+// counter of the SYNC the scan was read at.
 
 #include <cstdint>
 

@@ -2,6 +2,14 @@
 // The controller's side of a fingertip tactile array: scans reassembled from their 5 frames
 // (TactileScanAssembler), only ever whole. A scan still incomplete `period_sync_cycles` cycles
 // after its first frame is dropped and counted (its period is over: the next scan is due).
+//
+// How old a scan is: it is read at SYNC k (frame 4 echoes k's counter, which the reading's stamp
+// carries) and completes with frame 4 in cycle k + 4, the one cycle in which it is fresh. It
+// stays the newest scan until the next one completes in cycle k + P + 4 (P =
+// period_sync_cycles), so the newest scan is 4 to P + 3 cycles old: 4..13 ms at the default
+// P = 10 and 1 kHz; sync_age_cycles(reading().stamp.sync_counter) tells the age now. A scan that
+// completes later than k + 4 (a frame was delayed) is late (ProxyCounters::late_frames): kept if
+// newer than the reading, never fresh.
 
 #include <cstdint>
 
@@ -13,7 +21,9 @@ namespace handrig::nodes {
 struct TactileReading {
   /// The last complete scan: raw taxel counts (kTactilePressureKpaPerCount kPa each).
   canopen::TactileScan scan{};
-  /// SYNC counter and time of the frame that completed the scan; fresh in that cycle only.
+  /// The counter of the SYNC the scan was read at (scan.sync_counter), the receive time of the
+  /// frame that completed it; fresh only in the cycle it completed in, if that is the cycle its
+  /// frame 4 is due (4 after the scan's SYNC).
   ReadingStamp stamp{};
 };
 
@@ -35,9 +45,14 @@ class TactileProxy final : public DeviceProxy {
   void on_device_reset() noexcept override;
 
  private:
+  /// The scan read at the SYNC with `scan_sync_counter` completes in the cycle its frame 4 is
+  /// due (4 after that SYNC).
+  [[nodiscard]] bool completed_on_time(std::uint8_t scan_sync_counter) const noexcept;
+
   canopen::TactileScanSchedule schedule_{};
   canopen::TactileScanAssembler assembler_{};
   TactileReading reading_{};
+  bool scan_seen_{false};
   std::uint32_t cycles_since_scan_start_{0};
   std::uint64_t scans_completed_{0};
   std::uint64_t scans_incomplete_{0};
