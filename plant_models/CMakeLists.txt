@@ -4,8 +4,14 @@
 #   contact/     handrig::contact_world object, kinematic fingertips and contact in ODE
 #   sensors/     handrig::plant_sensors F/T sensor and 16x16 tactile array models (Eigen only)
 #   hand/        handrig::hand_plant   the three-fingered hand: owns one world, steps it per SYNC
+#   emulator/    handrig::hand_emulator the device nodes of drivers/nodes bound to one HandPlant
+#                (built only with drivers/, which it links)
 # ODE and SUNDIALS are linked PRIVATE and appear in no public header: nothing outside the .cpp
-# files of contact/ and servo/ can include them. The plant models know no controller and no CAN.
-foreach(part servo contact sensors hand)
+# files of contact/ and servo/ can include them. The plant models know no controller, and none but
+# emulator/ (whose job is to put the plant on the bus) knows CAN.
+foreach(part servo contact sensors hand emulator)
+  if(part STREQUAL "emulator" AND NOT HANDRIG_WITH_DRIVERS)
+    continue()
+  endif()
   add_subdirectory(${part})
 endforeach()

@@ -46,3 +46,18 @@ target_link_libraries(vcan_bench PRIVATE handrig::can handrig::build_options)
 add_custom_target(run_vcan_bench
   COMMAND ${HANDRIG_VCAN_RUNNER} --workdir ${CMAKE_CURRENT_BINARY_DIR} -- $<TARGET_FILE:vcan_bench>
   DEPENDS vcan_bench USES_TERMINAL)
+
+# `rig emulate` (plant_models/emulator, rig/emulate) as its own process, this test as the
+# controller, in lockstep over the real bus; it also prints the SYNC rate. The rate over more
+# SYNCs (not a test):  cmake --build <build> --target run_vcan_emulator_bench
+if(TARGET rig AND TARGET handrig::hand_emulator)
+  handrig_add_vcan_test(vcan_emulator_test SOURCES vcan_emulator_test.cpp TIMEOUT 600)
+  target_link_libraries(vcan_emulator_test PRIVATE handrig::nodes handrig::hand_description)
+  target_include_directories(vcan_emulator_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../drivers/nodes/tests)
+  target_compile_definitions(vcan_emulator_test PRIVATE HANDRIG_RIG_EXE="$<TARGET_FILE:rig>")
+  add_dependencies(vcan_emulator_test rig)
+  add_custom_target(run_vcan_emulator_bench
+    COMMAND ${CMAKE_COMMAND} -E env HANDRIG_TEST_EMULATOR_CYCLES=5000
+            ${HANDRIG_VCAN_RUNNER} --workdir ${CMAKE_CURRENT_BINARY_DIR} -- $<TARGET_FILE:vcan_emulator_test>
+    DEPENDS vcan_emulator_test rig USES_TERMINAL)
+endif()

@@ -6,3 +6,5 @@ add_executable(rig
   run_command.cpp
   report_command.cpp)
 target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::build_options)
+# `rig emulate` (rig/emulate/).
+target_link_libraries(rig PRIVATE handrig::rig_emulate)

@@ -1,0 +1,229 @@
+#pragma once
+// The emulated hand on the bus: one HandPlant shared by the 9 device nodes of drivers/nodes
+// (joint controller 0x10+f, F/T sensor 0x20+f, tactile array 0x30+f for finger f), each bound to
+// the plant through its hardware interface (plant_bindings.hpp), behind frame-level fault
+// decorators (fault_channel.hpp), on one channel or one channel per finger.
+//
+// The cycle (docs/emulator.md "The cycle"). When SYNC k arrives:
+//   1. (lockstep) the plant advances one step (config.plant.sync_period_s) with the commands in
+//      force, i.e. those the drives applied at SYNC k-1; (real time) the latest state of the
+//      plant's own clock is taken instead;
+//   2. the fault schedule moves on to cycle k (faults starting or ending now are logged);
+//   3. late frames due at k and babble frames go out;
+//   4. the nodes handle SYNC k: each drive applies the RPDO received since SYNC k-1 (it becomes
+//      the command of the next step), then every node samples the state of step k and sends its
+//      TPDOs.
+// A RPDO is buffered by its node when it arrives and applied only at the next SYNC, and the plant
+// sees commands only at SYNC, so the bus log of a lockstep run is a function of the controller's
+// frames alone: two runs with the same inputs give the same bytes.
+//
+// Time: the caller passes `now` (any monotonic time) into every call, as to the nodes. In
+// lockstep a runner derives it from the SYNC count, so nothing depends on the wall clock.
+// Set-up throws std::invalid_argument / std::runtime_error naming what is wrong; after it
+// handle()/step()/poll() allocate nothing and never throw.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <span>
+#include <thread>
+#include <vector>
+
+#include "handrig/can/channel.hpp"
+#include "handrig/emulator/event_log.hpp"
+#include "handrig/emulator/fault_channel.hpp"
+#include "handrig/emulator/faults.hpp"
+#include "handrig/emulator/plant_bindings.hpp"
+#include "handrig/nodes/force_torque_node.hpp"
+#include "handrig/nodes/joint_controller_node.hpp"
+#include "handrig/nodes/tactile_node.hpp"
+#include "handrig/plant/hand_plant.hpp"
+
+namespace handrig::emulator {
+
+enum class TimeMode : std::uint8_t {
+  lockstep,   ///< the plant advances exactly one step per SYNC
+  real_time,  ///< the plant follows the monotonic clock at the SYNC period on its own thread
+};
+
+enum class ChannelLayout : std::uint8_t {
+  one_bus,         ///< all 9 devices on one channel
+  bus_per_finger,  ///< finger f's three devices on channel f
+};
+
+/// The object and the fingers at power-on.
+struct InitialState {
+  /// Centre of the sphere in W [m], at rest. Radius and mass are plant.world's.
+  kin::Vec3 object_position_m{0.0, 0.0, 0.56};
+  /// Contact site of each finger on the sphere; default the paper's equator grasp (longitudes
+  /// equal to the fingers' base angles).
+  std::array<hand::ContactSite, plant::kFingers> sites{
+      hand::ContactSite{2.0 * std::numbers::pi / 3.0, 0.0}, hand::ContactSite{0.0, 0.0},
+      hand::ContactSite{-2.0 * std::numbers::pi / 3.0, 0.0}};
+  /// How far each fingertip is commanded into the sphere [m] (0.5 mm: 15 N of contact spring).
+  double depth_m{0.5e-3};
+  /// Use these joint positions [rad] instead of solving the grasp from the sites.
+  bool use_joint_positions{false};
+  std::array<plant::FingerJoints, plant::kFingers> joint_positions_rad{};
+};
+
+/// Bus-side settings of the 9 nodes (docs/protocol.md gives their meaning).
+struct EmulatorNodeSettings {
+  std::chrono::microseconds heartbeat_period{std::chrono::milliseconds{100}};
+  std::chrono::microseconds master_heartbeat_timeout{std::chrono::milliseconds{150}};
+  std::uint8_t sync_counter_overflow{canopen::kMaxSyncCounterOverflow};
+  std::uint8_t rpdo_timeout_cycles{3};
+  double following_error_window_rad{0.05};
+  std::uint16_t tactile_period_sync_cycles{10};
+};
+
+struct EmulatorConfig {
+  /// The plant; its sync_period_s is the SYNC period of both time modes.
+  plant::HandPlantConfig plant{};
+  InitialState initial{};
+  EmulatorNodeSettings nodes{};
+  ChannelLayout layout{ChannelLayout::one_bus};
+  TimeMode time_mode{TimeMode::lockstep};
+  /// Seed of the frame-fault generators (channel c uses seed + c).
+  std::uint64_t fault_seed{1};
+  /// The fault schedule (at most kMaxFaults).
+  std::vector<FaultSpec> faults{};
+  /// Frames a late fault can hold per channel.
+  std::size_t held_frames_per_channel{256};
+};
+
+struct EmulatorCounters {
+  std::uint64_t cycles{0};          ///< SYNCs that started a cycle (plant steps in lockstep)
+  std::uint64_t plant_errors{0};    ///< HandPlant::step failures
+  std::uint64_t faults_started{0};
+  std::uint64_t faults_ended{0};
+  std::uint64_t faults_rejected{0};
+  std::uint64_t frames_handled{0};  ///< frames received from the channels
+  std::uint64_t overruns{0};        ///< real time: steps that ended after their next deadline
+  std::uint64_t real_time_steps{0};
+  std::int64_t worst_late_us{0};    ///< real time: the largest overrun
+};
+
+class HandEmulator {
+ public:
+  /// `channels` (not owned, must outlive this): 1 for one_bus, 3 for bus_per_finger. `events`
+  /// (not owned, may be null) receives fault start/end and overruns.
+  HandEmulator(const EmulatorConfig& config, std::span<can::Channel* const> channels, EventSink* events = nullptr);
+  ~HandEmulator();
+  HandEmulator(const HandEmulator&) = delete;
+  HandEmulator& operator=(const HandEmulator&) = delete;
+
+  /// Handles every frame the channels hold now (zero-timeout receive), channel by channel, then
+  /// the time-driven work (boot-up, heartbeats). For the in-process bus.
+  void step(std::chrono::microseconds now) noexcept;
+  /// Handles one frame received on channel `channel` (for a runner that waits itself).
+  void handle(std::size_t channel, const can::Frame& frame, std::chrono::microseconds now) noexcept;
+  /// Time-driven work of every node (boot-up message, heartbeats, master heartbeat supervision).
+  void poll(std::chrono::microseconds now) noexcept;
+  /// Lockstep time for a runner: the time at which to handle `frame` from `channel`, derived from
+  /// the SYNC count alone (cycle k at k SYNC periods; a SYNC that starts cycle k is handled at
+  /// k), so that nothing on the bus depends on the wall clock.
+  [[nodiscard]] std::chrono::microseconds lockstep_time(std::size_t channel, const can::Frame& frame) const noexcept;
+  /// The SYNC period [us].
+  [[nodiscard]] std::chrono::microseconds sync_period() const noexcept;
+
+  /// Schedules a fault at run time (spec.start_cycle 0: from the next SYNC). False (and an event
+  /// fault_rejected) if it is invalid or the table is full.
+  bool inject(const FaultSpec& spec, std::chrono::microseconds now) noexcept;
+  /// Ends the device's faults (of `kind` if given). Returns how many ended.
+  std::size_t clear(DeviceRef device, const FaultKind* kind, std::chrono::microseconds now) noexcept;
+  std::size_t clear_all(std::chrono::microseconds now) noexcept;
+  /// Runs a parsed run-time command (parse_fault_command).
+  bool apply(const FaultCommand& command, std::chrono::microseconds now) noexcept;
+
+  /// Real time: starts the plant's thread (absolute deadlines on CLOCK_MONOTONIC at the SYNC
+  /// period). Throws std::logic_error in lockstep mode or if started twice.
+  void start_real_time();
+  /// Stops and joins it; also done by the destructor.
+  void stop_real_time() noexcept;
+
+  /// The plant's state the nodes sampled at the last SYNC (lockstep: after that SYNC's step).
+  [[nodiscard]] const plant::HandState& state() const noexcept { return snapshot_; }
+  [[nodiscard]] const std::array<plant::FingerJoints, plant::kFingers>& initial_joints() const noexcept {
+    return initial_joints_;
+  }
+  [[nodiscard]] EmulatorCounters counters() const noexcept;
+  [[nodiscard]] std::uint64_t cycles() const noexcept { return counters_.cycles; }
+  [[nodiscard]] const EmulatorConfig& config() const noexcept { return config_; }
+  /// The plant itself: in real time only while its thread is stopped (it steps the plant).
+  [[nodiscard]] const plant::HandPlant& plant() const noexcept { return *plant_; }
+
+  [[nodiscard]] const nodes::JointControllerNode& joint_node(std::size_t finger) const { return *joint_nodes_.at(finger); }
+  [[nodiscard]] const nodes::ForceTorqueNode& ft_node(std::size_t finger) const { return *ft_nodes_.at(finger); }
+  [[nodiscard]] const nodes::TactileNode& tactile_node(std::size_t finger) const { return *tactile_nodes_.at(finger); }
+  [[nodiscard]] const PlantJointBinding& joint_binding(std::size_t finger) const { return *joint_bindings_.at(finger); }
+  [[nodiscard]] const FaultChannel& fault_channel(std::size_t channel) const { return *fault_channels_.at(channel); }
+  [[nodiscard]] std::size_t channel_count() const noexcept { return fault_channels_.size(); }
+  /// Faults scheduled or active now.
+  [[nodiscard]] std::size_t faults_pending() const noexcept;
+  [[nodiscard]] std::size_t faults_active() const noexcept;
+
+ private:
+  enum class SlotState : std::uint8_t { empty, scheduled, active };
+  struct FaultSlot {
+    SlotState state{SlotState::empty};
+    FaultSpec spec{};
+    std::array<double, 6> captured{};  ///< stuck F/T without values: the reading at the start
+    std::array<std::uint8_t, canopen::kTaxelsPerScan> captured_image{};
+    nodes::JointArray captured_joints{};
+  };
+
+  void begin_cycle(std::chrono::microseconds now) noexcept;
+  void advance_faults(std::chrono::microseconds now) noexcept;
+  void activate(FaultSlot& slot) noexcept;
+  void apply_faults() noexcept;
+  void log(EventKind kind, std::chrono::microseconds now, const FaultSpec* spec, const char* detail = nullptr,
+           std::int64_t late_us = 0) noexcept;
+  bool schedule(const FaultSpec& spec, std::chrono::microseconds now) noexcept;
+  void publish_commands() noexcept;
+  void real_time_loop() noexcept;
+  [[nodiscard]] std::uint8_t node_of(DeviceRef device) const noexcept;
+  [[nodiscard]] std::size_t channel_of(std::size_t finger) const noexcept;
+
+  EmulatorConfig config_{};
+  EventSink* events_{nullptr};
+  std::unique_ptr<plant::HandPlant> plant_{};
+  std::array<plant::FingerJoints, plant::kFingers> initial_joints_{};
+  plant::HandState snapshot_{};
+  plant::HandCommand commands_{};
+
+  std::array<std::unique_ptr<PlantJointBinding>, plant::kFingers> joint_bindings_{};
+  std::array<std::unique_ptr<PlantForceTorqueBinding>, plant::kFingers> ft_bindings_{};
+  std::array<std::unique_ptr<PlantTactileBinding>, plant::kFingers> tactile_bindings_{};
+  std::array<std::unique_ptr<nodes::JointControllerNode>, plant::kFingers> joint_nodes_{};
+  std::array<std::unique_ptr<nodes::ForceTorqueNode>, plant::kFingers> ft_nodes_{};
+  std::array<std::unique_ptr<nodes::TactileNode>, plant::kFingers> tactile_nodes_{};
+
+  std::vector<can::Channel*> channels_{};
+  std::vector<std::unique_ptr<FaultChannel>> fault_channels_{};
+  /// Per channel, its nodes in the order they handle a frame and so answer a SYNC.
+  std::vector<std::vector<nodes::DeviceNode*>> channel_nodes_{};
+  std::vector<std::uint64_t> syncs_per_channel_{};
+
+  std::array<FaultSlot, kMaxFaults> faults_{};
+  EmulatorCounters counters_{};
+  std::uint64_t overruns_logged_{0};
+
+  // Real time: the plant's thread and what it shares with the nodes' thread.
+  std::thread plant_thread_{};
+  std::atomic<bool> running_{false};
+  mutable std::mutex shared_mutex_{};
+  plant::HandCommand shared_commands_{};  ///< guarded by shared_mutex_
+  plant::HandState published_{};          ///< guarded by shared_mutex_
+  std::atomic<std::uint64_t> rt_steps_{0};
+  std::atomic<std::uint64_t> rt_overruns_{0};
+  std::atomic<std::uint64_t> rt_plant_errors_{0};
+  std::atomic<std::int64_t> rt_last_late_us_{0};
+  std::atomic<std::int64_t> rt_worst_late_us_{0};
+};
+
+}  // namespace handrig::emulator

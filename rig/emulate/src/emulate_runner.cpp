@@ -1,0 +1,229 @@
+#include "handrig/rig/emulate_runner.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+
+#include "handrig/can/socketcan_channel.hpp"
+#include "handrig/emulator/event_log.hpp"
+#include "handrig/rig/emulate_config.hpp"
+
+namespace handrig::rig {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
+
+/// SIGINT and SIGTERM set a flag (without SA_RESTART, so a blocked poll() returns at once);
+/// the previous handlers come back when this goes out of scope.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction action{};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = 0;
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_{};
+  struct sigaction old_term_{};
+};
+
+std::chrono::microseconds steady_now() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch());
+}
+
+/// Run-time fault commands, one a line, from a descriptor read without blocking. The buffer is
+/// sized at set-up; a line longer than it is dropped with a message.
+class ControlInput {
+ public:
+  explicit ControlInput(const std::string& source) {
+    if (source.empty()) return;
+    if (source == "-") {
+      fd_ = STDIN_FILENO;
+    } else {
+      // O_RDWR on a FIFO: we count as a writer ourselves, so the FIFO never reads as ended
+      // between two writers; a plain file is read to its end once.
+      fd_ = ::open(source.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
+      if (fd_ < 0) fd_ = ::open(source.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+      if (fd_ < 0) throw std::system_error{errno, std::generic_category(), "control input " + source};
+      owned_ = true;
+    }
+  }
+  ~ControlInput() {
+    if (owned_ && fd_ >= 0) ::close(fd_);
+  }
+  ControlInput(const ControlInput&) = delete;
+  ControlInput& operator=(const ControlInput&) = delete;
+
+  [[nodiscard]] int fd() const noexcept { return fd_; }
+
+  /// Reads what is there and runs each complete line.
+  void read_and_apply(emulator::HandEmulator& emulator, std::chrono::microseconds now) {
+    const ssize_t n = ::read(fd_, buffer_.data() + used_, buffer_.size() - used_);
+    if (n == 0) {  // end of input: stop watching it
+      if (owned_) ::close(fd_);
+      fd_ = -1;
+      return;
+    }
+    if (n < 0) return;  // EAGAIN, EINTR: nothing now
+    used_ += static_cast<std::size_t>(n);
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < used_; ++i) {
+      if (buffer_[i] != '\n') continue;
+      run_line(std::string_view{buffer_.data() + start, i - start}, emulator, now);
+      start = i + 1;
+    }
+    if (start == 0 && used_ == buffer_.size()) {
+      std::fprintf(stderr, "rig emulate: control: line longer than %zu bytes dropped\n", buffer_.size());
+      used_ = 0;
+      return;
+    }
+    std::memmove(buffer_.data(), buffer_.data() + start, used_ - start);
+    used_ -= start;
+  }
+
+ private:
+  static void run_line(std::string_view line, emulator::HandEmulator& emulator, std::chrono::microseconds now) {
+    emulator::FaultCommand command{};
+    const emulator::CommandParseResult result = emulator::parse_fault_command(line, command);
+    if (!result.ok) {
+      std::fprintf(stderr, "rig emulate: control: %s: '%.*s' in '%.*s'\n", result.error,
+                   static_cast<int>(result.word.size()), result.word.data(), static_cast<int>(line.size()),
+                   line.data());
+      return;
+    }
+    if (!emulator.apply(command, now)) {
+      std::fprintf(stderr, "rig emulate: control: refused: '%.*s'\n", static_cast<int>(line.size()), line.data());
+    }
+  }
+
+  int fd_{-1};
+  bool owned_{false};
+  std::array<char, 4096> buffer_{};
+  std::size_t used_{0};
+};
+
+void print_summary(const emulator::HandEmulator& emulator) {
+  const emulator::EmulatorCounters c = emulator.counters();
+  std::fprintf(stderr,
+               "rig emulate: %llu cycles, %llu frames handled, faults started %llu ended %llu rejected %llu, "
+               "plant errors %llu",
+               static_cast<unsigned long long>(c.cycles), static_cast<unsigned long long>(c.frames_handled),
+               static_cast<unsigned long long>(c.faults_started), static_cast<unsigned long long>(c.faults_ended),
+               static_cast<unsigned long long>(c.faults_rejected), static_cast<unsigned long long>(c.plant_errors));
+  if (emulator.config().time_mode == emulator::TimeMode::real_time) {
+    std::fprintf(stderr, ", real-time steps %llu, overruns %llu (worst %lld us late)",
+                 static_cast<unsigned long long>(c.real_time_steps), static_cast<unsigned long long>(c.overruns),
+                 static_cast<long long>(c.worst_late_us));
+  }
+  std::fprintf(stderr, "\n");
+  for (std::size_t ch = 0; ch < emulator.channel_count(); ++ch) {
+    const emulator::FaultChannel& f = emulator.fault_channel(ch);
+    const can::ChannelCounters& k = f.counters();
+    std::fprintf(stderr, "rig emulate: %.*s: sent %llu received %llu given up %llu receive drops %llu\n",
+                 static_cast<int>(f.name().size()), f.name().data(), static_cast<unsigned long long>(k.frames_sent),
+                 static_cast<unsigned long long>(k.frames_received), static_cast<unsigned long long>(k.frames_given_up),
+                 static_cast<unsigned long long>(k.receive_drops));
+  }
+}
+
+}  // namespace
+
+int run_emulate(const EmulateOptions& options) {
+  EmulateConfig config = load_emulate_config(options.config);
+  if (!options.interfaces.empty()) config.interfaces = options.interfaces;
+  if (options.time_mode) config.emulator.time_mode = *options.time_mode;
+  const std::size_t wanted = config.emulator.layout == emulator::ChannelLayout::one_bus ? 1 : 3;
+  if (config.interfaces.size() != wanted) {
+    throw std::invalid_argument{"the layout needs " + std::to_string(wanted) +
+                                " interface(s) (bus.interfaces or --iface), got " +
+                                std::to_string(config.interfaces.size())};
+  }
+  const bool lockstep = config.emulator.time_mode == emulator::TimeMode::lockstep;
+
+  std::vector<std::unique_ptr<can::SocketCanChannel>> sockets;
+  std::vector<can::Channel*> channels;
+  for (const std::string& name : config.interfaces) {
+    sockets.push_back(std::make_unique<can::SocketCanChannel>(
+        name, can::SocketCanOptions{.fd = true, .receive_buffer_bytes = 1 << 20}));
+    channels.push_back(sockets.back().get());
+  }
+  std::unique_ptr<emulator::JsonLinesEventLog> events;
+  if (!options.events.empty()) events = std::make_unique<emulator::JsonLinesEventLog>(options.events);
+  emulator::HandEmulator hand{config.emulator, channels, events.get()};
+  ControlInput control{options.control};
+  const StopSignals signals;
+
+  std::string names;
+  for (const std::string& n : config.interfaces) names += (names.empty() ? "" : ",") + n;
+  std::fprintf(stderr, "rig emulate: 9 devices on %s, %s, SYNC period %lld us%s\n", names.c_str(),
+               lockstep ? "lockstep" : "real time", static_cast<long long>(hand.sync_period().count()),
+               options.cycles != 0 ? (", stopping after " + std::to_string(options.cycles) + " SYNCs").c_str() : "");
+
+  if (!lockstep) hand.start_real_time();
+  const std::chrono::microseconds t0 = lockstep ? std::chrono::microseconds{0} : steady_now();
+  auto now = [&] { return lockstep ? hand.sync_period() * static_cast<std::int64_t>(hand.cycles()) : steady_now() - t0; };
+  hand.poll(now());  // the boot-up messages
+
+  std::vector<pollfd> fds(sockets.size() + 1);
+  bool done = false;
+  while (!done && g_stop_signal == 0) {
+    for (std::size_t c = 0; c < sockets.size(); ++c) fds[c] = {.fd = sockets[c]->native_handle(), .events = POLLIN, .revents = 0};
+    fds[sockets.size()] = {.fd = control.fd(), .events = POLLIN, .revents = 0};  // fd -1 is ignored
+    // Lockstep has nothing to do between frames (its time moves with the SYNCs); real time polls
+    // the heartbeats every millisecond.
+    const int timeout_ms = lockstep ? 200 : 1;
+    const int ready = ::poll(fds.data(), fds.size(), timeout_ms);
+    if (ready < 0) {
+      if (errno == EINTR) continue;
+      throw std::system_error{errno, std::generic_category(), "poll"};
+    }
+    for (std::size_t c = 0; c < sockets.size(); ++c) {
+      if ((fds[c].revents & POLLIN) == 0) continue;
+      can::Received r{};
+      while (!sockets[c]->receive(r, std::chrono::nanoseconds{0})) {
+        if (r.kind != can::Received::Kind::frame || r.own_message) continue;
+        const auto t = lockstep ? hand.lockstep_time(c, r.frame) : steady_now() - t0;
+        hand.handle(c, r.frame, t);
+        if (options.cycles != 0 && hand.cycles() >= options.cycles) done = true;
+      }
+    }
+    if ((fds[sockets.size()].revents & (POLLIN | POLLHUP)) != 0) control.read_and_apply(hand, now());
+    if (!lockstep) hand.poll(now());
+  }
+  if (events) {
+    events->on_event({.kind = emulator::EventKind::stopped,
+                      .time_s = static_cast<double>(now().count()) * 1e-6,
+                      .cycle = hand.cycles(),
+                      .detail = g_stop_signal != 0 ? "signal" : (done ? "cycles reached" : "")});
+  }
+  hand.stop_real_time();
+  if (g_stop_signal != 0) std::fprintf(stderr, "rig emulate: stopped by signal %d\n", static_cast<int>(g_stop_signal));
+  print_summary(hand);
+  return 0;
+}
+
+}  // namespace handrig::rig
