@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libode-dev libsundials-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  libboost-dev
   clang libclang-rt-14-dev
   can-utils user-mode-linux kmod iproute2
   python3-numpy python3-scipy python3-cvxopt python3-matplotlib python3-can

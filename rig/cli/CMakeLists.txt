@@ -1,10 +1,15 @@
 # The `rig` command: one file per subcommand, each adding itself to the CLI11 app.
 find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 add_executable(rig
   main.cpp
   emulate_command.cpp
   run_command.cpp
   report_command.cpp)
-target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::build_options)
+target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::run_record yaml-cpp handrig::build_options)
+# `rig report` / `rig compare` run the scripts of rig/report with Debian's Python (matplotlib).
+target_compile_definitions(rig PRIVATE
+  HANDRIG_PYTHON="${HANDRIG_PYTHON}"
+  HANDRIG_REPORT_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../report")
 # `rig emulate` (rig/emulate/).
 target_link_libraries(rig PRIVATE handrig::rig_emulate)

@@ -1,16 +1,634 @@
-// Placeholder until this subcommand is written: it refuses clearly instead of pretending.
+// `rig run EXPERIMENT.yaml [--out DIR]`: reads an experiment (docs/experiments.md), makes a new
+// run directory (docs/run-directory.md) and runs it.
+//
+// Two kinds of experiment. `optimizer` (paper-simulation) runs here, in process: every chosen
+// algorithm on one grasp, recording each iteration. `manipulation` (paper-lift, paper-regrasp)
+// needs the bus, the emulated hand bound to it and the grasp controller; until those exist it is
+// refused with exit status 2 before anything is written, rather than faked.
 #include "commands.hpp"
+#include "handrig/gfo/solver.hpp"
+#include "handrig/record/run_directory.hpp"
+#include "handrig/record/run_recorder.hpp"
+#include "handrig/record/summary.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
 namespace handrig::rig_cli {
 
+namespace {
+
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// The experiment file. Every error names the file, the key and the line.
+
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ContactSpec {
+  double u_deg{0.0};  ///< latitude of the contact on the sphere [deg] (the paper's alpha_o = (u, v))
+  double v_deg{0.0};  ///< longitude [deg]
+  double mu{0.5};
+  std::string model{"pcwf"};
+  double mu_torsion_m{0.0};
+  double cost_weight{1.0};
+};
+
+struct GraspSpec {
+  double radius_m{0.110};
+  std::vector<ContactSpec> contacts{};
+  std::array<double, 6> wrench{0, 0, -5.88, 0, 0, 0};  ///< f_o: force [N], torque [N m]
+};
+
+struct OptimizerSpec {
+  std::vector<std::string> algorithms{};
+  std::vector<std::string> representations{"hhm"};
+  std::vector<std::string> stopping{"tight"};
+  std::string initial_point{"auto"};
+  std::string dikin_norm{"g"};
+  int max_iterations{500};
+  int timing_repeats{200};
+};
+
+struct ExperimentSpec {
+  std::string name{};
+  std::string kind{};
+  std::string description{};
+  GraspSpec grasp{};
+  OptimizerSpec optimizer{};
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& what) const {
+    std::string where = file_ + ": " + key;
+    if (node.IsDefined() && node.Mark().line >= 0)
+      where += " (line " + std::to_string(node.Mark().line + 1) + ")";
+    throw ConfigError(where + ": " + what);
+  }
+
+  void only_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& allowed) const {
+    if (!map.IsMap()) fail(map, key.empty() ? "(top level)" : key, "must be a mapping");
+    for (const auto& entry : map) {
+      const std::string name = entry.first.as<std::string>();
+      if (!allowed.contains(name)) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(entry.first, key.empty() ? name : key + "." + name, "unknown key (allowed: " + list + ")");
+      }
+    }
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "must be a number");
+    try {
+      const double value = node.as<double>();
+      if (!std::isfinite(value)) fail(node, key, "must be finite");
+      return value;
+    } catch (const YAML::BadConversion&) {
+      fail(node, key, "must be a number, not '" + node.Scalar() + "'");
+    }
+  }
+
+  double positive(const YAML::Node& node, const std::string& key) const {
+    const double value = number(node, key);
+    if (!(value > 0.0)) fail(node, key, "must be > 0");
+    return value;
+  }
+
+  int positive_int(const YAML::Node& node, const std::string& key) const {
+    const double value = number(node, key);
+    if (value < 1.0 || value > 1e7 || value != std::floor(value))
+      fail(node, key, "must be a whole number from 1 to 10000000");
+    return static_cast<int>(value);
+  }
+
+  std::string text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "must be a string");
+    return node.Scalar();
+  }
+
+  std::string choice(const YAML::Node& node, const std::string& key,
+                     const std::vector<std::string>& allowed) const {
+    const std::string value = text(node, key);
+    for (const std::string& a : allowed) {
+      if (a == value) return value;
+    }
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail(node, key, "'" + value + "' is not one of " + list);
+  }
+
+  std::vector<std::string> choices(const YAML::Node& node, const std::string& key,
+                                   const std::vector<std::string>& allowed) const {
+    std::vector<std::string> out;
+    if (node.IsScalar() && node.Scalar() == "all") return allowed;
+    if (!node.IsSequence() || node.size() == 0) fail(node, key, "must be a non-empty list (or 'all')");
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string value = choice(node[i], key + "[" + std::to_string(i) + "]", allowed);
+      for (const std::string& seen : out) {
+        if (seen == value)
+          fail(node[i], key + "[" + std::to_string(i) + "]", "'" + value + "' is listed twice");
+      }
+      out.push_back(value);
+    }
+    return out;
+  }
+
+ private:
+  std::string file_;
+};
+
+std::vector<std::string> algorithm_names() {
+  std::vector<std::string> names;
+  for (const gfo::Algorithm a : gfo::kAllAlgorithms) names.emplace_back(gfo::to_string(a));
+  return names;
+}
+
+GraspSpec parse_grasp(const Reader& r, const YAML::Node& node) {
+  GraspSpec g;
+  r.only_keys(node, "grasp", {"object", "radius_m", "contacts", "wrench"});
+  if (node["object"]) r.choice(node["object"], "grasp.object", {"sphere"});
+  if (!node["radius_m"]) r.fail(node, "grasp.radius_m", "missing");
+  g.radius_m = r.positive(node["radius_m"], "grasp.radius_m");
+  const YAML::Node contacts = node["contacts"];
+  if (!contacts || !contacts.IsSequence() || contacts.size() < 2) {
+    r.fail(contacts ? contacts : node, "grasp.contacts", "must be a list of at least 2 contacts");
+  }
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const std::string key = "grasp.contacts[" + std::to_string(i) + "]";
+    const YAML::Node c = contacts[i];
+    r.only_keys(c, key, {"u_deg", "v_deg", "mu", "model", "mu_torsion_m", "cost_weight"});
+    ContactSpec spec;
+    if (!c["u_deg"] || !c["v_deg"])
+      r.fail(c, key, "needs u_deg and v_deg (the contact's coordinates on the sphere)");
+    spec.u_deg = r.number(c["u_deg"], key + ".u_deg");
+    spec.v_deg = r.number(c["v_deg"], key + ".v_deg");
+    if (std::abs(spec.u_deg) >= 90.0)
+      r.fail(c["u_deg"], key + ".u_deg", "must lie strictly between -90 and 90");
+    if (c["mu"]) spec.mu = r.positive(c["mu"], key + ".mu");
+    if (c["model"]) spec.model = r.choice(c["model"], key + ".model", {"pcwf", "soft"});
+    if (spec.model == "soft") {
+      if (!c["mu_torsion_m"]) r.fail(c, key + ".mu_torsion_m", "a soft contact needs it");
+      spec.mu_torsion_m = r.positive(c["mu_torsion_m"], key + ".mu_torsion_m");
+    } else if (c["mu_torsion_m"]) {
+      r.fail(c["mu_torsion_m"], key + ".mu_torsion_m", "only a soft contact has one");
+    }
+    if (c["cost_weight"]) spec.cost_weight = r.positive(c["cost_weight"], key + ".cost_weight");
+    g.contacts.push_back(spec);
+  }
+  if (node["wrench"]) {
+    const YAML::Node w = node["wrench"];
+    if (!w.IsSequence() || w.size() != 6)
+      r.fail(w, "grasp.wrench", "must be a list of 6 numbers (force [N], torque [N m])");
+    for (std::size_t i = 0; i < 6; ++i)
+      g.wrench[i] = r.number(w[i], "grasp.wrench[" + std::to_string(i) + "]");
+  }
+  return g;
+}
+
+OptimizerSpec parse_optimizer(const Reader& r, const YAML::Node& node) {
+  OptimizerSpec o;
+  o.algorithms = algorithm_names();
+  if (!node) return o;
+  r.only_keys(node, "optimizer",
+              {"algorithms", "representations", "stopping", "initial_point", "dikin_norm", "max_iterations",
+               "timing_repeats"});
+  if (node["algorithms"])
+    o.algorithms = r.choices(node["algorithms"], "optimizer.algorithms", algorithm_names());
+  if (node["representations"]) {
+    o.representations = r.choices(node["representations"], "optimizer.representations", {"hhm", "bhm"});
+  }
+  if (node["stopping"]) o.stopping = r.choices(node["stopping"], "optimizer.stopping", {"tight", "paper"});
+  if (node["initial_point"]) {
+    o.initial_point = r.choice(node["initial_point"], "optimizer.initial_point", {"auto", "han", "gradient"});
+  }
+  if (node["dikin_norm"])
+    o.dikin_norm = r.choice(node["dikin_norm"], "optimizer.dikin_norm", {"g", "spectral"});
+  if (node["max_iterations"])
+    o.max_iterations = r.positive_int(node["max_iterations"], "optimizer.max_iterations");
+  if (node["timing_repeats"])
+    o.timing_repeats = r.positive_int(node["timing_repeats"], "optimizer.timing_repeats");
+  return o;
+}
+
+YAML::Node load(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot read it");
+  } catch (const YAML::ParserException& error) {
+    throw ConfigError(path + ": line " + std::to_string(error.mark.line + 1) +
+                      ": not valid YAML: " + error.msg);
+  }
+}
+
+std::string manipulation_missing(const std::string& name) {
+  return "rig run: experiment '" + name +
+         "' is kind 'manipulation': running it needs the grasp controller (the control law (53) and the "
+         "controller node, issue 5), which is not built yet, and the runner that starts the emulated hand "
+         "(`rig emulate`) and the controller as processes on the bus and records them (issue 6, after issue "
+         "5); "
+         "nothing was run and no run directory was made. Runnable now: kind 'optimizer' "
+         "(rig/experiments/paper-simulation.yaml).";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The resolved configuration: every default filled in, written into the run directory.
+
+std::string resolved_yaml(const ExperimentSpec& e, const std::string& source) {
+  YAML::Emitter out;
+  out << YAML::Comment("resolved from " + source + " by rig run: every default filled in");
+  out << YAML::BeginMap;
+  out << YAML::Key << "experiment" << YAML::Value << e.name;
+  out << YAML::Key << "kind" << YAML::Value << e.kind;
+  out << YAML::Key << "description" << YAML::Value << e.description;
+  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "object" << YAML::Value << "sphere";
+  out << YAML::Key << "radius_m" << YAML::Value << e.grasp.radius_m;
+  out << YAML::Key << "contacts" << YAML::Value << YAML::BeginSeq;
+  for (const ContactSpec& c : e.grasp.contacts) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "u_deg" << YAML::Value << c.u_deg << YAML::Key << "v_deg" << YAML::Value << c.v_deg;
+    out << YAML::Key << "mu" << YAML::Value << c.mu << YAML::Key << "model" << YAML::Value << c.model;
+    if (c.model == "soft") out << YAML::Key << "mu_torsion_m" << YAML::Value << c.mu_torsion_m;
+    out << YAML::Key << "cost_weight" << YAML::Value << c.cost_weight;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "wrench" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const double w : e.grasp.wrench) out << w;
+  out << YAML::EndSeq << YAML::EndMap;
+  const OptimizerSpec& o = e.optimizer;
+  out << YAML::Key << "optimizer" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "algorithms" << YAML::Value << YAML::Flow << o.algorithms;
+  out << YAML::Key << "representations" << YAML::Value << YAML::Flow << o.representations;
+  out << YAML::Key << "stopping" << YAML::Value << YAML::Flow << o.stopping;
+  out << YAML::Key << "initial_point" << YAML::Value << o.initial_point;
+  out << YAML::Key << "dikin_norm" << YAML::Value << o.dikin_norm;
+  out << YAML::Key << "max_iterations" << YAML::Value << o.max_iterations;
+  out << YAML::Key << "timing_repeats" << YAML::Value << o.timing_repeats;
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The optimizer experiment.
+
+std::vector<gfo::Contact> contacts_of(const GraspSpec& g) {
+  std::vector<gfo::Contact> contacts;
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  for (const ContactSpec& c : g.contacts) {
+    const double u = c.u_deg * kDeg;
+    const double v = c.v_deg * kDeg;
+    gfo::Contact contact;
+    // The sphere's coordinates alpha_o = (u, v): latitude u, longitude v, object frame at its centre.
+    const Eigen::Vector3d outward(std::cos(u) * std::cos(v), std::cos(u) * std::sin(v), std::sin(u));
+    contact.position_m = g.radius_m * outward;
+    contact.normal = -outward;  // into the object
+    contact.model = c.model == "soft" ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+    contact.mu = c.mu;
+    contact.mu_torsion_m = c.mu_torsion_m;
+    contact.cost_weight = c.cost_weight;
+    contacts.push_back(contact);
+  }
+  return contacts;
+}
+
+constexpr int kMaxFingersInCsv = 3;
+
+record::CsvSchema iterations_schema(const OptimizerSpec& o) {
+  std::vector<record::Column> c;
+  c.push_back({"algorithm", o.algorithms, "the algorithm"});
+  c.push_back({"representation", o.representations, "friction-cone representation (hhm, bhm)"});
+  c.push_back({"stopping", o.stopping, "stopping rule (tight: d2 < 1e-10; paper: Table II)"});
+  c.push_back({"iteration", {}, "k: 0 is the initial point, the last row the solution"});
+  c.push_back({"cost", {}, "Phi(P(k)) at the row's forces (dual-newton: the dual function)"});
+  c.push_back({"step", {}, "step size used from P(k) to P(k+1) (nan on the last row)"});
+  c.push_back({"delta_p2", {}, "Tr((P(k+1) - P(k))^2) (nan on the last row)"});
+  c.push_back({"d2", {}, "d2(P(k)), the Newton decrement"});
+  static constexpr const char* kAxes[3] = {"x", "y", "z"};
+  for (int f = 1; f <= kMaxFingersInCsv; ++f) {
+    for (const char* axis : kAxes) {
+      c.push_back({"finger" + std::to_string(f) + "_force_" + axis + "_n",
+                   {},
+                   std::string("x_i(k), contact-frame ") + axis + " (z: normal) [N]"});
+    }
+  }
+  return record::CsvSchema(std::move(c));
+}
+
+std::size_t index_in(const std::vector<std::string>& list, const std::string& value) {
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (list[i] == value) return i;
+  }
+  return 0;
+}
+
+gfo::SolverSettings settings_for(const OptimizerSpec& o, gfo::Algorithm algorithm,
+                                 const std::string& stopping) {
+  gfo::SolverSettings s;
+  s.algorithm = algorithm;
+  s.stopping = stopping == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
+  s.initial_point = o.initial_point == "han"        ? gfo::InitialPointMethod::Han
+                    : o.initial_point == "gradient" ? gfo::InitialPointMethod::Gradient
+                                                    : gfo::InitialPointMethod::Auto;
+  s.dikin_norm = o.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
+  s.max_iterations = o.max_iterations;
+  return s;
+}
+
+// The paper's Table III: iterations of Algorithms 1-5 on this problem (no sixth).
+json paper_table_iii() {
+  return {{"dikin-euclidean", 5},
+          {"dikin-riemannian", 2},
+          {"newton-estimated", 6},
+          {"newton-recursive", 2},
+          {"interior-point", 2}};
+}
+
+int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::ContactModel>& models,
+                         const std::vector<gfo::Contact>& contacts, const gfo::Wrench& wrench,
+                         const record::RunDirectory& run, std::chrono::system_clock::time_point started,
+                         std::chrono::steady_clock::time_point wall_start);
+
+int run_optimizer(const ExperimentSpec& e, const std::string& source, const std::filesystem::path& out) {
+  const std::vector<gfo::Contact> contacts = contacts_of(e.grasp);
+  if (static_cast<int>(contacts.size()) > kMaxFingersInCsv) {
+    throw ConfigError(source + ": grasp.contacts: iterations.csv has room for " +
+                      std::to_string(kMaxFingersInCsv) + " contacts, the experiment has " +
+                      std::to_string(contacts.size()));
+  }
+  std::vector<gfo::ContactModel> models;
+  for (const gfo::Contact& c : contacts) models.push_back(c.model);
+  gfo::Wrench wrench;
+  for (int i = 0; i < 6; ++i) wrench(i) = e.grasp.wrench[static_cast<std::size_t>(i)];
+  // Check the grasp before making a run directory: a bad input leaves nothing behind.
+  {
+    gfo::Formulation check(models, gfo::Representation::HHM);
+    const gfo::InputCheck result = check.update(contacts, wrench);
+    if (!result) {
+      throw ConfigError(source + ": grasp.contacts[" + std::to_string(result.contact_index) +
+                        "]: " + std::string(gfo::describe(result.error)));
+    }
+  }
+
+  const auto started = std::chrono::system_clock::now();
+  const auto wall_start = std::chrono::steady_clock::now();
+  const record::RunDirectory run = record::RunDirectory::create(out, e.name, started);
+  record::replace_file_atomically(run.file("summary.json"),
+                                  record::incomplete_summary(e.name, e.kind, started).dump(2) + "\n");
+  record::write_new_file(run.file("config.yaml"), resolved_yaml(e, source));
+  std::printf("rig run: %s -> %s\n", e.name.c_str(), run.path().c_str());
+  try {
+    return record_optimizer_run(e, models, contacts, wrench, run, started, wall_start);
+  } catch (const std::exception& error) {
+    // The run had begun: say in its summary how it ended, then report the error.
+    json summary = record::incomplete_summary(e.name, e.kind, started);
+    summary["status"] = "aborted";
+    summary["error"] = error.what();
+    summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+    record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+    throw;
+  }
+}
+
+int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::ContactModel>& models,
+                         const std::vector<gfo::Contact>& contacts, const gfo::Wrench& wrench,
+                         const record::RunDirectory& run, std::chrono::system_clock::time_point started,
+                         std::chrono::steady_clock::time_point wall_start) {
+  const OptimizerSpec& o = e.optimizer;
+  record::RunRecorder recorder(run, "iterations.csv", iterations_schema(o),
+                               record::RecorderOptions{.row_capacity = 1 << 14});
+  auto elapsed_s = [&wall_start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  recorder.push(record::make_event(0.0, record::EventKind::Info, "rig", "run started: " + e.name));
+
+  json cases = json::array();
+  bool all_solved = true;
+  for (const std::string& rep_name : o.representations) {
+    const gfo::Representation rep = rep_name == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
+    gfo::Formulation formulation(models, rep);
+    (void)formulation.update(contacts, wrench);
+    gfo::Workspace workspace(formulation, o.max_iterations + 1);
+    for (const std::string& stopping : o.stopping) {
+      for (const std::string& name : o.algorithms) {
+        const gfo::Algorithm algorithm = *gfo::algorithm_from_string(name);
+        gfo::SolverSettings settings = settings_for(o, algorithm, stopping);
+        settings.record_history = true;
+        const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
+        const std::vector<gfo::IterationRecord> history(workspace.history().begin(),
+                                                        workspace.history().end());
+        const Eigen::VectorXd final_forces = workspace.forces();
+        const bool has_forces =
+            result.status == gfo::SolveStatus::Optimal || result.status == gfo::SolveStatus::MaxIterations;
+        if (result.status != gfo::SolveStatus::Optimal) all_solved = false;
+
+        // One row per iterate. The optimizer keeps Phi, the step, Tr(dP^2) and d2 per iteration
+        // but not the forces, so x(k) comes from the same solve stopped after k iterations: the
+        // algorithms are deterministic, so that is the k-th iterate of the full solve.
+        const int iterations = has_forces ? result.iterations : 0;
+        for (int k = 0; k <= iterations; ++k) {
+          record::Row row;
+          row.values.fill(std::nan(""));
+          row.values[0] = static_cast<double>(index_in(o.algorithms, name));
+          row.values[1] = static_cast<double>(index_in(o.representations, rep_name));
+          row.values[2] = static_cast<double>(index_in(o.stopping, stopping));
+          row.values[3] = k;
+          const auto kk = static_cast<std::size_t>(k);
+          if (kk < history.size()) {
+            row.values[4] = history[kk].phi;
+            row.values[5] = history[kk].step;
+            row.values[6] = history[kk].delta_p2;
+            row.values[7] = history[kk].d2;
+          } else if (k == iterations) {
+            row.values[4] = result.objective;
+            row.values[7] = result.d2;
+          }
+          Eigen::VectorXd x = final_forces;
+          bool have_x = has_forces;
+          if (k < iterations) {
+            gfo::SolverSettings capped = settings_for(o, algorithm, stopping);
+            capped.max_iterations = k;
+            const gfo::SolveResult partial = gfo::solve(formulation, capped, workspace);
+            have_x = partial.status == gfo::SolveStatus::Optimal ||
+                     partial.status == gfo::SolveStatus::MaxIterations;
+            x = workspace.forces();
+          }
+          if (have_x && algorithm != gfo::Algorithm::DualNewton) {
+            // Phi and d2 at the row's own forces. The interior-point history keeps them after
+            // each centring, one iterate later than the primal algorithms' history does, so
+            // they are evaluated here for every algorithm alike. The dual keeps its history:
+            // its cost column is the dual function (docs/run-directory.md).
+            double phi = 0.0;
+            double d2 = 0.0;
+            if (gfo::evaluate_objective(formulation, workspace, x, phi, d2)) {
+              row.values[4] = phi;
+              row.values[7] = d2;
+            }
+          }
+          if (have_x) {
+            for (std::size_t f = 0; f < formulation.blocks().size(); ++f) {
+              const gfo::ContactBlock& block = formulation.blocks()[f];
+              for (int a = 0; a < 3; ++a)
+                row.values[8 + 3 * f + static_cast<std::size_t>(a)] = x(block.x_offset + a);
+            }
+          }
+          while (!recorder.push(row))
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));  // not a cyclic path
+        }
+
+        // Time per solve: the same solve without the history, repeated.
+        record::PercentileBuffer times(static_cast<std::size_t>(o.timing_repeats));
+        gfo::SolverSettings timed = settings_for(o, algorithm, stopping);
+        for (int repeat = 0; repeat < o.timing_repeats; ++repeat) {
+          const auto t0 = std::chrono::steady_clock::now();
+          (void)gfo::solve(formulation, timed, workspace);
+          const auto t1 = std::chrono::steady_clock::now();
+          times.add(std::chrono::duration<double, std::micro>(t1 - t0).count());
+        }
+
+        json c;
+        c["algorithm"] = name;
+        c["representation"] = rep_name;
+        c["stopping"] = stopping;
+        c["status"] = gfo::to_string(result.status);
+        if (result.reason != gfo::InfeasibleReason::None) c["reason"] = gfo::describe(result.reason);
+        c["iterations"] = result.iterations;
+        c["initial_point"] = {
+            {"method", result.initial_point_method ? std::string(gfo::to_string(*result.initial_point_method))
+                                                   : "none"},
+            {"iterations", result.initial_point_iterations}};
+        c["final_cost"] = has_forces ? record::number_or_null(result.objective) : json(nullptr);
+        c["d2"] = has_forces ? record::number_or_null(result.d2) : json(nullptr);
+        c["residual"] = has_forces ? record::number_or_null(result.residual) : json(nullptr);
+        c["solve_time_us"] = {{"p50", record::number_or_null(times.percentile(50))},
+                              {"p99", record::number_or_null(times.percentile(99))},
+                              {"max", record::number_or_null(times.max())},
+                              {"repeats", o.timing_repeats}};
+        json forces = json::array();
+        if (has_forces) {
+          for (const gfo::ContactBlock& block : formulation.blocks()) {
+            const Eigen::VectorXd xi = final_forces.segment(block.x_offset, block.force_dim);
+            const Eigen::Vector3d object = block.frame * xi.head<3>();
+            forces.push_back({{"contact_frame_n", std::vector<double>(xi.data(), xi.data() + xi.size())},
+                              {"object_frame_n", {object.x(), object.y(), object.z()}}});
+          }
+        }
+        c["forces"] = forces;
+        cases.push_back(c);
+        recorder.push(record::make_event(elapsed_s(), record::EventKind::Info, "gfo",
+                                         name + " (" + rep_name + ", " + stopping +
+                                             "): " + std::string(gfo::to_string(result.status)) + " in " +
+                                             std::to_string(result.iterations) + " iterations"));
+        std::printf("  %-17s %s %-5s %-10s %3d iterations  cost %.12g  %.2f us\n", name.c_str(),
+                    rep_name.c_str(), stopping.c_str(), std::string(gfo::to_string(result.status)).c_str(),
+                    result.iterations, result.objective, times.percentile(50));
+      }
+    }
+  }
+  recorder.push(record::make_event(elapsed_s(), record::EventKind::Info, "rig", "run finished"));
+  const record::RecorderStats stats = recorder.finish();
+
+  json summary = record::incomplete_summary(e.name, e.kind, started);
+  summary["status"] = "completed";
+  summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  summary["duration_s"] = elapsed_s();
+  summary["all_optimal"] = all_solved;
+  summary["problem"] = {{"object", "sphere"},
+                        {"radius_m", e.grasp.radius_m},
+                        {"contacts", e.grasp.contacts.size()},
+                        {"wrench", e.grasp.wrench}};
+  summary["cases"] = cases;
+  summary["paper_table_iii_iterations"] = paper_table_iii();
+  summary["record"] = {{"rows_written", stats.rows_written},
+                       {"rows_dropped", stats.rows_dropped},
+                       {"events_written", stats.events_written},
+                       {"write_errors", stats.write_errors}};
+  record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+  if (stats.rows_dropped > 0 || stats.write_errors > 0) {
+    std::fprintf(stderr, "rig run: the record is incomplete: %llu rows dropped, %llu write errors\n",
+                 static_cast<unsigned long long>(stats.rows_dropped),
+                 static_cast<unsigned long long>(stats.write_errors));
+    return 1;
+  }
+  return 0;
+}
+
+int run_experiment(const std::string& path, const std::string& out) {
+  const YAML::Node root = load(path);
+  const Reader r(path);
+  if (!root.IsMap()) r.fail(root, "(top level)", "must be a mapping with experiment and kind");
+  ExperimentSpec e;
+  if (!root["experiment"]) r.fail(root, "experiment", "missing (the experiment's name)");
+  e.name = r.text(root["experiment"], "experiment");
+  if (!root["kind"]) r.fail(root, "kind", "missing (optimizer or manipulation)");
+  e.kind = r.choice(root["kind"], "kind", {"optimizer", "manipulation"});
+  if (e.kind == "manipulation") {
+    std::fprintf(stderr, "%s\n", manipulation_missing(e.name).c_str());
+    return 2;
+  }
+  r.only_keys(root, "", {"experiment", "kind", "description", "grasp", "optimizer"});
+  if (root["description"]) e.description = r.text(root["description"], "description");
+  if (!root["grasp"]) r.fail(root, "grasp", "missing (the object, the contacts and the wrench)");
+  e.grasp = parse_grasp(r, root["grasp"]);
+  e.optimizer = parse_optimizer(r, root["optimizer"]);
+  return run_optimizer(e, path, out);
+}
+
+}  // namespace
+
 void add_run_command(CLI::App& app, int& exit_status) {
-  CLI::App* command{app.add_subcommand("run", "not built yet")};
-  command->allow_extras();
+  // CLI11 binds options to storage that must outlive parsing; one `rig run` per process.
+  struct Options {
+    std::string experiment{};
+    std::string out{"runs"};
+    std::vector<std::string> interfaces{};
+    bool lockstep{false};
+    bool realtime{false};
+  };
+  static Options options;
+  CLI::App* command{app.add_subcommand("run", "run an experiment (YAML) into a new run directory")};
+  command->add_option("experiment", options.experiment, "the experiment file (rig/experiments/*.yaml)")
+      ->required();
+  command
+      ->add_option("--out", options.out,
+                   "directory that holds the runs; each run makes a new directory in it")
+      ->capture_default_str();
+  command->add_option("--iface", options.interfaces, "CAN interface(s) (manipulation experiments)");
+  CLI::Option* lockstep =
+      command->add_flag("--lockstep", options.lockstep, "lockstep time (manipulation experiments)");
+  command->add_flag("--realtime", options.realtime, "wall-clock time (manipulation experiments)")
+      ->excludes(lockstep);
   command->callback([&exit_status] {
-    std::fprintf(stderr, "rig run: not built yet\n");
-    exit_status = 2;
+    try {
+      if (!options.interfaces.empty() || options.lockstep || options.realtime) {
+        std::fprintf(
+            stderr,
+            "rig run: note: --iface, --lockstep and --realtime apply to manipulation experiments only\n");
+      }
+      exit_status = run_experiment(options.experiment, options.out);
+    } catch (const std::exception& error) {
+      // Configuration errors name the file and the key; the rest name the file or the call.
+      std::fprintf(stderr, "rig run: %s\n", error.what());
+      exit_status = 1;
+    }
   });
 }
 

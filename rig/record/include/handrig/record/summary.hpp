@@ -1,0 +1,105 @@
+#pragma once
+// summary.json's metrics, accumulated as the run goes: one add() per cycle, no allocation after
+// construction, O(1) per cycle except the solve times, which go into a buffer sized at set-up
+// for the run's cycles (their percentiles need them all; they are sorted once, at the end).
+
+#include "handrig/record/manipulation_signals.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace handrig::record {
+
+/// max and root mean square of a stream of non-negative values (NaN skipped and counted).
+class MaxRms {
+ public:
+  void add(double value) noexcept;
+  [[nodiscard]] std::uint64_t count() const noexcept { return count_; }
+  [[nodiscard]] std::uint64_t skipped() const noexcept { return skipped_; }
+  /// NaN when nothing was added.
+  [[nodiscard]] double max() const noexcept;
+  [[nodiscard]] double rms() const noexcept;
+
+ private:
+  std::uint64_t count_{0};
+  std::uint64_t skipped_{0};
+  double max_{0.0};
+  double sum_squares_{0.0};
+};
+
+/// Values kept for percentiles, in a buffer allocated once. Past its capacity a value still
+/// counts towards max() but not the percentiles (overflow() says how many).
+class PercentileBuffer {
+ public:
+  explicit PercentileBuffer(std::size_t capacity);
+  void add(double value) noexcept;
+  [[nodiscard]] std::size_t size() const noexcept { return values_.size(); }
+  [[nodiscard]] std::uint64_t overflow() const noexcept { return overflow_; }
+  /// Nearest rank: the smallest kept value v with at least p% of the values <= v, i.e. the
+  /// ceil(p/100 * n)-th smallest (1-based; p = 0 gives the smallest). NaN when empty. Sorts the
+  /// buffer (call it after the loop).
+  [[nodiscard]] double percentile(double p);
+  [[nodiscard]] double max() const noexcept;
+
+ private:
+  std::vector<double> values_{};
+  std::uint64_t overflow_{0};
+  double max_{0.0};
+  bool any_{false};
+  bool sorted_{true};
+};
+
+class ManipulationSummary {
+ public:
+  /// `expected_cycles`: the run's planned cycles (sizes the solve-time buffer).
+  /// `force_settle_s`: force-tracking errors count from this time on [s] (issue 6: 0.5 s, the
+  /// transient from the initial-point force to the optimum is not a tracking error).
+  explicit ManipulationSummary(std::size_t expected_cycles, double force_settle_s = 0.5);
+
+  /// One cycle. Allocates nothing.
+  /// Force-tracking error per finger: ||x_i^d - x_i|| [N] (after force_settle_s); object
+  /// position error: ||p^d - p|| [mm] (every cycle); solve time, iterations, infeasible cycles
+  /// (status infeasible), failed cycles (any status but optimal) and deadline misses.
+  void add(const ManipulationSample& sample) noexcept;
+
+  [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
+  [[nodiscard]] const MaxRms& force_error_n() const noexcept { return force_error_n_; }
+  [[nodiscard]] const MaxRms& position_error_mm() const noexcept { return position_error_mm_; }
+
+  /// The metrics part of summary.json: cycles, force_tracking_error_n {max, rms, samples},
+  /// object_position_error_mm {max, rms, samples}, gfo {algorithm, solve_time_us {p50, p99,
+  /// max}, iterations {mean, max}, infeasible_cycles, failed_cycles}, deadline_misses.
+  [[nodiscard]] nlohmann::json metrics_json(const std::string& algorithm);
+
+ private:
+  double force_settle_s_{0.5};
+  std::uint64_t cycles_{0};
+  MaxRms force_error_n_{};
+  MaxRms position_error_mm_{};
+  PercentileBuffer solve_time_us_;
+  std::uint64_t iteration_sum_{0};
+  int iteration_max_{0};
+  std::uint64_t infeasible_cycles_{0};
+  std::uint64_t failed_cycles_{0};
+  std::uint64_t deadline_misses_{0};
+};
+
+/// Frames, error frames and drops of one interface, from the bus recorder and the channel.
+struct BusCounters {
+  std::string interface_name{};
+  std::uint64_t frames{0};
+  std::uint64_t errors{0};
+  std::uint64_t drops{0};
+};
+
+/// {"vcan0": {"frames", "errors", "drops"}, ...}
+nlohmann::json bus_json(std::span<const BusCounters> interfaces);
+
+/// A double as JSON: null for NaN or infinity (JSON has neither).
+nlohmann::json number_or_null(double value);
+
+}  // namespace handrig::record

@@ -1,0 +1,71 @@
+// "The 1 kHz cycle does not allocate": pack(), RunRecorder::push() (rows and events, ring full or
+// not), make_event() and ManipulationSummary::add() counted at malloc on the pushing thread.
+#include "handrig/record/manipulation_signals.hpp"
+#include "handrig/record/run_recorder.hpp"
+#include "handrig/record/summary.hpp"
+#include "test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+
+namespace {
+std::atomic<long> g_allocations{0};
+// Counted on the cyclic (test) thread only: the writer thread is not the cycle.
+thread_local bool t_counting = false;
+}  // namespace
+
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* pointer, std::size_t size);
+void* malloc(std::size_t size) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, size);
+}
+void* realloc(void* pointer, std::size_t size) {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(pointer, size);
+}
+}
+
+namespace handrig::record {
+namespace {
+
+TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
+  testing::ScratchDir dir;
+  const RunDirectory run = RunDirectory::create(dir.path(), "alloc", std::chrono::system_clock::now());
+  RunRecorder recorder(run, "signals.csv", manipulation_schema(), RecorderOptions{.row_capacity = 64});
+  ManipulationSummary summary(5000);
+  ManipulationSample sample;
+  Row row;
+  (void)manipulation_schema();  // the schema's static is built at set-up
+  g_allocations = 0;
+  t_counting = true;
+  for (int k = 0; k < 5000; ++k) {  // 64 rows of ring: most cycles meet a full ring too
+    sample.time_s = 0.001 * k;
+    sample.cycle = static_cast<std::uint64_t>(k);
+    sample.fingers[0].force_desired_n[2] = 5.0;
+    sample.fingers[0].force_measured_n = {0.0, 0.0, 4.9};
+    sample.gfo_solve_time_us = 2.0;
+    pack(sample, row);
+    (void)recorder.push(row);
+    summary.add(sample);
+    if (k % 100 == 0)
+      (void)recorder.push(make_event(sample.time_s, EventKind::Fault, "finger1",
+                                     "a long enough text to not fit any small-string buffer", 1, 3));
+  }
+  t_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  const RecorderStats stats = recorder.finish();
+  EXPECT_EQ(stats.rows_pushed, 5000U);
+  EXPECT_EQ(stats.rows_written + stats.rows_dropped, 5000U);
+}
+
+}  // namespace
+}  // namespace handrig::record

@@ -1,0 +1,299 @@
+#!/usr/bin/python3
+"""rig run / report / compare end to end.
+
+usage: rig_cli_test.py RIG SYNTHETIC_RUN EXPERIMENTS_DIR REFERENCE_CASES_JSON
+
+Expected forces come from the optimizer's independent numpy/cvxopt fixtures
+(controllers/gfo/tests/data/gfo_reference_cases.json, case "paper"), not from rig.
+"""
+import csv
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+RIG, SYNTHETIC, EXPERIMENTS, REFERENCE = sys.argv[1:5]
+ALGORITHMS = ["dikin-euclidean", "dikin-riemannian", "newton-estimated", "newton-recursive", "interior-point",
+              "dual-newton"]
+PAPER_TABLE_III = {"dikin-euclidean": 5, "dikin-riemannian": 2, "newton-estimated": 6, "newton-recursive": 2,
+                   "interior-point": 2}
+failures = []
+
+
+def check(condition, message):
+    if not condition:
+        failures.append(message)
+        print("FAIL:", message)
+
+
+def run(*args, expect=0):
+    result = subprocess.run([RIG, *args], capture_output=True, text=True, timeout=300)
+    check(result.returncode == expect,
+          f"rig {' '.join(args)}: exit {result.returncode}, expected {expect}\n{result.stdout}\n{result.stderr}")
+    return result
+
+
+def run_dirs(out):
+    return sorted(os.path.join(out, d) for d in os.listdir(out)) if os.path.isdir(out) else []
+
+
+def tree_digest(path):
+    h = hashlib.sha256()
+    for root, _, files in sorted(os.walk(path)):
+        for name in sorted(files):
+            with open(os.path.join(root, name), "rb") as f:
+                h.update(name.encode() + f.read())
+    return h.hexdigest()
+
+
+def close(a, b, tol):
+    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
+
+
+def md_table_rows(text, columns):
+    rows = []
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        header = cells[0] in ("algorithm", "metric")
+        if line.startswith("|") and len(cells) == columns and not set(cells[0]) <= set("-") and not header:
+            rows.append(cells)
+    return rows
+
+
+def check_png(path):
+    check(os.path.isfile(path), f"missing figure {path}")
+    if not os.path.isfile(path):
+        return
+    with open(path, "rb") as f:
+        head = f.read(8)
+    check(head == b"\x89PNG\r\n\x1a\n", f"{path}: not a PNG header")
+    check(os.path.getsize(path) > 10000, f"{path}: only {os.path.getsize(path)} bytes")
+
+
+def whole_csv(path):
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    check(text.endswith("\n"), f"{path}: truncated last line")
+    rows = list(csv.reader(text.splitlines()))
+    width = len(rows[0])
+    for i, row in enumerate(rows):
+        check(len(row) == width, f"{path}: line {i + 1} has {len(row)} fields, not {width}")
+    header = [h.strip() for h in rows[0]]
+    return [dict(zip(header, [c.strip() for c in row])) for row in rows[1:]]
+
+
+tmp = tempfile.mkdtemp(prefix="rig-cli-test-")
+try:
+    out = os.path.join(tmp, "runs")
+    simulation = os.path.join(EXPERIMENTS, "paper-simulation.yaml")
+
+    # --- rig run paper-simulation ---------------------------------------------------------
+    run("run", simulation, "--out", out)
+    dirs = run_dirs(out)
+    check(len(dirs) == 1, f"expected one run directory, found {dirs}")
+    first = dirs[0]
+    check(os.path.basename(first).startswith("paper-simulation-"), f"run directory name {first}")
+    for name in ("summary.json", "config.yaml", "events.jsonl", "iterations.csv"):
+        check(os.path.isfile(os.path.join(first, name)), f"{first}: no {name}")
+    summary = json.load(open(os.path.join(first, "summary.json")))
+    check(summary["status"] == "completed", f"status {summary['status']}")
+    check(summary["experiment"] == "paper-simulation", "experiment name")
+    reference = {c["name"]: c for c in json.load(open(REFERENCE))}["paper"]["expected"]
+    cases = {(c["algorithm"], c["representation"], c["stopping"]): c for c in summary["cases"]}
+    check(len(cases) == 6 * 2 * 2, f"{len(cases)} cases, expected 24")
+    for algorithm in ALGORITHMS:
+        for rep in ("hhm", "bhm"):
+            for stopping in ("paper", "tight"):
+                case = cases.get((algorithm, rep, stopping))
+                if case is None:
+                    check(False, f"no case {algorithm} {rep} {stopping}")
+                    continue
+                label = f"{algorithm}/{rep}/{stopping}"
+                check(case["status"] == "optimal", f"{label}: status {case['status']}")
+                expected = reference[rep]
+                # The optimum is a lower bound on the cost of every admissible force.
+                check(case["final_cost"] >= expected["objective"] - 1e-9, f"{label}: cost below the optimum")
+                if stopping == "tight":
+                    check(close(case["final_cost"], expected["objective"], 1e-9),
+                          f"{label}: cost {case['final_cost']} vs reference {expected['objective']}")
+                    for i, contact in enumerate(expected["contacts"]):
+                        got = case["forces"][i]["contact_frame_n"]
+                        for a in range(3):
+                            check(abs(got[a] - contact["x"][a]) <= 1e-7,
+                                  f"{label}: finger {i + 1} x{a + 1} = {got[a]}, reference {contact['x'][a]}")
+                        obj = case["forces"][i]["object_frame_n"]
+                        for a in range(3):
+                            check(abs(obj[a] - contact["force"][a]) <= 1e-7,
+                                  f"{label}: finger {i + 1} object-frame force {obj} vs {contact['force']}")
+    check(summary["paper_table_iii_iterations"] == PAPER_TABLE_III, "paper Table III values")
+
+    rows = whole_csv(os.path.join(first, "iterations.csv"))
+    for key, case in cases.items():
+        mine = [r for r in rows if (r["algorithm"], r["representation"], r["stopping"]) == key]
+        check(len(mine) == case["iterations"] + 1, f"{key}: {len(mine)} rows for {case['iterations']} iterations")
+        if mine:
+            last = mine[-1]
+            check(close(float(last["cost"]), case["final_cost"], 1e-12), f"{key}: last row cost")
+            for i in range(3):
+                check(close(float(last[f"finger{i + 1}_force_z_n"]), case["forces"][i]["contact_frame_n"][2], 1e-12),
+                      f"{key}: last row finger {i + 1} normal force")
+            check([int(float(r["iteration"])) for r in mine] == list(range(len(mine))), f"{key}: iteration numbers")
+            costs = [float(r["cost"]) for r in mine]
+            if key[0] != "dual-newton" and len(costs) > 1:
+                # The initial point is not the optimum, and (Theorem 3) Algorithms 1-4 lower Phi
+                # at every iteration.
+                check(costs[0] > costs[-1] + 1e-6, f"{key}: the initial cost {costs[0]} is not above the final")
+                if key[0] != "interior-point":
+                    check(all(b <= a + 1e-12 * abs(a) for a, b in zip(costs, costs[1:])),
+                          f"{key}: cost rose during the iterations {costs}")
+    with open(os.path.join(first, "events.jsonl")) as f:
+        events = [json.loads(line) for line in f]
+    check(len(events) == 24 + 2, f"{len(events)} events")
+    check("paper-simulation" in open(os.path.join(first, "config.yaml")).read(), "config.yaml content")
+
+    # --- a second run never overwrites the first ----------------------------------------
+    digest = tree_digest(first)
+    run("run", simulation, "--out", out)
+    dirs = run_dirs(out)
+    check(len(dirs) == 2, f"after a second run: {dirs}")
+    check(tree_digest(first) == digest, "the second run changed the first run's files")
+    second = [d for d in dirs if d != first][0] if len(dirs) == 2 else first
+
+    # --- refusals ------------------------------------------------------------------------
+    r = run("run", simulation, "--out", first, expect=1)
+    check("existing run directory" in r.stderr, f"--out a run: {r.stderr}")
+    check(tree_digest(first) == digest, "a refused run changed the first run's files")
+    r = run("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--out", out, expect=2)
+    check("manipulation" in r.stderr and "not built yet" in r.stderr and "nothing was run" in r.stderr,
+          f"paper-lift refusal: {r.stderr}")
+    check(len(run_dirs(out)) == 2, "a refused manipulation run made a directory")
+    text = open(simulation).read()
+    bad_cases = [
+        (text.replace("stopping: [paper, tight]", "stopping: [paper, loose]"), "optimizer.stopping[1]"),
+        (text.replace("radius_m: 0.110", "radius_m: -1"), "grasp.radius_m"),
+        (text.replace("  dikin_norm: g", "  dikin_nrom: g"), "optimizer.dikin_nrom"),
+        (text.replace("mu: 0.5, model: pcwf}\n    - {u_deg: 0, v_deg: 0", "mu: zero, model: pcwf}\n    - {u_deg: 0, v_deg: 0"),
+         "grasp.contacts[0].mu"),
+        (text.replace("contacts:\n", "contacts: [\n", 1), "not valid YAML"),
+    ]
+    for i, (content, key) in enumerate(bad_cases):
+        path = os.path.join(tmp, f"bad{i}.yaml")
+        with open(path, "w") as f:
+            f.write(content)
+        r = run("run", path, "--out", out, expect=1)
+        check(key in r.stderr and path in r.stderr, f"bad config {i}: message should name {key} and the file: {r.stderr}")
+    check(len(run_dirs(out)) == 2, "a bad configuration made a run directory")
+
+    # --- rig report on the simulation ------------------------------------------------------
+    r = run("report", first)
+    report_dir = os.path.join(first, "report")
+    for (algorithm, rep, stopping) in cases:
+        if algorithm in ("dikin-euclidean", "dikin-riemannian", "newton-estimated", "newton-recursive",
+                         "interior-point"):
+            conv, forces = {"dikin-euclidean": (4, 5), "dikin-riemannian": (6, 7), "newton-estimated": (8, 9),
+                            "newton-recursive": (10, 11), "interior-point": (13, 14)}[algorithm]
+            check_png(os.path.join(report_dir, f"fig{conv:02d}-convergence-{algorithm}-{rep}-{stopping}.png"))
+            check_png(os.path.join(report_dir, f"fig{forces:02d}-forces-{algorithm}-{rep}-{stopping}.png"))
+        else:
+            check_png(os.path.join(report_dir, f"extra-convergence-{algorithm}-{rep}-{stopping}.png"))
+            check_png(os.path.join(report_dir, f"extra-forces-{algorithm}-{rep}-{stopping}.png"))
+    md = open(os.path.join(report_dir, "report.md")).read()
+    table = md_table_rows(md, 9)
+    check(len(table) == 24, f"report.md: {len(table)} algorithm rows")
+    for cells in table:
+        case = cases[(cells[0], cells[1], cells[2])]
+        check(cells[3] == case["status"], f"report.md status {cells}")
+        check(int(cells[4]) == case["iterations"], f"report.md iterations {cells}")
+        check(cells[5] == str(PAPER_TABLE_III.get(cells[0], "-")), f"report.md Table III {cells}")
+        check(close(float(cells[6]), case["final_cost"], 1e-5), f"report.md cost {cells}")
+        check(close(float(cells[7]), case["solve_time_us"]["p50"], 1e-5), f"report.md time {cells}")
+    for image in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md):
+        check(os.path.isfile(os.path.join(report_dir, image)), f"report.md links a missing figure {image}")
+
+    # --- synthetic manipulation runs: the lift and regrasp figures ------------------------
+    synthetic_out = os.path.join(tmp, "synthetic")
+    lift = subprocess.run([SYNTHETIC, synthetic_out, "lift"], capture_output=True, text=True, check=True).stdout.strip()
+    regrasp = subprocess.run([SYNTHETIC, synthetic_out, "regrasp"], capture_output=True, text=True,
+                             check=True).stdout.strip()
+    for run_dir, figures in ((lift, ["fig15-finger-z-forces.png", "fig19-object-trajectory.png"]),
+                             (regrasp, ["fig15-finger-z-forces.png", "fig19-object-trajectory.png",
+                                        "fig16-finger1-contact-coordinates.png",
+                                        "fig17-finger2-contact-coordinates.png",
+                                        "fig18-finger3-contact-coordinates.png"])):
+        run("report", run_dir)
+        written = sorted(f for f in os.listdir(os.path.join(run_dir, "report")) if f.endswith(".png"))
+        check(written == sorted(figures), f"{run_dir}: figures {written}, expected {sorted(figures)}")
+        for name in figures:
+            check_png(os.path.join(run_dir, "report", name))
+        s = json.load(open(os.path.join(run_dir, "summary.json")))
+        # The summary's force metrics recomputed here from signals.csv (t >= 0.5 s, all fingers).
+        signals = whole_csv(os.path.join(run_dir, "signals.csv"))
+        check(len(signals) == s["cycles"] == 2000, f"{run_dir}: {len(signals)} rows, {s['cycles']} cycles")
+        errors = []
+        for row in signals:
+            if float(row["time_s"]) >= 0.5:
+                for f in (1, 2, 3):
+                    errors.append(math.sqrt(sum((float(row[f"finger{f}_force_desired_{a}_n"]) -
+                                                 float(row[f"finger{f}_force_{a}_n"])) ** 2 for a in "xyz")))
+        check(close(max(errors), s["force_tracking_error_n"]["max"], 1e-12), "force error max vs signals.csv")
+        check(close(math.sqrt(sum(e * e for e in errors) / len(errors)), s["force_tracking_error_n"]["rms"], 1e-9),
+              "force error rms vs signals.csv")
+        md = open(os.path.join(run_dir, "report", "report.md")).read()
+        metrics = {cells[0]: cells[1] for cells in md_table_rows(md, 2)}
+        expected = {
+            "force_tracking_error_n max [N]": s["force_tracking_error_n"]["max"],
+            "force_tracking_error_n rms [N]": s["force_tracking_error_n"]["rms"],
+            "object_position_error_mm max [mm]": s["object_position_error_mm"]["max"],
+            "object_position_error_mm rms [mm]": s["object_position_error_mm"]["rms"],
+            "gfo solve time p50 [us]": s["gfo"]["solve_time_us"]["p50"],
+            "gfo solve time p99 [us]": s["gfo"]["solve_time_us"]["p99"],
+            "gfo iterations mean": s["gfo"]["iterations"]["mean"],
+            "deadline misses": s["deadline_misses"],
+            "bus vcan1 drops": s["bus"]["vcan1"]["drops"],
+        }
+        for name, value in expected.items():
+            check(name in metrics and close(float(metrics[name]), value, 1e-5),
+                  f"{run_dir}: report.md {name} = {metrics.get(name)}, summary {value}")
+        check(s["deadline_misses"] == 1, "synthetic deadline misses")
+
+    # An incomplete run (killed before its summary): the report still draws what was recorded.
+    killed = subprocess.run([SYNTHETIC, synthetic_out, "lift", "incomplete"], capture_output=True, text=True,
+                            check=True).stdout.strip()
+    run("report", killed)
+    check_png(os.path.join(killed, "report", "fig15-finger-z-forces.png"))
+    md = open(os.path.join(killed, "report", "report.md")).read()
+    check("status: **incomplete**" in md and "killed or crashed" in md, "report.md of an incomplete run")
+
+    # --- rig compare ---------------------------------------------------------------------
+    r = run("compare", first, second)
+    check(first in r.stdout and second in r.stdout, "compare names both runs")
+    for algorithm in ALGORITHMS:
+        check(f"| {algorithm} (hhm, tight) iterations |" in r.stdout, f"compare lists {algorithm}")
+    compare_rows = md_table_rows(r.stdout, 4)
+    iteration_rows = [c for c in compare_rows if c[0].endswith(" iterations")]
+    check(len(iteration_rows) == 24, f"compare: {len(iteration_rows)} iteration rows")
+    for cells in iteration_rows:
+        check(cells[1] == cells[2] and cells[3] == "0", f"compare: deterministic iterations differ {cells}")
+    r = run("compare", lift, regrasp)
+    rows = {c[0]: c for c in md_table_rows(r.stdout, 4)}
+    sl = json.load(open(os.path.join(lift, "summary.json")))
+    sr = json.load(open(os.path.join(regrasp, "summary.json")))
+    cells = rows.get("force_tracking_error_n max [N]")
+    check(cells is not None and close(float(cells[1]), sl["force_tracking_error_n"]["max"], 1e-5)
+          and close(float(cells[2]), sr["force_tracking_error_n"]["max"], 1e-5), f"compare lift/regrasp {cells}")
+    check(rows.get("gfo algorithm", [None, None, None])[1:3] == ["newton-recursive", "dual-newton"],
+          "compare shows the algorithm change")
+    run("compare", first, os.path.join(tmp, "nothing"), expect=1)
+    run("report", os.path.join(tmp, "nothing"), expect=1)
+finally:
+    shutil.rmtree(tmp, ignore_errors=True)
+
+if failures:
+    print(f"{len(failures)} failures")
+    sys.exit(1)
+print("rig_cli_test: all checks passed")
