@@ -15,18 +15,9 @@ TactileArray::TactileArray(const TactileConfig& config) : config_{config} {
   effective_radius_m_ = config.object_radius_m > 0.0 ? 1.0 / (1.0 / r + 1.0 / config.object_radius_m) : r;
   max_code_ = static_cast<std::uint16_t>((1U << static_cast<unsigned>(config.bits)) - 1U);
   pascal_per_count_ = config.full_scale_pressure_pa / max_code_;
-  const double half_side{r / std::sqrt(2.0)};
-  const double pitch{2.0 * half_side / static_cast<double>(kTactileCols)};
-  for (std::size_t row{0}; row < kTactileRows; ++row) {
-    for (std::size_t col{0}; col < kTactileCols; ++col) {
-      const double x{(static_cast<double>(col) - 7.5) * pitch};
-      const double y{(static_cast<double>(row) - 7.5) * pitch};
-      const double z{std::sqrt(std::max(r * r - x * x - y * y, 0.0))};
-      const std::size_t k{row * kTactileCols + col};
-      positions_[k] = kin::Vec3{x, y, z};
-      areas_[k] = pitch * pitch * r / z;  // z > 0: the centres lie strictly inside the rim
-    }
-  }
+  const hand::TactileLayout layout{hand::make_tactile_layout(r)};
+  positions_ = layout.positions_t_m;
+  areas_ = layout.areas_m2;
   for (std::size_t k : config.dead_taxels) {
     if (k >= kTaxels) throw std::invalid_argument{"TactileConfig: dead taxel index >= 256"};
     dead_[k] = true;

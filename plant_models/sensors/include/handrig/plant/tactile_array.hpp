@@ -1,11 +1,10 @@
 #pragma once
 // The 16x16 tactile array on a hemispherical fingertip.
 //
-// Fingertip frame F: origin at the hemisphere's centre, +z through its pole (the approach
-// direction). Taxel layout: a square 16x16 grid in F's x-y plane, side 2 a with a = r_f / sqrt(2)
-// (so that the grid's corners reach the hemisphere's rim), projected along z onto the dome: taxel
-// (row, col) sits at x = (col - 7.5) s, y = (row - 7.5) s, z = sqrt(r_f^2 - x^2 - y^2), s = 2a/16.
-// Its skin area is s^2 r_f / z (the projected square divided by the cosine of its slope).
+// Fingertip frame F (the hand description's fingertip frame T): origin at the hemisphere's
+// centre, +z through its pole. The taxel layout (a 16x16 grid projected onto the dome, its
+// indexing and each taxel's skin area) is the hand's description, handrig/hand/tactile_layout.hpp,
+// shared with the controller's tactile estimator; this model adds the sensor's physics.
 //
 // Footprint: Hertz's pressure between the fingertip (radius r_f) and the object (radius R):
 //   R* = (1/r_f + 1/R)^-1,  a_c = (3 F R* / (4 E*))^(1/3),  p(d) = p0 sqrt(1 - d^2/a_c^2),
@@ -15,6 +14,7 @@
 // at the full scale and quantized to `bits` (8 or 12). Dead taxels read 0; stuck ones a fixed code.
 // The footprint is a sensor model: the simulated contact itself is ODE's linear point spring.
 
+#include "handrig/hand/tactile_layout.hpp"
 #include "handrig/kinematics/se3.hpp"
 
 #include <array>
@@ -25,11 +25,12 @@
 
 namespace handrig::plant {
 
-inline constexpr std::size_t kTactileRows{16};
-inline constexpr std::size_t kTactileCols{16};
-inline constexpr std::size_t kTaxels{kTactileRows * kTactileCols};
+// The layout's names, as the plant has always spelt them (see tactile_layout.hpp).
+using hand::kTactileCols;
+using hand::kTactileRows;
+using hand::kTaxels;
 /// Row-major codes: index = row * kTactileCols + col; row runs along F's y, col along F's x.
-using TactileImage = std::array<std::uint16_t, kTaxels>;
+using hand::TactileImage;
 
 struct TactileConfig {
   double fingertip_radius_m{0.02};

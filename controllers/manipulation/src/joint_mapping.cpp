@@ -1,0 +1,67 @@
+#include "handrig/manipulation/joint_mapping.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace handrig::manip {
+
+void validate(const JointMappingConfig& config) {
+  if (!(config.cycle_s > 0.0)) throw std::invalid_argument{"JointMappingConfig: cycle_s must be > 0"};
+  if (!(config.velocity_limit_rad_s.minCoeff() > 0.0))
+    throw std::invalid_argument{"JointMappingConfig: velocity_limit_rad_s must be > 0 for every joint"};
+  if (!(config.limit_margin_rad >= 0.0)) throw std::invalid_argument{"JointMappingConfig: limit_margin_rad must be >= 0"};
+  if (!(config.singular_value_threshold >= 0.0))
+    throw std::invalid_argument{"JointMappingConfig: singular_value_threshold must be >= 0"};
+  if (!(config.max_damping >= 0.0)) throw std::invalid_argument{"JointMappingConfig: max_damping must be >= 0"};
+}
+
+JointCommand map_fingertip_twist(const hand::FingerChain& chain, const FingerJoints& q_measured,
+                                 const FingerJoints& q_setpoint, const Vec6& twist_t, CommandMode mode,
+                                 const JointMappingConfig& config) noexcept {
+  JointCommand out{};
+  const kin::Jacobian<6> jb{kin::body_jacobian(chain, q_measured)};
+  const Mat6 jjt{jb * jb.transpose()};
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig{jjt, Eigen::EigenvaluesOnly};
+  out.min_singular_value = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
+  double lambda2{0.0};
+  if (out.min_singular_value < config.singular_value_threshold) {
+    const double ratio{out.min_singular_value / config.singular_value_threshold};
+    lambda2 = config.max_damping * config.max_damping * (1.0 - ratio * ratio);
+  }
+  out.damping = std::sqrt(lambda2);
+  const Mat6 damped{jjt + lambda2 * Mat6::Identity()};
+  FingerJoints qd{jb.transpose() * damped.ldlt().solve(twist_t)};
+  // Velocity limits: scale the vector.
+  double scale{1.0};
+  for (int j{0}; j < 6; ++j) {
+    const double limit{config.velocity_limit_rad_s(j)};
+    if (std::abs(qd(j)) > limit) {
+      ++out.velocity_clamps;
+      scale = std::min(scale, limit / std::abs(qd(j)));
+    }
+  }
+  qd *= scale;
+  // Joint limits on the next set-point.
+  const double dt{config.cycle_s};
+  const FingerJoints& base{mode == CommandMode::Position ? q_setpoint : q_measured};
+  for (int j{0}; j < 6; ++j) {
+    const double lo{chain.lower_limits(j) + config.limit_margin_rad};
+    const double hi{chain.upper_limits(j) - config.limit_margin_rad};
+    const double next{base(j) + qd(j) * dt};
+    const double clamped{std::clamp(next, lo, hi)};
+    if (clamped != next) {
+      ++out.position_clamps;
+      // Never drive further out; towards the range at most at the velocity limit.
+      qd(j) = std::clamp((clamped - base(j)) / dt, -config.velocity_limit_rad_s(j), config.velocity_limit_rad_s(j));
+    }
+  }
+  out.velocity_rad_s = qd;
+  out.position_rad = base + qd * dt;
+  return out;
+}
+
+}  // namespace handrig::manip
