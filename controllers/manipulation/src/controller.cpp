@@ -145,7 +145,9 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     // 4. Law (53).
     fo.rolling_twist_lf = rolling_twist(kind, model.object.geometry(fo.eta.alpha_o), model.fingertip.geometry(fo.eta.alpha_f),
                                         fo.eta.psi_rad, fi.plan.alpha_o_dot, fi.plan.psi_dot, &fo.planned_rates);
-    Vec4 force_error{fi.x_desired - fo.x_measured};
+    // An F/T reading the caller could not trust (stale, saturated, faulty) must not steer the
+    // finger: without it the force term is zero and the finger follows the object's motion.
+    Vec4 force_error{fi.force_valid ? Vec4{fi.x_desired - fo.x_measured} : Vec4::Zero()};
     if (kind == ContactKind::PointWithFriction) force_error(3) = 0.0;
     const Vec6 relative_lf{fo.rolling_twist_lf + cfg.compliance[i] * force_error};
     fo.twist_desired_t = kin::adjoint_inverse(g_ot) * v_o + kin::adjoint(g_t_lf) * relative_lf;

@@ -84,6 +84,9 @@ struct FingerInput {
   FingerJoints qd_rad_s{FingerJoints::Zero()};
   hand::TactileImage tactile{};              ///< the tactile image (codes)
   Vec6 ft_wrench_s{Vec6::Zero()};            ///< F/T reading (f [N], tau [N m]) in the sensor frame S
+  /// False: the F/T reading is not to be used this cycle (stale, saturated, faulty); the force
+  /// term C_i (x^d - x) of (53) is then zero for this finger.
+  bool force_valid{true};
   /// x_i^d: the desired force on the object in L_f [N, N, N, N m] (the optimizer's x_i in gfo's
   /// contact frame [t1 t2 n] with t1 = x_f; the 4th component only for a soft finger).
   Vec4 x_desired{Vec4::Zero()};

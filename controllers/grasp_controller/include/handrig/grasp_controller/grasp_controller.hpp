@@ -1,0 +1,169 @@
+#pragma once
+// The manipulation controller's cycle (paper Sec. VII, Fig. 3), knowing no CAN: readings of the
+// three fingers in, joint commands and a record of the cycle out. Each cycle:
+//
+//   1. Supervisor: the phase and its reactions (supervisor.hpp) from the devices' health and the
+//      previous solve.
+//   2. Optimizer: x^d for the contacts of the previous cycle (1 ms old: the contact frames move
+//      far less than the optimizer's tolerance in a cycle) and the object load
+//      w = m (a^d - g) in O, warm-started from the previous solution (gfo::solve_warm).
+//      A solve that is not admissible keeps the last admissible x^d (counted by the supervisor).
+//   3. The law (53) and the joint mapping (handrig::manipulation): eta_i from the tactile image
+//      and the kinematics, x_i from the F/T reading, the fingertip twists, the joint commands.
+//
+// Readings that are not fresh are not used as if they were: a finger whose joint feedback is
+// not fresh gets no command this cycle (its drive holds the last set-point); an F/T reading that
+// is stale, saturated, non-finite or flagged faulty is replaced by x^d, so the force term of (53)
+// is zero for that finger (it follows the object's motion open loop) and the cycle is counted.
+//
+// Set-up (the constructor) allocates and throws std::invalid_argument naming the bad field;
+// step() allocates nothing and throws nothing.
+
+#include "handrig/gfo/formulation.hpp"
+#include "handrig/gfo/solver.hpp"
+#include "handrig/grasp_controller/supervisor.hpp"
+#include "handrig/hand/hand_model.hpp"
+#include "handrig/manipulation/controller.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+namespace handrig::control {
+
+using hand::FingerJoints;
+using hand::kFingers;
+using manip::Vec2;
+using manip::Vec4;
+using manip::Vec6;
+
+/// What the object does during the motion phase.
+struct MotionPlan {
+  /// The object's start pose g_W,O(0) [m] (the controller's initial estimate, as placed).
+  kin::Se3 object_start_w{};
+  /// Unit spatial twist of the motion, in W; (0,0,1,0,0,0): along z_W.
+  Vec6 unit_twist_w{(Vec6{} << 0, 0, 1, 0, 0, 0).finished()};
+  /// How far along it [m] (or [rad] for a rotation).
+  double amount{0.1};
+  /// The contacts are where the fingers are when the controller starts (its first cycle
+  /// measures them). Roll the contacts to three symmetric points of u_o = 0 during the motion (the second
+  /// experiment); false holds them.
+  bool regrasp{false};
+};
+
+/// The law's settings with the controller's default command mode: cyclic synchronous position.
+/// In CSV the drives' velocity loops yield under the squeeze (a velocity servo is a damper to an
+/// external torque), and in the in-process check the grasp is lost within 0.3 s; integrated
+/// positions hold it (docs/controller.md).
+manip::ManipulationConfig default_manipulation_config();
+
+struct GraspControllerConfig {
+  hand::HandGeometry geometry{};
+  manip::ManipulationConfig manipulation{default_manipulation_config()};
+  SupervisorConfig supervisor{};
+  MotionPlan motion{};
+  gfo::SolverSettings solver{};
+  gfo::Representation representation{gfo::Representation::HHM};
+  double object_mass_kg{0.6};
+  double gravity_m_s2{9.81};   ///< along -z_W
+  double friction_mu{0.5};     ///< the mu the optimizer assumes (a margin below the true one is wise)
+  double torsion_mu_m{0.005};  ///< soft contacts only [m]
+  double cost_weight{1.0};     ///< C_i = c I of (12)
+};
+
+/// One finger's readings this cycle, with what the bus layer knows about their age.
+struct FingerReadings {
+  FingerJoints q_rad{FingerJoints::Zero()};  ///< joint positions [rad]
+  bool joints_fresh{false};                  ///< answered this cycle's SYNC
+  Vec6 wrench_s{Vec6::Zero()};               ///< F/T (f [N], tau [N m]) in the sensor frame S
+  bool wrench_fresh{false};
+  bool wrench_saturated{false};
+  bool wrench_fault{false};
+  hand::TactileImage tactile{};              ///< the newest complete scan
+  bool tactile_valid{false};                 ///< false: no scan yet (contact from geometry)
+  FingerHealth health{};
+};
+
+struct ControllerInputs {
+  double time_s{0.0};  ///< controller time [s], cycles x period in lockstep
+  std::array<FingerReadings, kFingers> fingers{};
+  bool release_requested{false};
+};
+
+struct FingerCommandOut {
+  bool send{false};
+  manip::CommandMode mode{manip::CommandMode::Velocity};
+  FingerJoints position_rad{FingerJoints::Zero()};
+  FingerJoints velocity_rad_s{FingerJoints::Zero()};
+};
+
+/// Everything a recorder needs about one cycle (fixed size).
+struct CycleRecord {
+  double time_s{0.0};
+  SupervisorDecision decision{};
+  gfo::SolveStatus solve_status{gfo::SolveStatus::NumericalFailure};
+  int solve_iterations{0};
+  double solve_time_us{0.0};
+  bool solved_this_cycle{false};
+  std::array<Vec4, kFingers> x_desired{};   ///< x_i^d used by the law, in L_fi [N, N, N, N m]
+  std::array<Vec4, kFingers> x_measured{};  ///< x_i from the F/T sensor, in L_fi
+  std::array<bool, kFingers> force_reading_used{};
+  std::array<manip::ContactCoordinates, kFingers> eta{};
+  std::array<FingerJoints, kFingers> q_rad{};
+  std::array<FingerCommandOut, kFingers> commands{};
+  kin::Se3 object_desired_w{};
+  kin::Se3 object_estimated_w{};
+  manip::StepStatus law_status{manip::StepStatus::Ok};
+};
+
+struct ControllerCounters {
+  std::uint64_t cycles{0};
+  std::uint64_t stale_joint_cycles{0};       ///< finger-cycles skipped: joint feedback not fresh
+  std::uint64_t unused_force_readings{0};    ///< finger-cycles whose F/T reading was not used
+  std::uint64_t solves{0};
+  std::uint64_t inadmissible_solves{0};
+  std::uint64_t velocity_clamps{0};
+  std::uint64_t position_clamps{0};
+};
+
+class GraspController {
+ public:
+  /// Builds the model, the optimizer's formulation and workspace, the trajectories. Throws
+  /// std::invalid_argument naming the field on a bad configuration.
+  explicit GraspController(const GraspControllerConfig& config);
+  ~GraspController();
+  GraspController(const GraspController&) = delete;
+  GraspController& operator=(const GraspController&) = delete;
+
+  /// One cycle; the returned record stays valid until the next call.
+  const CycleRecord& step(const ControllerInputs& inputs) noexcept;
+
+  [[nodiscard]] const GraspControllerConfig& config() const noexcept { return config_; }
+  [[nodiscard]] const ControllerCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const Supervisor& supervisor() const noexcept { return supervisor_; }
+  [[nodiscard]] const manip::ManipulationModel& model() const noexcept { return model_; }
+
+ private:
+  void solve_forces(const SupervisorDecision& decision, double trajectory_time_s) noexcept;
+
+  GraspControllerConfig config_{};
+  manip::ManipulationModel model_;
+  Supervisor supervisor_;
+  manip::ObjectTrajectory trajectory_;
+  std::optional<manip::ContactPlan> plan_{};
+  gfo::Formulation formulation_;
+  gfo::Workspace workspace_;
+  std::array<gfo::Contact, kFingers> contacts_{};
+  manip::ManipulationWorkspace law_workspace_{};
+  bool law_started_{false};
+  bool have_admissible_{false};
+  std::array<Vec4, kFingers> last_admissible_{};
+  std::array<manip::ContactCoordinates, kFingers> eta_{};
+  manip::CycleInput law_in_{};
+  manip::CycleOutput law_out_{};
+  CycleRecord record_{};
+  ControllerCounters counters_{};
+};
+
+}  // namespace handrig::control
