@@ -1,10 +1,10 @@
 # handrig_rig_loop: the controller and the plant stepped in one process, without the bus
-# (in_process.hpp). Links the controller and the plant, which know nothing of each other.
-add_library(handrig_rig_loop src/in_process.cpp)
+# (in_process.hpp), and the controller's cycle record as a signals.csv row (signals.hpp). Links the controller and the plant, which know nothing of each other.
+add_library(handrig_rig_loop src/in_process.cpp src/signals.cpp)
 add_library(handrig::rig_loop ALIAS handrig_rig_loop)
 target_include_directories(handrig_rig_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_loop
-  PUBLIC handrig::grasp_controller handrig::hand_plant
+  PUBLIC handrig::grasp_controller handrig::hand_plant handrig::run_record
   PRIVATE handrig::canopen_codec handrig::build_options)
 target_compile_features(handrig_rig_loop PUBLIC cxx_std_20)
 

@@ -222,6 +222,9 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     const manip::FingerOutput& out{law_out_.fingers[i]};
     eta_[i] = out.eta;
     record_.eta[i] = out.eta;
+    record_.eta_desired[i].alpha_o = law_in_.fingers[i].plan.alpha_o;
+    record_.eta_desired[i].psi_rad = law_in_.fingers[i].plan.psi_rad;
+    record_.eta_desired[i].alpha_f = out.alpha_f_desired;
     record_.x_measured[i] = out.x_measured;
     record_.q_rad[i] = law_in_.fingers[i].q_rad;
     FingerCommandOut& cmd{record_.commands[i]};

@@ -110,6 +110,9 @@ struct CycleRecord {
   std::array<Vec4, kFingers> x_measured{};  ///< x_i from the F/T sensor, in L_fi
   std::array<bool, kFingers> force_reading_used{};
   std::array<manip::ContactCoordinates, kFingers> eta{};
+  /// The plan's contact coordinates this cycle: alpha_o^d and psi^d from the contact plan,
+  /// alpha_f^d integrated from the rates it implies [rad].
+  std::array<manip::ContactCoordinates, kFingers> eta_desired{};
   std::array<FingerJoints, kFingers> q_rad{};
   std::array<FingerCommandOut, kFingers> commands{};
   kin::Se3 object_desired_w{};
