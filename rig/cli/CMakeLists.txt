@@ -4,6 +4,7 @@ find_package(yaml-cpp REQUIRED)
 add_executable(rig
   main.cpp
   emulate_command.cpp
+  control_command.cpp
   run_command.cpp
   report_command.cpp)
 target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::run_record yaml-cpp handrig::build_options)
@@ -13,3 +14,5 @@ target_compile_definitions(rig PRIVATE
   HANDRIG_REPORT_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../report")
 # `rig emulate` (rig/emulate/).
 target_link_libraries(rig PRIVATE handrig::rig_emulate)
+# `rig control` (rig/control/).
+target_link_libraries(rig PRIVATE handrig::rig_control)

@@ -7,6 +7,8 @@
 namespace handrig::rig_cli {
 
 void add_emulate_command(CLI::App& app, int& exit_status);
+/// `rig control`: the grasp controller on the bus.
+void add_control_command(CLI::App& app, int& exit_status);
 /// `rig run`.
 void add_run_command(CLI::App& app, int& exit_status);
 /// `rig report` and `rig compare`.

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_status{0};
   handrig::rig_cli::add_emulate_command(app, exit_status);
+  handrig::rig_cli::add_control_command(app, exit_status);
   handrig::rig_cli::add_run_command(app, exit_status);
   handrig::rig_cli::add_report_commands(app, exit_status);
   try {

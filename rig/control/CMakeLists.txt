@@ -1,0 +1,35 @@
+# handrig_rig_control: `rig control`'s library: the manipulation experiment's YAML read into the
+# controller node's configuration (the one place it is read) and the runner (SocketCAN
+# interfaces, lockstep or real time, the run's record through rig/record).
+find_package(yaml-cpp REQUIRED)
+add_library(handrig_rig_control STATIC src/control_config.cpp src/control_runner.cpp)
+add_library(handrig::rig_control ALIAS handrig_rig_control)
+target_include_directories(handrig_rig_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(handrig_rig_control
+  PUBLIC handrig::controller_node
+  PRIVATE handrig::rig_loop handrig::run_record yaml-cpp handrig::build_options)
+
+if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
+  # The controller node against the emulated hand on the in-process bus, in lockstep. Expected
+  # values: the paper's limits (force error < 1 N, object error < 1 mm) and the reactions of
+  # docs/controller.md.
+  foreach(unit control_config controller_node_lift controller_node_faults controller_node_alloc)
+    # The allocation test replaces malloc for its process: not in the sanitizer build.
+    if(unit STREQUAL "controller_node_alloc" AND HANDRIG_SANITIZE)
+      continue()
+    endif()
+    handrig_add_gtest(rig_${unit}_test SOURCES tests/test_${unit}.cpp
+      LIBS handrig::rig_control handrig::hand_emulator handrig::rig_loop)
+    target_include_directories(rig_${unit}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    target_compile_definitions(rig_${unit}_test PRIVATE
+      HANDRIG_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../experiments")
+  endforeach()
+endif()
+
+
+# The controller's compute per cycle over a 10 s paper-lift on the bus: not a test.
+add_executable(controller_cycle_bench bench/controller_cycle_bench.cpp)
+target_link_libraries(controller_cycle_bench PRIVATE handrig::rig_control handrig::hand_emulator handrig::build_options)
+target_include_directories(controller_cycle_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+target_compile_definitions(controller_cycle_bench PRIVATE
+  HANDRIG_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../experiments")

@@ -1,0 +1,69 @@
+// The controller's compute per cycle over the paper's lift on the in-process bus, in lockstep:
+// ControllerNode::compute, i.e. the proxies' readings into ControllerInputs, GraspController::step
+// (state estimation, the optimizer warm-started, law (53), joint mapping) and the set-points into
+// the proxies; the bus, the emulator and the plant are outside the timed span. Prints median,
+// p99 and max over every cycle the controller ran, and the optimizer's share (its solve time).
+// Not a test: its figures describe the machine (docs/controller.md "Compute per cycle").
+//
+//   controller_cycle_bench [EXPERIMENT.yaml]
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "bus_hand.hpp"
+#include "handrig/rig/control_config.hpp"
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::max(1.0, std::ceil(p / 100.0 * static_cast<double>(v.size()))));
+  return v[rank - 1];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace handrig;
+  const rig::ControlConfig config =
+      rig::load_control_config(argc > 1 ? argv[1] : HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
+  rig::testing::BusHand hand{config, rig::testing::emulator_for(config)};
+  std::vector<double> compute_us;
+  std::vector<double> solve_us;
+  compute_us.reserve(20000);
+  solve_us.reserve(20000);
+  for (;;) {
+    hand.node->begin_cycle(hand.now);
+    hand.deliver();
+    hand.emulator->step(hand.now);
+    hand.deliver();
+    hand.node->receive(hand.now, std::chrono::nanoseconds{0});
+    const auto t0 = std::chrono::steady_clock::now();
+    const control::CycleRecord& rec = hand.node->compute(hand.now);
+    const auto t1 = std::chrono::steady_clock::now();
+    hand.node->end_cycle(hand.now);
+    hand.deliver();
+    hand.emulator->step(hand.now);
+    hand.deliver();
+    hand.now += hand.period;
+    for (auto& b : hand.buses) b->advance_time(hand.period);
+    if (!hand.node->stepped()) continue;
+    compute_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (rec.solved_this_cycle) solve_us.push_back(rec.solve_time_us);
+    const control::Phase phase = rec.decision.phase;
+    if (phase == control::Phase::releasing || phase == control::Phase::done || phase == control::Phase::fault) break;
+  }
+  std::printf("controller compute per cycle (ControllerNode::compute: readings + GraspController::step + set-points),\n"
+              "%s on the in-process bus, lockstep, %zu cycles:\n",
+              config.experiment.c_str(), compute_us.size());
+  std::printf("  compute: median %.2f us, p99 %.2f us, max %.2f us\n", percentile(compute_us, 50),
+              percentile(compute_us, 99), *std::max_element(compute_us.begin(), compute_us.end()));
+  std::printf("  of which the optimizer's solve: median %.2f us, p99 %.2f us, max %.2f us (%zu solves)\n",
+              percentile(solve_us, 50), percentile(solve_us, 99), *std::max_element(solve_us.begin(), solve_us.end()),
+              solve_us.size());
+  std::printf("  final phase %s\n", control::to_string(hand.node->record().decision.phase));
+  return 0;
+}

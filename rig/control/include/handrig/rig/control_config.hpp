@@ -1,0 +1,41 @@
+#pragma once
+// The configuration of `rig control`: a manipulation experiment (rig/experiments/paper-lift.yaml,
+// paper-regrasp.yaml), read from YAML in this one place into the controller node's typed structs
+// (docs/controller.md "rig control"). Every error names the key, as a path from the document's
+// root ("manipulation.motion.duration_s: must be a positive number").
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "handrig/controller_node/controller_node.hpp"
+
+namespace handrig::rig {
+
+struct ControlConfig {
+  std::string experiment{};
+  /// The controller on the bus, every field resolved (geometry, object, motion, supervisor).
+  controller_node::ControllerNodeConfig node{};
+  /// SocketCAN interfaces from manipulation.bus.interfaces; `--iface` overrides.
+  std::vector<std::string> interfaces{};
+  /// The object's centre at the start, in W [m] (the controller's initial estimate).
+  kin::Vec3 object_position_m{0.0, 0.0, 0.40};
+  /// Where finger f touches the object at the start, (u_o, v_o) [rad], each contact of
+  /// initial_contacts_deg given to the finger whose base is nearest in longitude (as
+  /// rig_loop::paper_initial_grasp): what the emulator must be configured with.
+  std::array<manip::Vec2, control::kFingers> initial_contacts_rad{};
+  /// In fault, keep running this long [s] to show the reaction, then stop.
+  double run_on_after_fault_s{1.0};
+  /// The whole run's length if nothing ends it earlier [s]: bring-up timeout + settle + motion +
+  /// hold + release + 1 s.
+  double max_duration_s{0.0};
+};
+
+/// Parses an experiment document of kind manipulation. Throws std::invalid_argument naming the
+/// key at fault; `source` (a file name) prefixes the message.
+ControlConfig parse_control_config(const std::string& yaml_text, const std::string& source = "experiment");
+/// Reads and parses a file; throws std::invalid_argument (also if it cannot be read).
+ControlConfig load_control_config(const std::filesystem::path& path);
+
+}  // namespace handrig::rig

@@ -1,0 +1,78 @@
+#pragma once
+// The paper's measures of a run on the bus: force tracking error |x_i^d - x_i| (x_i from the F/T
+// sensors, the cycles whose reading the controller used) and the object's position error
+// |p^d - p| with p the emulator's plant truth, both after the first 0.5 s of controller time.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "bus_hand.hpp"
+
+namespace handrig::rig::testing {
+
+struct LiftMetrics {
+  double force_max_n{0.0};
+  double position_max_mm{0.0};
+  long cycles{0};
+  long measured_cycles{0};
+  int bring_up_cycles{-1};
+  double final_height_m{0.0};
+  control::Phase final_phase{control::Phase::bring_up};
+  double fault_at_s{-1.0};
+  double height_at_fault_m{0.0};
+
+  /// One cycle's record against the plant's truth.
+  void add(const control::CycleRecord& rec, const plant::HandState& truth, bool stepped) {
+    ++cycles;
+    if (!stepped) return;
+    final_phase = rec.decision.phase;
+    if (bring_up_cycles < 0 && rec.decision.phase != control::Phase::bring_up) bring_up_cycles = static_cast<int>(cycles);
+    final_height_m = truth.object.position_m.z();
+    if (rec.decision.phase == control::Phase::fault && fault_at_s < 0.0) {
+      fault_at_s = rec.time_s;
+      height_at_fault_m = truth.object.position_m.z();
+    }
+    if (rec.time_s < 0.5 || rec.decision.phase == control::Phase::fault) return;
+    ++measured_cycles;
+    for (std::size_t i = 0; i < control::kFingers; ++i) {
+      if (!rec.force_reading_used[i]) continue;
+      const kin::Vec3 d{rec.x_desired[i].head<3>()};
+      const kin::Vec3 m{rec.x_measured[i].head<3>()};
+      force_max_n = std::max(force_max_n, (d - m).norm());
+    }
+    const kin::Vec3 p{truth.object.position_m};
+    const kin::Vec3 p_d{rec.object_desired_w.translation};
+    position_max_mm = std::max(position_max_mm, (p - p_d).norm() * 1e3);
+  }
+
+  void print(const char* what) const {
+    std::printf("%s: %ld cycles (bring-up %d), force error max %.3f N, object error max %.3f mm, z %.4f m, phase %s\n",
+                what, cycles, bring_up_cycles, force_max_n, position_max_mm, final_height_m,
+                control::to_string(final_phase));
+  }
+};
+
+/// Runs until the controller releases or is done, the fault has been shown for
+/// `run_on_after_fault_s`, or `max_s` of controller time; `each` sees every cycle.
+template <typename Each>
+LiftMetrics run(BusHand& hand, double max_s, double run_on_after_fault_s, Each&& each) {
+  LiftMetrics m{};
+  for (;;) {
+    const control::CycleRecord& rec = hand.cycle();
+    const bool stepped = hand.node->stepped();
+    m.add(rec, hand.emulator->state(), stepped);
+    each(rec, stepped);
+    if (!stepped) {
+      if (m.cycles > 100) break;
+      continue;
+    }
+    const control::Phase phase = rec.decision.phase;
+    if (phase == control::Phase::releasing || phase == control::Phase::done) break;
+    if (phase == control::Phase::fault && rec.time_s - m.fault_at_s >= run_on_after_fault_s) break;
+    if (rec.time_s >= max_s) break;
+  }
+  return m;
+}
+
+}  // namespace handrig::rig::testing

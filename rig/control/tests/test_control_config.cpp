@@ -1,0 +1,71 @@
+// rig control's reading of the experiment files: the shipped ones against the paper's values
+// (Sec. VIII-C: 100 mm along z_W in 10 s, 7 s for the regrasp; the contacts of the first
+// experiment), and errors that name the key.
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "handrig/rig/control_config.hpp"
+
+namespace handrig::rig {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+TEST(ControlConfig, PaperLift_ThePapersMotionGraspAndPhases) {
+  const ControlConfig c = load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
+  EXPECT_EQ(c.experiment, "paper-lift");
+  const control::GraspControllerConfig& k = c.node.controller;
+  EXPECT_DOUBLE_EQ(k.motion.amount, 0.100);
+  EXPECT_DOUBLE_EQ(k.supervisor.motion_duration_s, 10.0);
+  EXPECT_DOUBLE_EQ(k.supervisor.grasp_settle_s, 0.5);
+  EXPECT_DOUBLE_EQ(k.supervisor.hold_s, 0.5);
+  EXPECT_FALSE(k.motion.regrasp);
+  EXPECT_DOUBLE_EQ(k.motion.unit_twist_w(2), 1.0);
+  EXPECT_DOUBLE_EQ(k.motion.object_start_w.translation.z(), 0.40);
+  EXPECT_DOUBLE_EQ(k.manipulation.object_radius_m, 0.122);
+  EXPECT_DOUBLE_EQ(k.object_mass_kg, 0.6);
+  EXPECT_DOUBLE_EQ(k.friction_mu, 0.5);
+  EXPECT_EQ(k.manipulation.command_mode, manip::CommandMode::Position);
+  EXPECT_EQ(c.node.period.count(), 1000);
+  // The fingers' bases are at 120, 0, -120 degrees: the nearest contacts are 151.8, 34.5, -94.5.
+  EXPECT_NEAR(c.initial_contacts_rad[0](1), 151.8 * kDeg, 1e-12);
+  EXPECT_NEAR(c.initial_contacts_rad[1](1), 34.5 * kDeg, 1e-12);
+  EXPECT_NEAR(c.initial_contacts_rad[2](1), -94.5 * kDeg, 1e-12);
+}
+
+TEST(ControlConfig, PaperRegrasp_SevenSecondsRolling) {
+  const ControlConfig c = load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-regrasp.yaml");
+  EXPECT_TRUE(c.node.controller.motion.regrasp);
+  EXPECT_DOUBLE_EQ(c.node.controller.supervisor.motion_duration_s, 7.0);
+}
+
+std::string error_of(const std::string& yaml) {
+  try {
+    (void)parse_control_config(yaml, "x.yaml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ControlConfig, Errors_NameTheKey) {
+  EXPECT_NE(error_of("experiment: a\nkind: optimizer\n").find("kind"), std::string::npos);
+  EXPECT_NE(error_of("experiment: a\nkind: manipulation\ncontroller: {phases: {hold_s: -1}}\n")
+                .find("controller.phases.hold_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("experiment: a\nkind: manipulation\ncontroller: {command_mode: torque}\n")
+                .find("controller.command_mode"),
+            std::string::npos);
+  EXPECT_NE(error_of("experiment: a\nkind: manipulation\nbus: {layout: bus_per_finger, interfaces: [vcan0]}\n")
+                .find("bus.interfaces"),
+            std::string::npos);
+  EXPECT_NE(error_of("experiment: a\nkind: manipulation\nbogus: 1\n").find("bogus"), std::string::npos);
+  EXPECT_EQ(error_of("experiment: a\nkind: manipulation\n"), "");  // every key has a default
+}
+
+}  // namespace
+}  // namespace handrig::rig

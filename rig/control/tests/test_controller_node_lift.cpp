@@ -1,0 +1,70 @@
+// The controller node against the emulated hand on the in-process bus, in lockstep: the paper's
+// first experiment (rig/experiments/paper-lift.yaml: object at 0.40 m, the paper's initial
+// grasp, 0.5 s settle, 100 mm in 10 s, 0.5 s hold) over the bus, with the paper's limits
+// (Sec. VIII: contact-force tracking error under 1.0 N, object position error under 1.0 mm)
+// after the first 0.5 s; the object error from the emulator's plant truth.
+
+#include <gtest/gtest.h>
+
+#include "handrig/rig/control_config.hpp"
+#include "lift_metrics.hpp"
+
+namespace handrig::rig::testing {
+namespace {
+
+ControlConfig paper_lift() { return load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
+
+TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
+  const ControlConfig config = paper_lift();
+  BusHand hand{config, emulator_for(config)};
+  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
+  m.print("paper-lift on the bus");
+  // Bring-up: NMT start with SYNC 1, the CiA 402 sequence one step a cycle: operational at the
+  // 4th SYNC (docs/protocol.md "Bring-up"); the supervisor leaves bring_up in that cycle.
+  EXPECT_EQ(m.bring_up_cycles, 4);
+  EXPECT_EQ(m.final_phase, control::Phase::releasing);
+  EXPECT_LT(m.force_max_n, 1.0);
+  EXPECT_LT(m.position_max_mm, 1.0);
+  // 100 mm above the start: the reference's end point, independently of the controller.
+  EXPECT_NEAR(m.final_height_m, config.object_position_m.z() + 0.1, 1e-3);
+
+  const controller_node::ControllerNode& node = *hand.node;
+  EXPECT_EQ(node.counters().incomplete_cycles, 0U);
+  EXPECT_EQ(node.counters().receive_errors, 0U);
+  EXPECT_EQ(node.controller().counters().stale_joint_cycles, 0U);
+  EXPECT_EQ(node.controller().supervisor().counters().infeasible_cycles, 0U);
+  for (std::size_t f = 0; f < control::kFingers; ++f) {
+    const controller_node::FingerProxies& p = node.finger(f);
+    EXPECT_EQ(p.joint->counters().late_frames, 0U) << f;
+    EXPECT_EQ(p.force_torque->counters().late_frames, 0U) << f;
+    EXPECT_EQ(p.tactile->counters().late_frames, 0U) << f;
+    EXPECT_EQ(p.tactile->scans_incomplete(), 0U) << f;
+    EXPECT_EQ(p.joint->counters().emergencies, 0U) << f;
+    EXPECT_EQ(p.force_torque->lost_samples(), 0U) << f;
+    EXPECT_EQ(p.joint->refused_commands(), 0U) << f;
+  }
+}
+
+}  // namespace
+}  // namespace handrig::rig::testing
+
+namespace handrig::rig::testing {
+namespace {
+
+TEST(ControllerNodeOnBus, PaperLiftBusPerFinger_ThreeMastersSameLimits) {
+  ControlConfig config = load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
+  config.node.layout = controller_node::BusLayout::bus_per_finger;  // the protocol's default layout
+  BusHand hand{config, emulator_for(config)};
+  ASSERT_EQ(hand.node->channel_count(), 3U);
+  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
+  m.print("paper-lift, one bus per finger");
+  EXPECT_EQ(m.bring_up_cycles, 4);
+  EXPECT_EQ(m.final_phase, control::Phase::releasing);
+  EXPECT_LT(m.force_max_n, 1.0);
+  EXPECT_LT(m.position_max_mm, 1.0);
+  EXPECT_EQ(hand.node->counters().incomplete_cycles, 0U);
+  for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(hand.node->master(c).counters().frames_unclaimed, 0U) << c;
+}
+
+}  // namespace
+}  // namespace handrig::rig::testing
