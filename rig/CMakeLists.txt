@@ -1,5 +1,6 @@
 # rig/: what users run. The `rig` command (cli/) and the libraries behind its subcommands:
 #   loop/      the controller and the plant in one process, without the bus
+#   run/       `rig run` for manipulation experiments (in process today)
 #   emulate/   `rig emulate`: the emulated hand as its own process on the bus
 #   control/   `rig control`: the grasp controller as its own process on the bus
 #   record/    the run directory: CSV signals, events, summary.json, written so a kill leaves a record
@@ -10,7 +11,7 @@ if(NOT (HANDRIG_WITH_CONTROLLERS AND HANDRIG_WITH_DRIVERS AND HANDRIG_WITH_PLANT
   message(STATUS "rig/ needs controllers, drivers and plant models: not built")
   return()
 endif()
-foreach(part loop emulate control record report)
+foreach(part loop run emulate control record report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -1,13 +1,25 @@
 #!/usr/bin/env bash
-# The main job, for now: re-run the paper's comparison of the grasping-force algorithms
-# (Section VIII-A, Tables I-III) on this machine, beside a generic convex solver (cvxopt).
-# Prints the tables and keeps them, with the raw JSON, under build/runs/.
+# The main job: the paper's first experiment (Section VIII-C, the 100 mm lift; Figs. 15 and 19)
+# run end to end, and its report. Until the bus runner lands (the emulated hand and the
+# controller as processes on a SocketCAN bus), it runs in process: the grasp controller and the
+# emulated hand's plant stepped in one process with the bus's timing, no CAN frames
+# (`rig run --in-process`, docs/experiments.md). Prints where the run and its report are.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/tools/install-deps.sh"
 cmake -S "$root" -B "$root/build/release" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHANDRIG_WERROR=ON >/dev/null
-cmake --build "$root/build/release" -j "$(nproc)" --target gfo
-out="$root/build/runs/gfo-bench-$(date -u +%Y%m%dT%H%M%SZ)"
+cmake --build "$root/build/release" -j "$(nproc)" --target rig
+rig="$root/build/release/rig/cli/rig"
+out="$root/build/runs"
 mkdir -p "$out"
-"$root/build/release/controllers/gfo_cli/gfo" bench --compare-cvxopt --json-out "$out/bench.json" | tee "$out/bench.txt"
-echo "kept in $out"
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+"$rig" run "$root/rig/experiments/paper-lift.yaml" --in-process --out "$out" | tee "$log"
+run_dir=$(sed -n 's/^rig run: .* -> //p' "$log" | head -n 1)
+if [ -z "$run_dir" ] || [ ! -f "$run_dir/summary.json" ]; then
+  echo "run-main: rig run did not name its run directory" >&2
+  exit 1
+fi
+"$rig" report "$run_dir"
+echo "run:    $run_dir (summary.json, signals.csv, events.jsonl, config.yaml)"
+echo "report: $run_dir/report/report.md (Fig. 15: $run_dir/report/fig15-finger-z-forces.png, Fig. 19: $run_dir/report/fig19-object-trajectory.png)"

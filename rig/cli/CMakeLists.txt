@@ -14,5 +14,7 @@ target_compile_definitions(rig PRIVATE
   HANDRIG_REPORT_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../report")
 # `rig emulate` (rig/emulate/).
 target_link_libraries(rig PRIVATE handrig::rig_emulate)
+# `rig run --in-process` for manipulation experiments (rig/run/).
+target_link_libraries(rig PRIVATE handrig::rig_run)
 # `rig control` (rig/control/).
 target_link_libraries(rig PRIVATE handrig::rig_control)

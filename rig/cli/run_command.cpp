@@ -2,14 +2,18 @@
 // run directory (docs/run-directory.md) and runs it.
 //
 // Two kinds of experiment. `optimizer` (paper-simulation) runs here, in process: every chosen
-// algorithm on one grasp, recording each iteration. `manipulation` (paper-lift, paper-regrasp)
-// needs the bus, the emulated hand bound to it and the grasp controller; until those exist it is
-// refused with exit status 2 before anything is written, rather than faked.
+// algorithm on one grasp, recording each iteration. `manipulation` (paper-lift, paper-regrasp,
+// fault-ft-lost) runs with `--in-process` (rig/run: the controller and the plant in one process,
+// no bus); without it, it needs the bus orchestration (the emulator and the controller as
+// processes on vcan), which is not built yet, so it is refused with exit status 2 before
+// anything is written, rather than faked.
 #include "commands.hpp"
 #include "handrig/gfo/solver.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
+#include "handrig/rig_run/in_process_runner.hpp"
+#include "handrig/rig_run/manipulation_experiment.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -240,12 +244,10 @@ YAML::Node load(const std::string& path) {
 
 std::string manipulation_missing(const std::string& name) {
   return "rig run: experiment '" + name +
-         "' is kind 'manipulation': running it needs the grasp controller (the control law (53) and the "
-         "controller node, issue 5), which is not built yet, and the runner that starts the emulated hand "
-         "(`rig emulate`) and the controller as processes on the bus and records them (issue 6, after issue "
-         "5); "
-         "nothing was run and no run directory was made. Runnable now: kind 'optimizer' "
-         "(rig/experiments/paper-simulation.yaml).";
+         "' is kind 'manipulation': on the bus it needs the runner that starts the emulated hand "
+         "(`rig emulate`) and the controller as processes on vcan and records them, which is not built yet; "
+         "nothing was run and no run directory was made. What works today: `rig run " +
+         "EXPERIMENT.yaml --in-process`, the controller and the plant in one process (no bus).";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -571,7 +573,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
   return 0;
 }
 
-int run_experiment(const std::string& path, const std::string& out) {
+int run_experiment(const std::string& path, const std::string& out, bool in_process) {
   const YAML::Node root = load(path);
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "must be a mapping with experiment and kind");
@@ -581,9 +583,14 @@ int run_experiment(const std::string& path, const std::string& out) {
   if (!root["kind"]) r.fail(root, "kind", "missing (optimizer or manipulation)");
   e.kind = r.choice(root["kind"], "kind", {"optimizer", "manipulation"});
   if (e.kind == "manipulation") {
-    std::fprintf(stderr, "%s\n", manipulation_missing(e.name).c_str());
-    return 2;
+    if (!in_process) {
+      std::fprintf(stderr, "%s\n", manipulation_missing(e.name).c_str());
+      return 2;
+    }
+    const rig_run::ManipulationExperiment experiment = rig_run::parse_manipulation(root, path);
+    return rig_run::run_in_process(experiment, out).exit_status;
   }
+  if (in_process) std::fprintf(stderr, "rig run: note: optimizer experiments always run in process\n");
   r.only_keys(root, "", {"experiment", "kind", "description", "grasp", "optimizer"});
   if (root["description"]) e.description = r.text(root["description"], "description");
   if (!root["grasp"]) r.fail(root, "grasp", "missing (the object, the contacts and the wrench)");
@@ -602,6 +609,7 @@ void add_run_command(CLI::App& app, int& exit_status) {
     std::vector<std::string> interfaces{};
     bool lockstep{false};
     bool realtime{false};
+    bool in_process{false};
   };
   static Options options;
   CLI::App* command{app.add_subcommand("run", "run an experiment (YAML) into a new run directory")};
@@ -616,14 +624,20 @@ void add_run_command(CLI::App& app, int& exit_status) {
       command->add_flag("--lockstep", options.lockstep, "lockstep time (manipulation experiments)");
   command->add_flag("--realtime", options.realtime, "wall-clock time (manipulation experiments)")
       ->excludes(lockstep);
+  command->add_flag("--in-process", options.in_process,
+                    "manipulation experiments: the controller and the plant in one process, no bus "
+                    "(what runs today; the bus runner is not built yet)");
   command->callback([&exit_status] {
     try {
-      if (!options.interfaces.empty() || options.lockstep || options.realtime) {
+      if (options.in_process && (!options.interfaces.empty() || options.realtime)) {
+        std::fprintf(stderr, "rig run: note: --iface and --realtime have no effect with --in-process "
+                             "(simulated lockstep time, no bus)\n");
+      } else if (!options.interfaces.empty() || options.lockstep || options.realtime) {
         std::fprintf(
             stderr,
             "rig run: note: --iface, --lockstep and --realtime apply to manipulation experiments only\n");
       }
-      exit_status = run_experiment(options.experiment, options.out);
+      exit_status = run_experiment(options.experiment, options.out, options.in_process);
     } catch (const std::exception& error) {
       // Configuration errors name the file and the key; the rest name the file or the call.
       std::fprintf(stderr, "rig run: %s\n", error.what());

@@ -9,6 +9,7 @@ the object's trajectory and its error (Fig. 19) and, where the run recorded cont
 each finger's desired and actual contact coordinates (Figs. 16-18).
 """
 import argparse
+import json
 import math
 import os
 import sys
@@ -162,63 +163,176 @@ def optimizer_markdown(summary, figures, run_dir):
 # Manipulation runs
 
 
-def plot_manipulation(summary, table, out_dir):
+def load_events(run_dir):
+    """events.jsonl as a list of dicts (empty when missing; a torn line is skipped)."""
+    path = os.path.join(run_dir, "events.jsonl")
+    events = []
+    if os.path.isfile(path):
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                try:
+                    events.append(json.loads(line))
+                except ValueError:
+                    pass
+    return events
+
+
+def phase_marks(events):
+    """(time, label, colour) for the controller's phase changes and the faults injected."""
+    marks = []
+    for e in events:
+        text = str(e.get("text", "")).strip()
+        if e.get("kind") == "state_change" and e.get("source") == "controller" and "->" in text:
+            to = text.split("->")[-1].strip()
+            if to in ("manipulating", "holding", "fault"):
+                marks.append((e.get("t_s", 0.0), to, "tab:red" if to == "fault" else "0.45"))
+        elif e.get("kind") == "fault_injected":
+            marks.append((e.get("t_s", 0.0), f"{e.get('source', '')} fault injected", "tab:purple"))
+    return marks
+
+
+def draw_marks(axes, marks, label_top=True):
+    """Dotted lines at the marks; their labels above the first axes (marks at one time share one)."""
+    labels = {}
+    for t, label, colour in marks:
+        for ax in axes:
+            ax.axvline(t, color=colour, linestyle=":", linewidth=0.9)
+        key = round(t, 6)
+        text, first_colour = labels.get(key, ("", colour))
+        labels[key] = ((text + " / " if text else "") + label, first_colour)
+    if label_top and len(axes) > 0:
+        for t, (text, colour) in labels.items():
+            axes[0].annotate(text, (t, 1.0), xycoords=("data", "axes fraction"), xytext=(2, 2),
+                             textcoords="offset points", fontsize=6, color=colour, annotation_clip=False)
+
+
+def padded_limits(values, minimum_span):
+    """y limits around the finite values, at least minimum_span wide."""
+    v = runlib.finite(values)
+    if not v:
+        return None
+    low, high = min(v), max(v)
+    span = max(high - low, minimum_span)
+    middle = 0.5 * (low + high)
+    return middle - 0.6 * span, middle + 0.6 * span
+
+
+def plot_manipulation(summary, table, out_dir, run_dir=None):
     written = []
     t = table["time_s"]
-    # Fig. 15: each finger's z (normal) force, desired and measured.
-    fig, axes = plt.subplots(3, 1, figsize=(6.4, 7.2), sharex=True)
+    marks = phase_marks(load_events(run_dir)) if run_dir else []
+    settle = summary.get("force_tracking_error_n", {}).get("from_s", 0.5)
+    after = [i for i, ti in enumerate(t) if ti >= settle]
+
+    # Fig. 15: each finger's z (normal) force, desired and measured. The y range is that of the
+    # tracking (t >= from_s): the first grasp's transient from the initial squeeze would
+    # otherwise flatten the curves the figure is about; it is noted, not hidden silently.
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 7.6), sharex=True)
     fig.suptitle("Fig. 15: trajectory tracking of the normal contact forces f_zi", fontsize=10)
     for f in range(3):
         ax = axes[f]
-        ax.plot(t, table[f"finger{f + 1}_force_desired_z_n"], "--", label="desired (optimizer)")
-        ax.plot(t, table[f"finger{f + 1}_force_z_n"], "-", label="measured")
+        desired = table[f"finger{f + 1}_force_desired_z_n"]
+        measured = table[f"finger{f + 1}_force_z_n"]
+        ax.plot(t, measured, "-", color="tab:orange", linewidth=0.8, label="measured (F/T sensor)")
+        ax.plot(t, desired, "--", color="tab:blue", linewidth=1.4, label="desired (optimizer)", zorder=3)
+        limits = padded_limits([desired[i] for i in after] + [measured[i] for i in after], 0.5)
+        if limits:
+            ax.set_ylim(*limits)
+            early = runlib.finite([measured[i] for i in range(len(t)) if t[i] < settle])
+            if early and (max(early) > limits[1] or min(early) < limits[0]):
+                ax.annotate(f"t < {runlib.fmt(settle)} s: first grasp, off scale ({runlib.fmt(min(early))} to "
+                            f"{runlib.fmt(max(early))} N)", (0.01, 0.04), xycoords="axes fraction", fontsize=6,
+                            color="0.35")
+        missing = sum(1 for i in after if not math.isfinite(measured[i]))
+        if missing:
+            ax.annotate(f"measured not used in {missing} cycles (sensor lost or stale)", (0.99, 0.04),
+                        xycoords="axes fraction", ha="right", fontsize=6, color="tab:red")
         ax.set_ylabel(f"({'abc'[f]}) f_z{f + 1} [N]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
-    axes[2].set_xlabel("time [s]")
+        ax.legend(fontsize=7, loc="upper right")
+    draw_marks(axes, marks)
+    force = summary.get("force_tracking_error_n", {})
+    axes[2].set_xlabel(f"time [s]    (|x_d - x| after {runlib.fmt(settle)} s: max {runlib.fmt(force.get('max'))} N, "
+                       f"rms {runlib.fmt(force.get('rms'))} N; paper: < 1.0 N)")
     save(fig, out_dir, "fig15-finger-z-forces.png", written)
 
-    # Fig. 19: the object's trajectory and its error.
-    fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
-    fig.suptitle("Fig. 19: object trajectory tracking", fontsize=10)
+    # Fig. 19: the object's trajectory and its error. The axes the object moves along get their
+    # own panel; the others (which it should hold) another, at their own (mm) scale.
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 8.0), sharex=True)
+    fig.suptitle("Fig. 19: object trajectory tracking (palm frame)", fontsize=10)
+    colours = {"x": "tab:blue", "y": "tab:orange", "z": "tab:green"}
+    spans = {}
+    for axis in "xyz":
+        d = runlib.finite(table[f"object_desired_{axis}_m"])
+        spans[axis] = (max(d) - min(d)) if d else 0.0
+    moving = [a for a in "xyz" if spans[a] > 1e-3] or [max("xyz", key=lambda a: spans[a])]
+    still = [a for a in "xyz" if a not in moving]
+    for panel, group in ((0, moving), (1, still)):
+        for axis in group:
+            desired = [1000 * v for v in table[f"object_desired_{axis}_m"]]
+            actual = [1000 * v for v in table[f"object_actual_{axis}_m"]]
+            axes[panel].plot(t, actual, "-", color=colours[axis], linewidth=1.0, label=f"{axis} actual")
+            axes[panel].plot(t, desired, "--", color="k", linewidth=0.9, label=f"{axis} desired", zorder=3)
+        axes[panel].legend(fontsize=7, ncol=2, loc="best")
+    axes[0].set_ylabel(f"(a) {', '.join(moving)} [mm]")
+    axes[1].set_ylabel(f"(b) {', '.join(still) or '-'} [mm]")
     errors = []
-    for axis, color in (("x", "tab:blue"), ("y", "tab:orange"), ("z", "tab:green")):
-        desired = [1000 * v for v in table[f"object_desired_{axis}_m"]]
-        actual = [1000 * v for v in table[f"object_actual_{axis}_m"]]
-        axes[0].plot(t, desired, "--", color=color, label=f"{axis} desired")
-        axes[0].plot(t, actual, "-", color=color, label=f"{axis} actual")
     for i in range(len(t)):
         e2 = sum((table[f"object_desired_{a}_m"][i] - table[f"object_actual_{a}_m"][i]) ** 2 for a in "xyz")
         errors.append(1000 * math.sqrt(e2))
-    axes[0].set_ylabel("(a) object position [mm]")
-    axes[0].legend(fontsize=7, ncol=3, loc="best")
-    axes[1].plot(t, errors, "-", color="tab:red")
-    axes[1].set_ylabel("(b) position error |p_d - p| [mm]")
-    axes[1].set_xlabel("time [s]")
+    axes[2].plot(t, errors, "-", color="tab:red")
+    axes[2].set_ylabel("(c) error |p_d - p| [mm]")
+    position = summary.get("object_position_error_mm", {})
+    axes[2].set_xlabel(f"time [s]    (max {runlib.fmt(position.get('max'))} mm, rms {runlib.fmt(position.get('rms'))} mm; "
+                       "paper: < 1.0 mm)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
+    draw_marks(axes, marks)
     save(fig, out_dir, "fig19-object-trajectory.png", written)
 
-    # Figs. 16-18: contact coordinates, if the run recorded them.
-    if runlib.finite(table["finger1_object_v_desired_rad"]):
+    # Figs. 16-18: contact coordinates, when the run planned them to move (the regrasp); a run
+    # that holds its contacts (the lift) has nothing to track there, as in the paper. The
+    # summary's contact_plan says which; without it, whether the desired coordinates move.
+    planned = []
+    for f in range(3):
+        for c in ("object_u", "object_v"):
+            planned += [max(v) - min(v) for v in [runlib.finite(table[f"finger{f + 1}_{c}_desired_rad"])] if v]
+    plan = summary.get("contact_plan")  # "regrasp" or "hold" (rig run --in-process says which)
+    if plan == "regrasp" or (plan is None and planned and max(planned) > 1e-3):
         for f in range(3):
             p = f"finger{f + 1}_"
-            fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
-            fig.suptitle(f"Fig. {16 + f}: finger {f + 1} contact coordinates", fontsize=10)
-            axes[0].plot(t, table[p + "object_u_desired_rad"], "--", label="u_o desired")
-            axes[0].plot(t, table[p + "object_v_desired_rad"], "--", label="v_o desired")
-            axes[0].plot(t, table[p + "object_u_rad"], "-", label="u_o actual")
-            axes[0].plot(t, table[p + "object_v_rad"], "-", label="v_o actual")
-            axes[0].set_ylabel(f"(a) on the object [rad]")
-            axes[1].plot(t, table[p + "finger_u_desired_rad"], "--", label="u_f desired")
-            axes[1].plot(t, table[p + "finger_v_desired_rad"], "--", label="v_f desired")
-            axes[1].plot(t, table[p + "finger_u_rad"], "-", label="u_f actual (tactile)")
-            axes[1].plot(t, table[p + "finger_v_rad"], "-", label="v_f actual (tactile)")
-            axes[1].set_ylabel(f"(b) on the fingertip [rad]")
-            axes[1].set_xlabel("time [s]")
-            for ax in axes:
+            fig, axes = plt.subplots(3, 2, figsize=(9.0, 7.6), sharex=True)
+            fig.suptitle(f"Fig. {16 + f}: finger {f + 1} contact coordinates, desired (dashed) and actual", fontsize=10)
+            panels = (("object_u", "(a) u_o on the object"), ("object_v", "(b) v_o on the object"),
+                      ("finger_u", "(c) u_f on the fingertip"), ("finger_v", "(d) v_f on the fingertip"),
+                      ("psi", "(e) contact angle psi"))
+            for k, (name, label) in enumerate(panels):
+                ax = axes[k // 2][k % 2]
+                ax.plot(t, table[p + name + "_rad"], "-", color="tab:green", linewidth=1.0,
+                        label="actual" + (" (tactile)" if name.startswith("finger") else ""))
+                ax.plot(t, table[p + name + "_desired_rad"], "--", color="k", linewidth=0.9, label="desired",
+                        zorder=3)
+                limits = padded_limits(table[p + name + "_rad"] + table[p + name + "_desired_rad"], 0.01)
+                if limits:
+                    ax.set_ylim(*limits)
+                ax.set_ylabel(label + " [rad]", fontsize=8)
                 ax.grid(True, alpha=0.3)
-                ax.legend(fontsize=7, ncol=2, loc="best")
+                ax.legend(fontsize=7, loc="best")
+                draw_marks([ax], marks, label_top=False)
+            # (f): the distance to the plan on the object's surface, R |alpha_o - alpha_o^d|.
+            ax = axes[2][1]
+            gap = []
+            for i in range(len(t)):
+                du = table[p + "object_u_rad"][i] - table[p + "object_u_desired_rad"][i]
+                dv = math.remainder(table[p + "object_v_rad"][i] - table[p + "object_v_desired_rad"][i], 2 * math.pi) \
+                    if math.isfinite(table[p + "object_v_rad"][i] - table[p + "object_v_desired_rad"][i]) else float("nan")
+                gap.append(math.hypot(du, dv))
+            ax.plot(t, gap, "-", color="tab:red", linewidth=1.0)
+            ax.set_ylabel("(f) |alpha_o - alpha_o^d| [rad]", fontsize=8)
+            ax.grid(True, alpha=0.3)
+            draw_marks([ax], marks, label_top=False)
+            axes[2][0].set_xlabel("time [s]")
+            axes[2][1].set_xlabel("time [s]")
             save(fig, out_dir, f"fig{16 + f}-finger{f + 1}-contact-coordinates.png", written)
     return written
 
@@ -229,11 +343,25 @@ def manipulation_markdown(summary, written, run_dir):
     lines += ["## Metrics", "", "| metric | value |", "|---|---|"]
     for name, value in runlib.flat_metrics(summary):
         lines.append(f"| {name} | {runlib.fmt(value)} |")
+    lines += ["", "The paper (Sec. VIII-C) reports a contact-force tracking error under 1.0 N and an object "
+              "displacement error under 1.0 mm on the HKUST hand."]
+    end = summary.get("end")
+    if isinstance(end, dict):
+        lines += ["", f"Ended in phase `{end.get('phase')}` at t = {runlib.fmt(end.get('time_s'))} s"
+                  + (f" (cause `{end.get('cause')}`, finger index {end.get('fault_finger')})"
+                     if end.get("cause") not in (None, "none") else "")
+                  + "; object at " + ", ".join(runlib.fmt(1000 * v) for v in end.get("object_position_m", []))
+                  + " mm" + (f"; at the fault its height was {runlib.fmt(1000 * end['object_z_at_fault_m'])} mm"
+                             if "object_z_at_fault_m" in end else "") + "."]
     faults = summary.get("faults_injected") or []
     if faults:
         lines += ["", "## Faults injected", ""]
         for fault in faults:
-            lines.append(f"- {fault}")
+            if isinstance(fault, dict):
+                lines.append(f"- `{fault.get('type')}` at t = {runlib.fmt(fault.get('at_s'))} s, finger index "
+                             f"{fault.get('finger')}: {fault.get('effect', '')}")
+            else:
+                lines.append(f"- {fault}")
     lines += ["", "## Figures", ""]
     for name in written:
         lines += [f"![{name}]({name})", ""]
@@ -253,6 +381,11 @@ def status_lines(summary, run_dir):
         lines.append(f"- duration: {runlib.fmt(summary['duration_s'])} s")
     if "cycles" in summary:
         lines.append(f"- cycles: {runlib.fmt(summary['cycles'])}")
+    if summary.get("mode") == "in-process":
+        lines.append("- mode: **in-process**: the controller and the plant in one process, no bus "
+                     "(simulated lockstep time; the object's actual pose is the plant's truth)")
+    if summary.get("reason"):
+        lines.append(f"- ended: {summary['reason']}")
     return lines + [""]
 
 
@@ -273,7 +406,7 @@ def main():
             lines = optimizer_markdown(summary, figures, run_dir)
         elif kind == "manipulation":
             table = runlib.load_table(os.path.join(run_dir, "signals.csv"))
-            written = plot_manipulation(summary, table, out_dir)
+            written = plot_manipulation(summary, table, out_dir, run_dir)
             lines = manipulation_markdown(summary, written, run_dir)
         else:
             raise runlib.RunError(f"{run_dir}/summary.json: unknown kind {kind!r}")

@@ -102,9 +102,13 @@ def flat_metrics(summary):
         out.append(("gfo infeasible cycles", gfo.get("infeasible_cycles")))
     if "deadline_misses" in summary:
         out.append(("deadline misses", summary["deadline_misses"]))
-    for iface, counters in sorted(summary.get("bus", {}).items()):
-        for stat in ("frames", "errors", "drops"):
-            out.append((f"bus {iface} {stat}", counters.get(stat)))
+    bus = summary.get("bus", {})
+    if isinstance(bus, dict):
+        for iface, counters in sorted(bus.items()):
+            for stat in ("frames", "errors", "drops"):
+                out.append((f"bus {iface} {stat}", counters.get(stat)))
+    else:  # an in-process run says in words that there was no bus
+        out.append(("bus", bus))
     faults = summary.get("faults_injected")
     if faults is not None:
         out.append(("faults injected", len(faults)))

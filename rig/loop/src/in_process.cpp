@@ -2,6 +2,7 @@
 
 #include "handrig/canopen/tactile.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -16,19 +17,23 @@ double angular_distance(double a, double b) {
 }  // namespace
 
 InitialGrasp paper_initial_grasp(const hand::HandGeometry& geometry) {
-  const std::array<manip::Vec2, hand::kFingers> paper{manip::paper_experiment_contacts()};
+  return nearest_finger_grasp(geometry, manip::paper_experiment_contacts());
+}
+
+InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
+                                  const std::array<manip::Vec2, hand::kFingers>& contacts) {
   InitialGrasp grasp{};
   std::array<bool, hand::kFingers> taken{};
   for (std::size_t finger{0}; finger < hand::kFingers; ++finger) {
     std::size_t best{hand::kFingers};
     for (std::size_t c{0}; c < hand::kFingers; ++c) {
       if (taken[c]) continue;
-      if (best == hand::kFingers || angular_distance(paper[c](1), geometry.base_angles_rad[finger]) <
-                                        angular_distance(paper[best](1), geometry.base_angles_rad[finger]))
+      if (best == hand::kFingers || angular_distance(contacts[c](1), geometry.base_angles_rad[finger]) <
+                                        angular_distance(contacts[best](1), geometry.base_angles_rad[finger]))
         best = c;
     }
     taken[best] = true;
-    grasp.alpha_o[finger] = paper[best];
+    grasp.alpha_o[finger] = contacts[best];
   }
   return grasp;
 }
@@ -110,7 +115,10 @@ bool InProcessRun::step() noexcept {
     r.health.lost = ft_lost_[i];
     r.health.faulted = false;
   }
+  const auto compute_start{std::chrono::steady_clock::now()};
   record_ = &controller_->step(inputs_);
+  controller_compute_us_ =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - compute_start).count();
   for (std::size_t i{0}; i < hand::kFingers; ++i) {
     const control::FingerCommandOut& out{record_->commands[i]};
     plant::FingerCommand& cmd{command_.fingers[i]};

@@ -30,6 +30,11 @@ struct InitialGrasp {
   double squeeze_depth_m{0.5e-3};
 };
 
+/// Contacts (u_o, v_o) [rad] given in any order, each given to the finger whose base is nearest
+/// in longitude (greedily, in the fingers' order); the other fields keep their defaults.
+InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
+                                  const std::array<manip::Vec2, hand::kFingers>& contacts_rad);
+
 /// The paper's first experiment's contacts, each given to the finger whose base is nearest in
 /// longitude (the paper lists them in its own order).
 InitialGrasp paper_initial_grasp(const hand::HandGeometry& geometry);
@@ -73,6 +78,9 @@ class InProcessRun {
   void set_force_sensor_silent(std::size_t finger, bool silent, bool lost) noexcept;
   [[nodiscard]] bool plant_failed() const noexcept { return plant_failed_; }
   [[nodiscard]] long cycles() const noexcept { return cycle_; }
+  /// Wall time of the last cycle's controller step (GraspController::step only, not the plant)
+  /// [us]: the in-process counterpart of a cycle's computation from receive to send.
+  [[nodiscard]] double last_controller_compute_us() const noexcept { return controller_compute_us_; }
 
  private:
   InProcessConfig config_{};
@@ -85,6 +93,7 @@ class InProcessRun {
   std::array<bool, hand::kFingers> ft_lost_{};
   long cycle_{0};
   double fault_since_s_{-1.0};
+  double controller_compute_us_{0.0};
   bool plant_failed_{false};
 };
 

@@ -1,0 +1,19 @@
+# handrig::rig_run: `rig run` for manipulation experiments. Today the in-process run only
+# (rig_loop::InProcessRun recorded through rig/record); the bus runner (emulator and controller
+# processes on vcan) comes with `rig control`.
+find_package(yaml-cpp REQUIRED)
+add_library(handrig_rig_run src/manipulation_experiment.cpp src/in_process_runner.cpp)
+add_library(handrig::rig_run ALIAS handrig_rig_run)
+target_include_directories(handrig_rig_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(handrig_rig_run
+  PUBLIC handrig::rig_loop handrig::run_record yaml-cpp
+  PRIVATE handrig::build_options)
+target_compile_features(handrig_rig_run PUBLIC cxx_std_20)
+
+# The shipped manipulation experiments run for real in process (paper-lift, paper-regrasp,
+# fault-ft-lost; ~1 s of CPU each), checked against the paper's limits and the documented
+# reactions, and `rig report` on the lift.
+add_test(NAME rig_run_in_process_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_in_process_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
+set_tests_properties(rig_run_in_process_test PROPERTIES TIMEOUT 600)

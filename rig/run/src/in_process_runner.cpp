@@ -1,0 +1,218 @@
+#include "handrig/rig_run/in_process_runner.hpp"
+
+#include "handrig/record/manipulation_signals.hpp"
+#include "handrig/record/run_directory.hpp"
+#include "handrig/record/run_recorder.hpp"
+#include "handrig/record/summary.hpp"
+#include "handrig/rig_loop/signals.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+namespace handrig::rig_run {
+namespace {
+
+using nlohmann::json;
+
+/// What the in-process run records in place of the bus counters: there is no bus.
+constexpr const char* kBus = "in-process (none): controller and plant in one process, no CAN frames";
+
+// In-process time is simulated: a full ring makes the loop wait for the writer (no row lost, no
+// deadline at stake). The wait does not allocate.
+template <typename Record>
+void push_waiting(record::RunRecorder& recorder, const Record& r) {
+  while (!recorder.push(r)) std::this_thread::sleep_for(std::chrono::microseconds(200));
+}
+
+json faults_json(const ManipulationExperiment& e) {
+  json out = json::array();
+  for (const ScheduledFault& f : e.faults) {
+    out.push_back({{"type", f.type},
+                   {"finger", f.finger},
+                   {"at_s", f.at_s},
+                   {"effect", "F/T sensor silent (readings stale) and the finger's devices reported lost"}});
+  }
+  return out;
+}
+
+// The recorded loop and the summary, once the run directory exists.
+InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InProcessRun& loop,
+                                  const record::RunDirectory& run, std::chrono::system_clock::time_point started,
+                                  std::chrono::steady_clock::time_point wall_start) {
+  const double period = e.control_period_s;
+  const auto planned = static_cast<std::size_t>(std::ceil(e.max_duration_s / period)) + 2;
+  record::RecorderOptions options;
+  options.row_capacity = std::min<std::size_t>(planned, std::size_t{1} << 14);
+  record::RunRecorder recorder(run, "signals.csv", record::manipulation_schema(), options);
+  record::ManipulationSummary summary(planned);
+  record::ManipulationSample sample;
+  record::Row row;
+  push_waiting(recorder, record::make_event(0.0, record::EventKind::Info, "rig",
+                                            "run started in process (controller and plant, no bus)"));
+
+  // The loop: nothing below allocates until it ends.
+  std::size_t next_fault = 0;
+  control::Phase phase = control::Phase::bring_up;
+  std::array<char, 104> text{};
+  double z_at_fault = std::nan("");
+  double fault_time_s = std::nan("");
+  while (true) {
+    const double t_next = static_cast<double>(loop.cycles()) * period;
+    while (next_fault < e.faults.size() && e.faults[next_fault].at_s <= t_next + 1e-9) {
+      const ScheduledFault& f = e.faults[next_fault];
+      loop.set_force_sensor_silent(f.finger, true, true);
+      std::snprintf(text.data(), text.size(), "ft_lost: F/T sensor silent, devices reported lost");
+      std::array<char, 24> source{};
+      std::snprintf(source.data(), source.size(), "finger%zu", f.finger + 1);
+      push_waiting(recorder,
+                   record::make_event(t_next, record::EventKind::FaultInjected, source.data(), text.data()));
+      ++next_fault;
+    }
+    const bool more = loop.step();
+    if (loop.plant_failed()) break;  // the last record is the previous cycle's: not repeated
+    const rig_loop::InProcessSample s = loop.sample();
+    const control::CycleRecord& rec = *s.controller;
+    const std::uint64_t cycle = static_cast<std::uint64_t>(loop.cycles() - 1);
+    rig_loop::fill_sample(rec, cycle, sample);
+    rig_loop::fill_plant_truth(*s.plant, sample);
+    sample.cycle_compute_us = loop.last_controller_compute_us();
+    sample.deadline_missed = sample.cycle_compute_us > period * 1e6;
+    record::pack(sample, row);
+    push_waiting(recorder, row);
+    summary.add(sample);
+    if (rec.decision.phase != phase) {
+      std::snprintf(text.data(), text.size(), "%s -> %s", control::to_string(phase),
+                    control::to_string(rec.decision.phase));
+      push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::StateChange, "controller", text.data()));
+      if (rec.decision.phase == control::Phase::fault) {
+        std::snprintf(text.data(), text.size(), "cause %s, finger %d: motion stopped, other fingers hold",
+                      control::to_string(rec.decision.cause), rec.decision.fault_finger + 1);
+        push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::Fault, "controller", text.data()));
+        z_at_fault = s.plant->object.position_m.z();
+        fault_time_s = rec.time_s;
+      }
+      phase = rec.decision.phase;
+    }
+    if (!more) break;
+  }
+
+  // The end.
+  const bool plant_failed = loop.plant_failed();
+  const control::CycleRecord* last = loop.sample().controller;
+  const bool reached_hold = phase == control::Phase::holding || phase == control::Phase::releasing ||
+                            phase == control::Phase::done;
+  const char* status = !plant_failed && reached_hold ? "completed" : "aborted";
+  std::string why;
+  if (plant_failed) {
+    why = "the plant's integration failed";
+  } else if (phase == control::Phase::fault) {
+    why = std::string("the controller went to fault: ") + control::to_string(last->decision.cause);
+  } else if (!reached_hold) {
+    why = "run.max_duration_s reached in phase " + std::string(control::to_string(phase));
+  }
+  recorder.push(record::make_event(last != nullptr ? last->time_s : 0.0, record::EventKind::Info, "rig",
+                                   std::string("run ended: ") + status + (why.empty() ? "" : ": " + why)));
+  const record::RecorderStats stats = recorder.finish();
+
+  json done = record::incomplete_summary(e.name, "manipulation", started);
+  done["status"] = status;
+  if (!why.empty()) done["reason"] = why;
+  done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  done["duration_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  done["mode"] = "in-process";
+  done.update(summary.metrics_json(e.algorithm));
+  done["simulated_s"] = last != nullptr ? last->time_s + period : 0.0;
+  done["bus"] = kBus;
+  done["deadline_rule"] = "in process: a cycle misses its deadline when the controller's step takes longer than "
+                          "the control period (cycle_compute_us); the plant's time is simulated";
+  done["faults_injected"] = faults_json(e);
+  done["contact_plan"] = e.regrasp ? "regrasp" : "hold";
+  if (last != nullptr) {
+    const plant::HandState& truth = loop.plant().state();
+    done["end"] = {{"phase", control::to_string(last->decision.phase)},
+                   {"cause", control::to_string(last->decision.cause)},
+                   {"fault_finger", last->decision.fault_finger},
+                   {"time_s", last->time_s},
+                   {"object_position_m",
+                    {truth.object.position_m.x(), truth.object.position_m.y(), truth.object.position_m.z()}}};
+    if (!std::isnan(fault_time_s)) {
+      done["end"]["fault_at_s"] = fault_time_s;
+      done["end"]["object_z_at_fault_m"] = z_at_fault;
+    }
+  }
+  const control::SupervisorCounters& sup = loop.controller().supervisor().counters();
+  const control::ControllerCounters& ctl = loop.controller().counters();
+  done["controller"] = {{"infeasible_cycles", sup.infeasible_cycles},
+                        {"unused_force_readings", ctl.unused_force_readings},
+                        {"stale_joint_cycles", ctl.stale_joint_cycles},
+                        {"velocity_clamps", ctl.velocity_clamps},
+                        {"position_clamps", ctl.position_clamps}};
+  done["record"] = {{"rows_written", stats.rows_written},
+                    {"rows_dropped", stats.rows_dropped},
+                    {"events_written", stats.events_written},
+                    {"events_dropped", stats.events_dropped},
+                    {"write_errors", stats.write_errors}};
+  record::replace_file_atomically(run.file("summary.json"), done.dump(2) + "\n");
+
+  const json& force = done["force_tracking_error_n"];
+  const json& position = done["object_position_error_mm"];
+  std::printf("  %s: %llu cycles, force error max %s N rms %s N, object error max %s mm rms %s mm%s%s\n", status,
+              static_cast<unsigned long long>(summary.cycles()), force["max"].dump().c_str(),
+              force["rms"].dump().c_str(), position["max"].dump().c_str(), position["rms"].dump().c_str(),
+              why.empty() ? "" : "; ", why.c_str());
+
+  InProcessResult result;
+  result.run_directory = run.path();
+  if (plant_failed) result.exit_status = 1;
+  if (stats.rows_dropped > 0 || stats.write_errors > 0 || stats.events_dropped > 0) {
+    std::fprintf(stderr, "rig run: the record is incomplete: %llu rows dropped, %llu events dropped, %llu write errors\n",
+                 static_cast<unsigned long long>(stats.rows_dropped),
+                 static_cast<unsigned long long>(stats.events_dropped),
+                 static_cast<unsigned long long>(stats.write_errors));
+    result.exit_status = 1;
+  }
+  return result;
+}
+
+}  // namespace
+
+InProcessResult run_in_process(const ManipulationExperiment& e, const std::filesystem::path& out) {
+  // Set-up before the run directory exists: a grasp or a controller that cannot be built
+  // leaves nothing.
+  const rig_loop::InProcessConfig config = in_process_config(e);
+  std::unique_ptr<rig_loop::InProcessRun> loop;
+  try {
+    loop = std::make_unique<rig_loop::InProcessRun>(config);
+  } catch (const std::exception& error) {
+    throw ExperimentError(e.source + ": the in-process run cannot be set up: " + error.what());
+  }
+
+  const auto started = std::chrono::system_clock::now();
+  const auto wall_start = std::chrono::steady_clock::now();
+  const record::RunDirectory run = record::RunDirectory::create(out, e.name, started);
+  record::replace_file_atomically(run.file("summary.json"),
+                                  record::incomplete_summary(e.name, "manipulation", started).dump(2) + "\n");
+  record::write_new_file(run.file("config.yaml"), resolved_yaml(e));
+  std::printf("rig run: %s (in process) -> %s\n", e.name.c_str(), run.path().c_str());
+  std::fflush(stdout);
+
+  try {
+    return record_in_process(e, *loop, run, started, wall_start);
+  } catch (const std::exception& error) {
+    // The run had begun: say in its summary how it ended, then report the error.
+    json summary = record::incomplete_summary(e.name, "manipulation", started);
+    summary["status"] = "aborted";
+    summary["mode"] = "in-process";
+    summary["error"] = error.what();
+    summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+    record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+    throw;
+  }
+}
+
+}  // namespace handrig::rig_run

@@ -1,0 +1,314 @@
+#include "handrig/rig_run/manipulation_experiment.hpp"
+
+#include "handrig/gfo/solver.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <set>
+
+namespace handrig::rig_run {
+namespace {
+
+// Every error names the file, the key and (when known) its line.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& what) const {
+    std::string where = file_ + ": " + key;
+    if (node.IsDefined() && node.Mark().line >= 0) where += " (line " + std::to_string(node.Mark().line + 1) + ")";
+    throw ExperimentError(where + ": " + what);
+  }
+
+  void only_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& allowed) const {
+    if (!map.IsMap()) fail(map, key, "must be a mapping");
+    for (const auto& entry : map) {
+      const std::string name = entry.first.as<std::string>();
+      if (!allowed.contains(name)) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(entry.first, key.empty() ? name : key + "." + name, "unknown key (allowed: " + list + ")");
+      }
+    }
+  }
+
+  void mapping(const YAML::Node& map, const std::string& key) const {
+    if (!map.IsMap()) fail(map, key, "must be a mapping");
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "must be a number");
+    try {
+      const double value = node.as<double>();
+      if (!std::isfinite(value)) fail(node, key, "must be finite");
+      return value;
+    } catch (const YAML::BadConversion&) {
+      fail(node, key, "must be a number, not '" + node.Scalar() + "'");
+    }
+  }
+
+  double positive(const YAML::Node& node, const std::string& key) const {
+    const double value = number(node, key);
+    if (!(value > 0.0)) fail(node, key, "must be > 0");
+    return value;
+  }
+
+  double non_negative(const YAML::Node& node, const std::string& key) const {
+    const double value = number(node, key);
+    if (value < 0.0) fail(node, key, "must be >= 0");
+    return value;
+  }
+
+  bool boolean(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "must be true or false");
+    try {
+      return node.as<bool>();
+    } catch (const YAML::BadConversion&) {
+      fail(node, key, "must be true or false, not '" + node.Scalar() + "'");
+    }
+  }
+
+  std::string text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "must be a string");
+    return node.Scalar();
+  }
+
+  std::string choice(const YAML::Node& node, const std::string& key, const std::vector<std::string>& allowed) const {
+    const std::string value = text(node, key);
+    for (const std::string& a : allowed) {
+      if (a == value) return value;
+    }
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail(node, key, "'" + value + "' is not one of " + list);
+  }
+
+  template <std::size_t N>
+  std::array<double, N> numbers(const YAML::Node& node, const std::string& key, const char* what) const {
+    if (!node.IsSequence() || node.size() != N) fail(node, key, std::string("must be a list of ") + what);
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) out[i] = number(node[i], key + "[" + std::to_string(i) + "]");
+    return out;
+  }
+
+ private:
+  std::string file_;
+};
+
+std::vector<std::string> algorithm_names() {
+  std::vector<std::string> names;
+  for (const gfo::Algorithm a : gfo::kAllAlgorithms) names.emplace_back(gfo::to_string(a));
+  return names;
+}
+
+void parse_plant(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
+  r.only_keys(node, "plant", {"object", "mu"});
+  if (const YAML::Node object = node["object"]) {
+    r.only_keys(object, "plant.object", {"shape", "radius_m", "mass_kg"});
+    if (object["shape"]) r.choice(object["shape"], "plant.object.shape", {"sphere"});
+    if (object["radius_m"]) e.object_radius_m = r.positive(object["radius_m"], "plant.object.radius_m");
+    if (object["mass_kg"]) e.object_mass_kg = r.positive(object["mass_kg"], "plant.object.mass_kg");
+  }
+  if (node["mu"]) e.plant_mu = r.positive(node["mu"], "plant.mu");
+}
+
+void parse_grasp(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
+  r.only_keys(node, "grasp", {"object_center_m", "contacts_deg", "squeeze_depth_m"});
+  if (node["object_center_m"])
+    e.object_center_m = r.numbers<3>(node["object_center_m"], "grasp.object_center_m", "3 numbers (x, y, z) [m]");
+  if (const YAML::Node contacts = node["contacts_deg"]) {
+    if (!contacts.IsSequence() || contacts.size() != 3)
+      r.fail(contacts, "grasp.contacts_deg", "must be a list of 3 contacts [u_o, v_o] [deg], one per finger");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string key = "grasp.contacts_deg[" + std::to_string(i) + "]";
+      e.contacts_deg[i] = r.numbers<2>(contacts[i], key, "2 numbers [u_o, v_o] [deg]");
+      if (std::abs(e.contacts_deg[i][0]) >= 90.0) r.fail(contacts[i][0], key + "[0]", "must lie strictly between -90 and 90");
+    }
+  }
+  if (node["squeeze_depth_m"])
+    e.squeeze_depth_m = r.non_negative(node["squeeze_depth_m"], "grasp.squeeze_depth_m");
+}
+
+// `controller` is shared with `rig control`: the keys the in-process run reads are checked, the
+// others are left to their reader.
+void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
+  r.mapping(node, "controller");
+  if (node["algorithm"]) e.algorithm = r.choice(node["algorithm"], "controller.algorithm", algorithm_names());
+  if (node["representation"])
+    e.representation = r.choice(node["representation"], "controller.representation", {"hhm", "bhm"});
+  if (node["compliance_m_per_n_s"])
+    e.compliance_m_per_n_s = r.positive(node["compliance_m_per_n_s"], "controller.compliance_m_per_n_s");
+  if (node["mu"]) e.controller_mu = r.positive(node["mu"], "controller.mu");
+  if (node["control_period_s"]) e.control_period_s = r.positive(node["control_period_s"], "controller.control_period_s");
+  if (const YAML::Node phases = node["phases"]) {
+    r.only_keys(phases, "controller.phases",
+                {"bring_up_timeout_s", "grasp_settle_s", "motion_duration_s", "hold_s", "release_s"});
+    if (phases["bring_up_timeout_s"])
+      e.bring_up_timeout_s = r.positive(phases["bring_up_timeout_s"], "controller.phases.bring_up_timeout_s");
+    if (phases["grasp_settle_s"])
+      e.grasp_settle_s = r.non_negative(phases["grasp_settle_s"], "controller.phases.grasp_settle_s");
+    if (phases["motion_duration_s"])
+      e.motion_duration_s = r.positive(phases["motion_duration_s"], "controller.phases.motion_duration_s");
+    if (phases["hold_s"]) e.hold_s = r.non_negative(phases["hold_s"], "controller.phases.hold_s");
+    if (phases["release_s"]) e.release_s = r.non_negative(phases["release_s"], "controller.phases.release_s");
+  }
+  if (const YAML::Node motion = node["motion"]) {
+    r.only_keys(motion, "controller.motion", {"twist", "amount", "regrasp"});
+    if (motion["twist"]) {
+      e.twist = r.numbers<6>(motion["twist"], "controller.motion.twist", "6 numbers (v [m/s], w [rad/s]) in W");
+      double norm2 = 0.0;
+      for (const double t : e.twist) norm2 += t * t;
+      if (std::abs(std::sqrt(norm2) - 1.0) > 1e-9)
+        r.fail(motion["twist"], "controller.motion.twist", "must be a unit twist (its norm is 1)");
+    }
+    if (motion["amount"]) e.amount = r.number(motion["amount"], "controller.motion.amount");
+    if (motion["regrasp"]) e.regrasp = r.boolean(motion["regrasp"], "controller.motion.regrasp");
+  }
+}
+
+void parse_faults(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
+  if (!node.IsSequence()) r.fail(node, "faults", "must be a list");
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string key = "faults[" + std::to_string(i) + "]";
+    const YAML::Node f = node[i];
+    r.only_keys(f, key, {"type", "finger", "at_s"});
+    ScheduledFault fault;
+    if (!f["type"]) r.fail(f, key + ".type", "missing");
+    // Bus faults (frame loss, bus-off) need the bus: the bus runner will take them.
+    fault.type = r.choice(f["type"], key + ".type", {"ft_lost"});
+    if (!f["finger"]) r.fail(f, key + ".finger", "missing (0, 1 or 2)");
+    const double finger = r.number(f["finger"], key + ".finger");
+    if (finger != 0.0 && finger != 1.0 && finger != 2.0) r.fail(f["finger"], key + ".finger", "must be 0, 1 or 2");
+    fault.finger = static_cast<std::size_t>(finger);
+    if (!f["at_s"]) r.fail(f, key + ".at_s", "missing (the controller time of the fault [s])");
+    fault.at_s = r.non_negative(f["at_s"], key + ".at_s");
+    if (!e.faults.empty() && fault.at_s < e.faults.back().at_s)
+      r.fail(f["at_s"], key + ".at_s", "faults must be listed in time order");
+    e.faults.push_back(fault);
+  }
+}
+
+void parse_run(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
+  r.only_keys(node, "run", {"max_duration_s", "run_on_after_fault_s"});
+  if (node["max_duration_s"]) e.max_duration_s = r.positive(node["max_duration_s"], "run.max_duration_s");
+  if (node["run_on_after_fault_s"])
+    e.run_on_after_fault_s = r.non_negative(node["run_on_after_fault_s"], "run.run_on_after_fault_s");
+}
+
+}  // namespace
+
+ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::string& file) {
+  const Reader r(file);
+  r.only_keys(root, "(top level)",
+              {"experiment", "kind", "description", "plant", "grasp", "controller", "faults", "run", "bus", "emulator"});
+  ManipulationExperiment e;
+  e.source = file;
+  if (!root["experiment"]) r.fail(root, "experiment", "missing (the experiment's name)");
+  e.name = r.text(root["experiment"], "experiment");
+  if (!root["kind"] || r.text(root["kind"], "kind") != "manipulation") r.fail(root, "kind", "must be manipulation");
+  if (root["description"]) e.description = r.text(root["description"], "description");
+  if (root["plant"]) parse_plant(r, root["plant"], e);
+  if (root["grasp"]) parse_grasp(r, root["grasp"], e);
+  if (root["controller"]) parse_controller(r, root["controller"], e);
+  if (root["faults"]) parse_faults(r, root["faults"], e);
+  if (root["run"]) parse_run(r, root["run"], e);
+  if (e.max_duration_s == 0.0) e.max_duration_s = e.grasp_settle_s + e.motion_duration_s + e.hold_s + 1.0;
+  for (std::size_t i = 0; i < e.faults.size(); ++i) {
+    if (e.faults[i].at_s >= e.max_duration_s)
+      r.fail(root["faults"][i]["at_s"], "faults[" + std::to_string(i) + "].at_s",
+             "lies beyond the run's end (run.max_duration_s = " + std::to_string(e.max_duration_s) + " s)");
+  }
+  return e;
+}
+
+rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  rig_loop::InProcessConfig c{};
+  c.plant.sync_period_s = e.control_period_s;
+  c.plant.world.object_radius_m = e.object_radius_m;
+  c.plant.world.object_mass_kg = e.object_mass_kg;
+  c.plant.world.surface.friction_coefficient = e.plant_mu;
+
+  std::array<manip::Vec2, hand::kFingers> contacts{};
+  for (std::size_t i = 0; i < hand::kFingers; ++i)
+    contacts[i] = manip::Vec2{e.contacts_deg[i][0] * kDeg, e.contacts_deg[i][1] * kDeg};
+  c.grasp = rig_loop::nearest_finger_grasp(c.plant.geometry, contacts);
+  c.grasp.object_center_w_m = kin::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
+  c.grasp.squeeze_depth_m = e.squeeze_depth_m;
+
+  control::GraspControllerConfig& k = c.controller;
+  k.solver.algorithm = *gfo::algorithm_from_string(e.algorithm);
+  k.representation = e.representation == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
+  k.friction_mu = e.controller_mu;
+  manip::ComplianceMatrix compliance{manip::ComplianceMatrix::Zero()};
+  compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kin::Mat3::Identity();
+  k.manipulation.compliance = {compliance, compliance, compliance};
+  k.supervisor.bring_up_timeout_s = e.bring_up_timeout_s;
+  k.supervisor.grasp_settle_s = e.grasp_settle_s;
+  k.supervisor.motion_duration_s = e.motion_duration_s;
+  k.supervisor.hold_s = e.hold_s;
+  k.supervisor.release_s = e.release_s;
+  for (int j = 0; j < 6; ++j) k.motion.unit_twist_w(j) = e.twist[static_cast<std::size_t>(j)];
+  k.motion.amount = e.amount;
+  k.motion.regrasp = e.regrasp;
+
+  c.max_duration_s = e.max_duration_s;
+  c.run_on_after_fault_s = e.run_on_after_fault_s;
+  return c;
+}
+
+std::string resolved_yaml(const ManipulationExperiment& e) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::Comment("resolved from " + e.source + " by rig run --in-process: every default filled in");
+  out << YAML::BeginMap;
+  out << YAML::Key << "experiment" << YAML::Value << e.name;
+  out << YAML::Key << "kind" << YAML::Value << "manipulation";
+  out << YAML::Key << "description" << YAML::Value << e.description;
+  out << YAML::Key << "mode" << YAML::Value << "in-process";
+  out << YAML::Key << "plant" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "shape" << YAML::Value
+      << "sphere" << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg"
+      << YAML::Value << e.object_mass_kg << YAML::EndMap;
+  out << YAML::Key << "mu" << YAML::Value << e.plant_mu << YAML::EndMap;
+  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "object_center_m" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const double v : e.object_center_m) out << v;
+  out << YAML::EndSeq;
+  out << YAML::Key << "contacts_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const auto& c : e.contacts_deg) out << YAML::Flow << YAML::BeginSeq << c[0] << c[1] << YAML::EndSeq;
+  out << YAML::EndSeq;
+  out << YAML::Key << "squeeze_depth_m" << YAML::Value << e.squeeze_depth_m << YAML::EndMap;
+  out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "algorithm" << YAML::Value << e.algorithm;
+  out << YAML::Key << "representation" << YAML::Value << e.representation;
+  out << YAML::Key << "compliance_m_per_n_s" << YAML::Value << e.compliance_m_per_n_s;
+  out << YAML::Key << "mu" << YAML::Value << e.controller_mu;
+  out << YAML::Key << "control_period_s" << YAML::Value << e.control_period_s;
+  out << YAML::Key << "phases" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "bring_up_timeout_s" << YAML::Value << e.bring_up_timeout_s;
+  out << YAML::Key << "grasp_settle_s" << YAML::Value << e.grasp_settle_s;
+  out << YAML::Key << "motion_duration_s" << YAML::Value << e.motion_duration_s;
+  out << YAML::Key << "hold_s" << YAML::Value << e.hold_s;
+  out << YAML::Key << "release_s" << YAML::Value << e.release_s << YAML::EndMap;
+  out << YAML::Key << "motion" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "twist" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const double v : e.twist) out << v;
+  out << YAML::EndSeq;
+  out << YAML::Key << "amount" << YAML::Value << e.amount;
+  out << YAML::Key << "regrasp" << YAML::Value << e.regrasp << YAML::EndMap;
+  out << YAML::EndMap;
+  out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
+  for (const ScheduledFault& f : e.faults) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "type" << YAML::Value << f.type << YAML::Key << "finger"
+        << YAML::Value << f.finger << YAML::Key << "at_s" << YAML::Value << f.at_s << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "max_duration_s" << YAML::Value << e.max_duration_s;
+  out << YAML::Key << "run_on_after_fault_s" << YAML::Value << e.run_on_after_fault_s;
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace handrig::rig_run

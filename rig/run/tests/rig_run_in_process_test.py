@@ -1,0 +1,215 @@
+#!/usr/bin/python3
+"""`rig run EXPERIMENT.yaml --in-process` and `rig report` on real manipulation runs.
+
+usage: rig_run_in_process_test.py RIG EXPERIMENTS_DIR
+
+Expected values from outside rig: the paper's reported limits (Sec. VIII-C: force tracking error
+under 1.0 N, object position error under 1.0 mm), the geometry of the regrasp's goal (three
+contacts 2 pi / 3 apart on the great circle u_o = 0), and the reaction docs/controller.md
+documents for a lost device (fault with cause device_lost, motion stopped, the other fingers
+hold, the object not dropped). The summary's numbers are recomputed here from signals.csv.
+"""
+import csv
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+RIG, EXPERIMENTS = sys.argv[1:3]
+failures = []
+
+
+def check(condition, message):
+    if not condition:
+        failures.append(message)
+        print("FAIL:", message)
+
+
+def rig(*args, expect=0):
+    result = subprocess.run([RIG, *args], capture_output=True, text=True, timeout=600)
+    check(result.returncode == expect,
+          f"rig {' '.join(args)}: exit {result.returncode}, expected {expect}\n{result.stdout}\n{result.stderr}")
+    return result
+
+
+def run_in_process(name, out):
+    before = set(os.listdir(out)) if os.path.isdir(out) else set()
+    r = rig("run", os.path.join(EXPERIMENTS, name + ".yaml"), "--in-process", "--out", out)
+    print(r.stdout.strip())
+    made = sorted(set(os.listdir(out)) - before)
+    check(len(made) == 1, f"{name}: made {made}")
+    run_dir = os.path.join(out, made[0])
+    check(run_dir in r.stdout, f"{name}: stdout does not name the run directory {run_dir}")
+    return run_dir
+
+
+def whole_rows(path):
+    """signals.csv as dicts, checking every line is whole (same field count, ends in a newline)."""
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    check(text.endswith("\n"), f"{path}: the last line is cut")
+    lines = list(csv.reader(text.splitlines()))
+    header = [h.strip() for h in lines[0]]
+    check(len(header) == 105, f"{path}: {len(header)} columns, the schema has 105")
+    for i, row in enumerate(lines[1:], start=2):
+        check(len(row) == len(header), f"{path}: line {i} has {len(row)} fields")
+    return [{h: float(v) if h != "gfo_status" else v.strip() for h, v in zip(header, row)} for row in lines[1:]]
+
+
+def events_of(run_dir):
+    with open(os.path.join(run_dir, "events.jsonl"), encoding="utf-8") as f:
+        return [json.loads(line) for line in f]
+
+
+def summary_of(run_dir):
+    with open(os.path.join(run_dir, "summary.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def recomputed_errors(rows):
+    force, position = [], []
+    for r in rows:
+        if r["time_s"] >= 0.5:
+            for f in (1, 2, 3):
+                e = math.sqrt(sum((r[f"finger{f}_force_desired_{a}_n"] - r[f"finger{f}_force_{a}_n"]) ** 2 for a in "xyz"))
+                if math.isfinite(e):
+                    force.append(e)
+        position.append(1000 * math.sqrt(sum((r[f"object_desired_{a}_m"] - r[f"object_actual_{a}_m"]) ** 2 for a in "xyz")))
+    return force, position
+
+
+def close(a, b, tol):
+    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
+
+
+def check_cycles(name, rows, summary):
+    check(len(rows) == summary["cycles"] == summary["record"]["rows_written"],
+          f"{name}: {len(rows)} rows, summary cycles {summary['cycles']}, written {summary['record']['rows_written']}")
+    check([int(r["cycle"]) for r in rows] == list(range(len(rows))), f"{name}: cycle numbers are not 0, 1, 2, ...")
+    check(all(abs(r["time_s"] - 1e-3 * r["cycle"]) < 1e-9 for r in rows), f"{name}: time_s is not cycle x 1 ms")
+    check(summary["record"]["rows_dropped"] == 0, f"{name}: rows dropped")
+    check(isinstance(summary.get("bus"), str) and "in-process" in summary["bus"], f"{name}: bus {summary.get('bus')}")
+
+
+tmp = tempfile.mkdtemp(prefix="rig-run-in-process-")
+try:
+    out = os.path.join(tmp, "runs")
+
+    # Without --in-process a manipulation experiment still needs the bus runner: refused, nothing made.
+    r = rig("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--out", out, expect=2)
+    check("--in-process" in r.stderr and "nothing was run" in r.stderr, f"refusal: {r.stderr}")
+    check(not os.path.isdir(out) or not os.listdir(out), "the refusal made a run directory")
+
+    # Errors at set-up name the file and the key, and leave no run directory; the controller
+    # section tolerates keys that are `rig control`'s.
+    text = open(os.path.join(EXPERIMENTS, "paper-lift.yaml"), encoding="utf-8").read()
+    bad = [
+        (text.replace("hold_s: 0.5", "hold_s: -1"), "controller.phases.hold_s"),
+        (text.replace("mu: 0.5\ngrasp:", "mu: zero\ngrasp:"), "plant.mu"),
+        (text.replace("controller:\n", "controler:\n"), "controler"),
+        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0}\n", "faults[0].type"),
+        (text + "faults:\n  - {type: ft_lost, finger: 3, at_s: 5.0}\n", "faults[0].finger"),
+    ]
+    for i, (content, key) in enumerate(bad):
+        path = os.path.join(tmp, f"bad{i}.yaml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(content)
+        r = rig("run", path, "--in-process", "--out", out, expect=1)
+        check(key in r.stderr and path in r.stderr, f"bad config {i}: the message should name {key} and {path}: {r.stderr}")
+    check(not os.path.isdir(out) or not os.listdir(out), "a bad configuration made a run directory")
+    tolerant = os.path.join(tmp, "tolerant.yaml")
+    with open(tolerant, "w", encoding="utf-8") as f:
+        f.write(text.replace("controller:\n", "controller:\n  node_id: 1\n").replace("motion_duration_s: 10.0", "motion_duration_s: 0.2"))
+    r = rig("run", tolerant, "--in-process", "--out", os.path.join(tmp, "tolerant"))
+
+    # --- paper-lift ------------------------------------------------------------------------
+    lift = run_in_process("paper-lift", out)
+    s = summary_of(lift)
+    rows = whole_rows(os.path.join(lift, "signals.csv"))
+    check(s["status"] == "completed", f"paper-lift: status {s['status']}")
+    check_cycles("paper-lift", rows, s)
+    check(s["force_tracking_error_n"]["max"] < 1.0, f"paper-lift: force error max {s['force_tracking_error_n']['max']} N")
+    check(s["object_position_error_mm"]["max"] < 1.0, f"paper-lift: object error max {s['object_position_error_mm']['max']} mm")
+    force, position = recomputed_errors(rows)
+    check(close(max(force), s["force_tracking_error_n"]["max"], 1e-9), "paper-lift: force max vs signals.csv")
+    check(close(math.sqrt(sum(e * e for e in force) / len(force)), s["force_tracking_error_n"]["rms"], 1e-6),
+          "paper-lift: force rms vs signals.csv")
+    check(close(max(position), s["object_position_error_mm"]["max"], 1e-9), "paper-lift: object max vs signals.csv")
+    # The lift itself: 100 mm up from 0.40 m, read from the plant's truth in signals.csv.
+    check(abs(rows[-1]["object_actual_z_m"] - 0.50) < 1e-3, f"paper-lift: final z {rows[-1]['object_actual_z_m']}")
+    phases = [e["text"] for e in events_of(lift) if e["kind"] == "state_change"]
+    check("grasping -> manipulating" in phases and "manipulating -> holding" in phases, f"paper-lift: phases {phases}")
+    check(s["gfo"]["algorithm"] == "newton-recursive" and s["gfo"]["infeasible_cycles"] == 0, f"paper-lift gfo {s['gfo']}")
+    check(s["faults_injected"] == [], "paper-lift: faults injected")
+
+    # rig report on the real lift: Figs. 15 and 19 (no contact plan to draw: no Figs. 16-18).
+    rig("report", lift)
+    for name in ("fig15-finger-z-forces.png", "fig19-object-trajectory.png"):
+        path = os.path.join(lift, "report", name)
+        check(os.path.isfile(path) and os.path.getsize(path) > 10000, f"paper-lift report: {name}")
+        if os.path.isfile(path):
+            with open(path, "rb") as f:
+                check(f.read(8) == b"\x89PNG\r\n\x1a\n", f"{name}: not a PNG")
+    md = open(os.path.join(lift, "report", "report.md"), encoding="utf-8").read()
+    check("in-process" in md, "report.md does not say the run was in process")
+
+    # --- paper-regrasp -----------------------------------------------------------------------
+    regrasp = run_in_process("paper-regrasp", out)
+    s = summary_of(regrasp)
+    rows = whole_rows(os.path.join(regrasp, "signals.csv"))
+    check(s["status"] == "completed", f"paper-regrasp: status {s['status']}")
+    check_cycles("paper-regrasp", rows, s)
+    last = rows[-1]
+    v = sorted(math.remainder(last[f"finger{f}_object_v_rad"], 2 * math.pi) for f in (1, 2, 3))
+    gaps = [v[1] - v[0], v[2] - v[1], v[0] + 2 * math.pi - v[2]]
+    print("regrasp: final v_o", v, "gaps", gaps)
+    for g in gaps:
+        check(abs(g - 2 * math.pi / 3) < 0.01, f"paper-regrasp: contact longitudes {v}, gaps {gaps}")
+    for f in (1, 2, 3):
+        check(abs(last[f"finger{f}_object_u_rad"]) < 0.01, f"paper-regrasp: finger {f} u_o {last[f'finger{f}_object_u_rad']}")
+    rig("report", regrasp)
+    for name in ("fig16-finger1-contact-coordinates.png", "fig17-finger2-contact-coordinates.png",
+                 "fig18-finger3-contact-coordinates.png"):
+        check(os.path.isfile(os.path.join(regrasp, "report", name)), f"paper-regrasp report: {name}")
+
+    # --- fault-ft-lost -----------------------------------------------------------------------
+    fault = run_in_process("fault-ft-lost", out)
+    s = summary_of(fault)
+    rows = whole_rows(os.path.join(fault, "signals.csv"))
+    check_cycles("fault-ft-lost", rows, s)
+    check(s["status"] == "aborted", f"fault-ft-lost: status {s['status']}")
+    events = events_of(fault)
+    injected = [e for e in events if e["kind"] == "fault_injected"]
+    check(len(injected) == 1 and injected[0]["source"] == "finger1" and abs(injected[0]["t_s"] - 5.0) < 1e-6,
+          f"fault-ft-lost: injected {injected}")
+    to_fault = [e for e in events if e["kind"] == "state_change" and e["text"].endswith("-> fault")]
+    declared = [e for e in events if e["kind"] == "fault" and "device_lost" in e["text"]]
+    check(len(to_fault) == 1 and len(declared) == 1, f"fault-ft-lost: events {events}")
+    if to_fault:
+        t_fault = to_fault[0]["t_s"]
+        check(5.0 <= t_fault < 5.5, f"fault-ft-lost: fault declared at {t_fault} s")
+        at_fault = [r for r in rows if r["time_s"] >= t_fault][0]
+        z_fault = at_fault["object_actual_z_m"]
+        check(abs(rows[-1]["object_actual_z_m"] - z_fault) < 3e-3,
+              f"fault-ft-lost: object z {rows[-1]['object_actual_z_m']} at the end, {z_fault} at the fault")
+        # The motion stopped: the reference no longer rises after the fault.
+        check(abs(rows[-1]["object_desired_z_m"] - at_fault["object_desired_z_m"]) < 1e-4, "fault-ft-lost: motion not stopped")
+        check(rows[-1]["time_s"] - t_fault >= 0.99, "fault-ft-lost: the run did not go on 1 s after the fault")
+    # Finger 1 is sent nothing, the others keep being commanded (commanded joints nan = not sent).
+    check(all(math.isnan(rows[-1][f"finger1_q{j}_desired_rad"]) for j in range(1, 7)), "fault-ft-lost: finger 1 commanded")
+    for f in (2, 3):
+        check(all(math.isfinite(rows[-1][f"finger{f}_q{j}_desired_rad"]) for j in range(1, 7)),
+              f"fault-ft-lost: finger {f} not commanded after the fault")
+    check(len(s["faults_injected"]) == 1 and s["faults_injected"][0]["type"] == "ft_lost", "fault-ft-lost: summary faults")
+    check(s["end"]["phase"] == "fault" and s["end"]["cause"] == "device_lost" and s["end"]["fault_finger"] == 0,
+          f"fault-ft-lost: end {s['end']}")
+finally:
+    shutil.rmtree(tmp, ignore_errors=True)
+
+if failures:
+    print(f"{len(failures)} failures")
+    sys.exit(1)
+print("rig_run_in_process_test: all checks passed")
