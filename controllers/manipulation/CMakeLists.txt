@@ -36,7 +36,7 @@ handrig_add_gtest(manipulation_controller_test SOURCES tests/controller_test.cpp
 # Replaces malloc for its own process to count allocations (as plant_models/hand does); out of the
 # sanitizer build, whose allocator cannot be interposed.
 if(NOT HANDRIG_SANITIZE)
-  handrig_add_gtest(manipulation_alloc_test SOURCES tests/controller_alloc_test.cpp LIBS handrig::manipulation)
+  handrig_add_gtest(manipulation_alloc_test SOURCES tests/controller_alloc_test.cpp LIBS handrig::manipulation handrig::malloc_counter)
 endif()
 
 add_subdirectory(bench)

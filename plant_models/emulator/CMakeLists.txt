@@ -25,6 +25,9 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     handrig_add_gtest(emulator_test_${unit} SOURCES tests/test_${unit}.cpp LIBS handrig::hand_emulator)
     target_include_directories(emulator_test_${unit} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   endforeach()
+  if(TARGET emulator_test_emulator_alloc)
+    target_link_libraries(emulator_test_emulator_alloc PRIVATE handrig::malloc_counter)
+  endif()
 endif()
 
 # The lockstep benchmark (master + proxies + emulator on the in-process bus): not a test.

@@ -19,5 +19,5 @@ target_link_libraries(hand_plant_bench PRIVATE handrig::hand_plant benchmark::be
 # Replaces malloc for its own process to count allocations; kept apart from the other tests,
 # and out of the sanitizer build, whose allocator cannot be interposed.
 if(NOT HANDRIG_SANITIZE)
-  handrig_add_gtest(hand_plant_alloc_test SOURCES tests/hand_plant_alloc_test.cpp LIBS handrig::hand_plant)
+  handrig_add_gtest(hand_plant_alloc_test SOURCES tests/hand_plant_alloc_test.cpp LIBS handrig::hand_plant handrig::malloc_counter)
 endif()

@@ -13,7 +13,8 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   # The controller node against the emulated hand on the in-process bus, in lockstep. Expected
   # values: the paper's limits (force error < 1 N, object error < 1 mm) and the reactions of
   # docs/controller.md.
-  foreach(unit control_config controller_node_lift controller_node_faults controller_node_alloc)
+  foreach(unit control_config controller_node_lift controller_node_faults controller_node_more_faults
+    controller_node_alloc)
     # The allocation test replaces malloc for its process: not in the sanitizer build.
     if(unit STREQUAL "controller_node_alloc" AND HANDRIG_SANITIZE)
       continue()
@@ -24,6 +25,9 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     target_compile_definitions(rig_${unit}_test PRIVATE
       HANDRIG_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../experiments")
   endforeach()
+  if(TARGET rig_controller_node_alloc_test)
+    target_link_libraries(rig_controller_node_alloc_test PRIVATE handrig::malloc_counter)
+  endif()
 endif()
 
 

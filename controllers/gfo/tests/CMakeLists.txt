@@ -10,7 +10,7 @@ handrig_add_gtest(gfo_warm_start_test SOURCES warm_start_test.cpp LIBS handrig::
 # Interposes malloc to count allocations, which AddressSanitizer's own allocator forbids: this
 # test runs in the plain build only (the sanitizer build checks memory errors instead).
 if(NOT HANDRIG_SANITIZE)
-  handrig_add_gtest(gfo_allocation_test SOURCES allocation_test.cpp LIBS handrig::gfo)
+  handrig_add_gtest(gfo_allocation_test SOURCES allocation_test.cpp LIBS handrig::gfo handrig::malloc_counter)
 endif()
 handrig_add_gtest(gfo_interior_point_test SOURCES interior_point_test.cpp LIBS handrig::gfo)
 

@@ -1,48 +1,21 @@
 // "No heap allocation inside a warm solve once the workspace is set up": counted, not assumed.
-// This executable replaces the global operator new to count every allocation.
+// Counted at malloc (handrig::malloc_counter), which Eigen calls directly.
 #include "handrig/gfo/solver.hpp"
 #include "test_problems.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// Eigen allocates with malloc, not operator new, so the count is taken at malloc itself: these
-// definitions interpose glibc's for the whole process (operator new calls malloc too).
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* malloc(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(pointer, size);
-}
-}
+#include "handrig/testing/malloc_counter.hpp"
 
 namespace {
 
 using namespace handrig::gfo;
 
 long allocations_during(auto&& work) {
-  g_allocations = 0;
-  g_counting = true;
+  handrig::testing::start_counting_allocations();
   work();
-  g_counting = false;
-  return g_allocations.load();
+  const long allocations{handrig::testing::stop_counting_allocations()};
+  return allocations;
 }
 
 class NoAllocation : public ::testing::TestWithParam<std::tuple<Algorithm, Representation>> {};

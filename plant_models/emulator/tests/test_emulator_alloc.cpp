@@ -1,58 +1,12 @@
 // The emulator's cycle allocates nothing after set-up: every heap allocation (C++ new and C
 // malloc, ODE's and CVODE's own included) is counted while master, proxies and emulator run 500
-// lockstep cycles with faults starting, acting and ending. The replacement of malloc is the one
-// of plant_models/hand/tests/hand_plant_alloc_test.cpp; it is kept out of the sanitizer build.
+// lockstep cycles with faults starting, acting and ending. The counter is
+// handrig::malloc_counter; it is kept out of the sanitizer build.
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstddef>
 
 #include "emulated_hand.hpp"
 
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t n, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-void __libc_free(void* p);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void note() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t size) {
-  note();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  note();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) {
-  note();
-  return __libc_realloc(p, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  note();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  note();
-  *out = __libc_memalign(alignment, size);
-  return *out == nullptr ? 12 : 0;  // ENOMEM
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  note();
-  return __libc_memalign(alignment, size);
-}
-void free(void* p) { __libc_free(p); }
-}
+#include "handrig/testing/malloc_counter.hpp"
 
 namespace handrig::emulator::testing {
 namespace {
@@ -77,25 +31,25 @@ TEST(EmulatorAllocation, FiveHundredCyclesWithFaults_AllocateNothing) {
   ASSERT_EQ(hand.bring_up(), 4);
   FaultCommand command{};
   ASSERT_TRUE(parse_fault_command("fault ft0 saturate axis=2 for=30", command).ok);
-  g_allocations = 0;
-  g_counting = true;
+  handrig::testing::start_counting_allocations();
   for (int c = 0; c < 500; ++c) {
     if (c == 250) (void)hand.emulator->apply(command, hand.now);
     hand.cycle_holding();
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const long allocations{handrig::testing::stop_counting_allocations()};
+  EXPECT_EQ(allocations, 0);
   EXPECT_EQ(hand.emulator->counters().faults_started, 7U);
   EXPECT_EQ(hand.emulator->counters().faults_ended, 7U);
 }
 
 TEST(EmulatorAllocation, TheCounterSeesAnAllocation) {
-  g_allocations = 0;
-  g_counting = true;
-  void* p = std::malloc(64);
-  g_counting = false;
+  // Through a volatile pointer, so the compiler cannot elide the malloc/free pair.
+  void* volatile p{nullptr};
+  handrig::testing::start_counting_allocations();
+  p = std::malloc(64);
+  const long allocations{handrig::testing::stop_counting_allocations()};
   std::free(p);
-  EXPECT_EQ(g_allocations.load(), 1);
+  EXPECT_EQ(allocations, 1);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@ handrig_add_gtest(record_run_recorder_test SOURCES run_recorder_test.cpp LIBS ha
 # Interposes malloc to count allocations, which AddressSanitizer's allocator forbids: plain build
 # only (as gfo_allocation_test).
 if(NOT HANDRIG_SANITIZE)
-  handrig_add_gtest(record_allocation_test SOURCES allocation_test.cpp LIBS handrig::run_record)
+  handrig_add_gtest(record_allocation_test SOURCES allocation_test.cpp LIBS handrig::run_record handrig::malloc_counter)
 endif()
 
 # kill_test starts kill_writer (a stand-in for the control loop) and SIGKILLs it.

@@ -7,32 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
-
-namespace {
-std::atomic<long> g_allocations{0};
-// Counted on the cyclic (test) thread only: the writer thread is not the cycle.
-thread_local bool t_counting = false;
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* malloc(std::size_t size) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(pointer, size);
-}
-}
+#include "handrig/testing/malloc_counter.hpp"
 
 namespace handrig::record {
 namespace {
@@ -45,8 +20,7 @@ TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
   ManipulationSample sample;
   Row row;
   (void)manipulation_schema();  // the schema's static is built at set-up
-  g_allocations = 0;
-  t_counting = true;
+  handrig::testing::start_counting_allocations(handrig::testing::CountedThreads::this_thread);
   for (int k = 0; k < 5000; ++k) {  // 64 rows of ring: most cycles meet a full ring too
     sample.time_s = 0.001 * k;
     sample.cycle = static_cast<std::uint64_t>(k);
@@ -60,8 +34,8 @@ TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
       (void)recorder.push(make_event(sample.time_s, EventKind::Fault, "finger1",
                                      "a long enough text to not fit any small-string buffer", 1, 3));
   }
-  t_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const long allocations{handrig::testing::stop_counting_allocations()};
+  EXPECT_EQ(allocations, 0);
   const RecorderStats stats = recorder.finish();
   EXPECT_EQ(stats.rows_pushed, 5000U);
   EXPECT_EQ(stats.rows_written + stats.rows_dropped, 5000U);
