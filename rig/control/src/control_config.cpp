@@ -2,6 +2,9 @@
 // reader).
 #include "handrig/rig/control_config.hpp"
 
+#include "handrig/rig/yaml_map.hpp"
+#include "handrig/rig_loop/in_process.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -15,93 +18,9 @@ namespace handrig::rig {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument{where + ": " + what};
-}
+using Map = YamlMap;
 
-std::string join(const std::string& where, const std::string& key) { return where.empty() ? key : where + "." + key; }
-
-/// A mapping node with its path, that refuses keys it does not know.
-class Map {
- public:
-  Map(const YAML::Node& node, std::string where, std::initializer_list<const char*> keys)
-      : node_{node}, where_{std::move(where)} {
-    if (!node_.IsMap()) fail(where_.empty() ? "the document" : where_, "expected a mapping");
-    for (const auto& item : node_) {
-      const std::string key = item.first.as<std::string>();
-      bool known = false;
-      for (const char* k : keys) known = known || key == k;
-      if (!known) {
-        std::string list;
-        for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string{k};
-        fail(join(where_, key), "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
-  [[nodiscard]] bool has(const char* key) const { return static_cast<bool>(node_[key]); }
-  [[nodiscard]] YAML::Node get(const char* key) const { return node_[key]; }
-  [[nodiscard]] std::string path(const char* key) const { return join(where_, key); }
-
-  template <typename T>
-  T read(const char* key, T fallback) const {
-    const YAML::Node v = node_[key];
-    if (!v) return fallback;
-    try {
-      return v.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(path(key), "bad value");
-    }
-  }
-  double positive(const char* key, double fallback) const {
-    const double v = read<double>(key, fallback);
-    if (!(v > 0.0) || !std::isfinite(v)) fail(path(key), "must be a positive number");
-    return v;
-  }
-  double non_negative(const char* key, double fallback) const {
-    const double v = read<double>(key, fallback);
-    if (!(v >= 0.0) || !std::isfinite(v)) fail(path(key), "must be a number >= 0");
-    return v;
-  }
-  std::vector<double> numbers(const YAML::Node& v, const std::string& where, std::size_t n) const {
-    if (!v.IsSequence() || v.size() != n) fail(where, "expected a list of " + std::to_string(n) + " numbers");
-    std::vector<double> out(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      try {
-        out[i] = v[i].as<double>();
-      } catch (const YAML::Exception&) {
-        fail(where + "[" + std::to_string(i) + "]", "not a number");
-      }
-      if (!std::isfinite(out[i])) fail(where + "[" + std::to_string(i) + "]", "not a finite number");
-    }
-    return out;
-  }
-  std::vector<double> vector(const char* key, std::size_t n) const { return numbers(node_[key], path(key), n); }
-
- private:
-  YAML::Node node_;
-  std::string where_;
-};
-
-double angular_distance(double a, double b) { return std::abs(std::remainder(a - b, 2.0 * std::numbers::pi)); }
-
-/// The contacts, in the paper's order, given to the fingers by nearest base longitude.
-std::array<manip::Vec2, control::kFingers> assign_to_fingers(const std::array<manip::Vec2, control::kFingers>& paper,
-                                                             const hand::HandGeometry& geometry) {
-  std::array<manip::Vec2, control::kFingers> out{};
-  std::array<bool, control::kFingers> taken{};
-  for (std::size_t finger = 0; finger < control::kFingers; ++finger) {
-    std::size_t best = control::kFingers;
-    for (std::size_t c = 0; c < control::kFingers; ++c) {
-      if (taken[c]) continue;
-      if (best == control::kFingers || angular_distance(paper[c](1), geometry.base_angles_rad[finger]) <
-                                           angular_distance(paper[best](1), geometry.base_angles_rad[finger]))
-        best = c;
-    }
-    taken[best] = true;
-    out[finger] = paper[best];
-  }
-  return out;
-}
+[[noreturn]] void fail(const std::string& where, const std::string& what) { yaml_fail(where, what); }
 
 std::array<manip::Vec2, control::kFingers> contacts_deg(const Map& m, const char* key) {
   const YAML::Node v = m.get(key);
@@ -164,7 +83,7 @@ ControlConfig parse_control_config(const std::string& yaml_text, const std::stri
       if (g.has("contacts_deg")) paper = contacts_deg(g, "contacts_deg");
       if (g.has("squeeze_depth_m")) (void)g.read<double>("squeeze_depth_m", 0.0);  // the emulator's
     }
-    out.initial_contacts_rad = assign_to_fingers(paper, c.geometry);
+    out.initial_contacts_rad = rig_loop::nearest_finger_grasp(c.geometry, paper).alpha_o;
     c.motion.object_start_w.rotation = kin::Mat3::Identity();
     c.motion.object_start_w.translation = out.object_position_m;
 

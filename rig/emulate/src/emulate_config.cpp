@@ -1,6 +1,8 @@
 // The one place the emulator's configuration is read (style: typed structs, one reader).
 #include "handrig/rig/emulate_config.hpp"
 
+#include "handrig/rig/yaml_map.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -17,82 +19,9 @@ using emulator::DeviceKind;
 using emulator::FaultKind;
 using emulator::FaultSpec;
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument{where + ": " + what};
-}
+using Map = YamlMap;
 
-std::string join(const std::string& where, const std::string& key) { return where.empty() ? key : where + "." + key; }
-
-/// A mapping node with its path, that refuses keys it does not know.
-class Map {
- public:
-  Map(const YAML::Node& node, std::string where, std::initializer_list<const char*> keys)
-      : node_{node}, where_{std::move(where)} {
-    if (!node_.IsMap()) fail(where_.empty() ? "the document" : where_, "expected a mapping");
-    for (const auto& item : node_) {
-      const std::string key = item.first.as<std::string>();
-      bool known = false;
-      for (const char* k : keys) known = known || key == k;
-      if (!known) {
-        std::string list;
-        for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string{k};
-        fail(join(where_, key), "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
-  [[nodiscard]] bool has(const char* key) const { return static_cast<bool>(node_[key]); }
-  [[nodiscard]] YAML::Node get(const char* key) const { return node_[key]; }
-  [[nodiscard]] std::string path(const char* key) const { return join(where_, key); }
-  [[nodiscard]] const std::string& where() const { return where_; }
-
-  template <typename T>
-  T read(const char* key, T fallback) const {
-    const YAML::Node v = node_[key];
-    if (!v) return fallback;
-    try {
-      return v.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(path(key), "bad value '" + scalar(v) + "'");
-    }
-  }
-  double positive(const char* key, double fallback) const {
-    const double v = read<double>(key, fallback);
-    if (!(v > 0.0) || !std::isfinite(v)) fail(path(key), "must be a positive number");
-    return v;
-  }
-  double non_negative(const char* key, double fallback) const {
-    const double v = read<double>(key, fallback);
-    if (!(v >= 0.0) || !std::isfinite(v)) fail(path(key), "must be a number >= 0");
-    return v;
-  }
-  template <std::size_t N>
-  std::array<double, N> vector(const char* key, std::array<double, N> fallback) const {
-    const YAML::Node v = node_[key];
-    if (!v) return fallback;
-    if (!v.IsSequence() || v.size() != N) fail(path(key), "expected a list of " + std::to_string(N) + " numbers");
-    std::array<double, N> out{};
-    for (std::size_t i = 0; i < N; ++i) {
-      try {
-        out[i] = v[i].as<double>();
-      } catch (const YAML::Exception&) {
-        fail(path(key) + "[" + std::to_string(i) + "]", "not a number");
-      }
-      if (!std::isfinite(out[i])) fail(path(key) + "[" + std::to_string(i) + "]", "not a finite number");
-    }
-    return out;
-  }
-
-  static std::string scalar(const YAML::Node& v) {
-    if (v.IsScalar()) return v.Scalar();
-    std::ostringstream s;
-    s << v;
-    return s.str();
-  }
-
- private:
-  YAML::Node node_;
-  std::string where_;
-};
+[[noreturn]] void fail(const std::string& where, const std::string& what) { yaml_fail(where, what); }
 
 std::uint64_t to_cycles(double seconds, double period_s) {
   return static_cast<std::uint64_t>(std::llround(seconds / period_s));
