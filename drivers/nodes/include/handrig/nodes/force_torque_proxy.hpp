@@ -52,6 +52,13 @@ class ForceTorqueProxy final : public DeviceProxy {
   ForceTorqueReading reading_{};
   bool sample_seen_{false};
   bool on_time_this_cycle_{false};  // a sample echoing this cycle's SYNC was taken
+  // The order of samples is judged against the last one that echoed its own SYNC: a late frame
+  // (perhaps corrupted into a counter far ahead) must not make every genuine sample look old.
+  static constexpr int kResyncAfterBehindSamples{3};
+  bool on_time_seen_{false};
+  std::uint16_t last_on_time_counter_{0};
+  int behind_streak_{0};  // on-time samples behind the reference, counting up one by one
+  std::uint16_t behind_last_{0};
   Pending pending_{Pending::none};
   std::uint64_t lost_samples_{0};
 };
