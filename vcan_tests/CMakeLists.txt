@@ -62,9 +62,9 @@ if(TARGET rig AND TARGET handrig::hand_emulator)
     DEPENDS vcan_emulator_test rig USES_TERMINAL)
 endif()
 
-# `rig control` and `rig emulate` as two processes on the real bus, in lockstep: a short lift
-# (bring-up, grasp, 10 mm in 1 s), the controller's signals.csv checked against the paper's
-# force-tracking limit.
+# `rig control` and `rig emulate` as two processes on the real bus, in lockstep: the paper's
+# first experiment (100 mm in 10 s, ~2 min under User-Mode Linux), the controller's signals.csv
+# checked against the paper's limits.
 if(TARGET rig AND TARGET handrig::rig_control)
   handrig_add_vcan_test(vcan_control_test SOURCES vcan_control_test.cpp TIMEOUT 600)
   target_compile_definitions(vcan_control_test PRIVATE HANDRIG_RIG_EXE="$<TARGET_FILE:rig>")

@@ -1,11 +1,12 @@
 // `rig emulate` and `rig control` as two separate processes on a real SocketCAN bus (vcan,
 // natively or under User-Mode Linux), in lockstep: the controller sends SYNC, waits on the bus
 // for each SYNC's TPDOs, runs the grasp controller and sends the set-points; the emulator steps
-// its plant once per SYNC. A short lift (UML does ~100 SYNCs/s): bring-up, the paper's grasp
-// settled for 0.5 s, 10 mm in 1 s, then the release ends the run. Checks that the controller
-// completes bring-up and grasps (events.jsonl), ends the experiment (exit status 0, summary.json
-// completed) and that signals.csv shows the force tracking error within the paper's 1.0 N
-// (Sec. VIII) after the first 0.5 s.
+// its plant once per SYNC. The paper's first experiment (about 80 s under UML, ~130 SYNCs/s):
+// bring-up, the grasp settled for 0.5 s, 100 mm along z in 10 s, then the release ends the run.
+// Checks that the controller completes bring-up and grasps (events.jsonl), ends the experiment
+// (exit status 0, summary.json completed) and that signals.csv shows the paper's limits after the
+// first 0.5 s (Sec. VIII): force tracking error < 1.0 N, object error < 1.0 mm (the controller's
+// estimate of the object: the plant's truth lives in the emulator's process).
 
 #include <fcntl.h>
 #include <signal.h>
@@ -65,22 +66,22 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-TEST(ControlOnVcan, RigControlAndRigEmulateProcesses_BringUpGraspAndTrackTheForces) {
+TEST(ControlOnVcan, PaperLiftAsTwoProcesses_WithinThePapersLimits) {
   const std::string iface = bus_interface();
   ASSERT_FALSE(iface.empty());
   const auto dir = std::filesystem::temp_directory_path() / "handrig_vcan_control";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir / "run");
 
-  // The experiment: the paper's grasp at 0.40 m, a short lift; the emulator placed to match
+  // The experiment: the paper's first (100 mm along z in 10 s) from 0.40 m; the emulator placed to match
   // (each contact at the finger nearest in longitude: 151.8, 34.5, -94.5 degrees).
   const auto experiment = dir / "vcan-lift.yaml";
   {
     std::ofstream out{experiment};
     out << "experiment: vcan-lift\nkind: manipulation\n"
         << "grasp: {object_center_m: [0, 0, 0.40], contacts_deg: [[0, 151.8], [0, -94.5], [0, 34.5]]}\n"
-        << "controller:\n  phases: {grasp_settle_s: 0.5, motion_duration_s: 1.0, hold_s: 0.0, release_s: 0.1}\n"
-        << "  motion: {twist: [0, 0, 1, 0, 0, 0], amount: 0.010}\n"
+        << "controller:\n  phases: {grasp_settle_s: 0.5, motion_duration_s: 10.0, hold_s: 0.0, release_s: 0.1}\n"
+        << "  motion: {twist: [0, 0, 1, 0, 0, 0], amount: 0.100}\n"
         << "bus: {layout: one_bus}\n";
   }
   const auto emulate = dir / "emulate.yaml";
@@ -100,7 +101,7 @@ TEST(ControlOnVcan, RigControlAndRigEmulateProcesses_BringUpGraspAndTrackTheForc
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t control = spawn({"rig", "control", experiment.string(), "--iface", iface, "--lockstep", "--signals",
                                (run / "signals.csv").string(), "--summary", (run / "summary.json").string(),
-                               "--cycles", "3000"});
+                               "--cycles", "12000"});
   ASSERT_GT(control, 0);
   const pid_t emulator =
       spawn({"rig", "emulate", emulate.string(), "--iface", iface, "--lockstep", "--control", ""});
@@ -134,7 +135,11 @@ TEST(ControlOnVcan, RigControlAndRigEmulateProcesses_BringUpGraspAndTrackTheForc
     return std::size_t{0};
   };
   const std::size_t time = column("time_s");
-  std::vector<std::size_t> desired, measured;
+  std::vector<std::size_t> desired, measured, object_desired, object_actual;
+  for (const char* axis : {"x", "y", "z"}) {
+    object_desired.push_back(column(std::string{"object_desired_"} + axis + "_m"));
+    object_actual.push_back(column(std::string{"object_actual_"} + axis + "_m"));
+  }
   for (int f = 1; f <= 3; ++f) {
     for (const char* axis : {"x", "y", "z"}) {
       desired.push_back(column("finger" + std::to_string(f) + "_force_desired_" + axis + "_n"));
@@ -142,12 +147,22 @@ TEST(ControlOnVcan, RigControlAndRigEmulateProcesses_BringUpGraspAndTrackTheForc
     }
   }
   double worst = 0.0;
+  double worst_object_mm = 0.0;
   long rows = 0, measured_rows = 0;
   while (std::getline(csv, line)) {
     const std::vector<std::string> cells = split(line);
     ASSERT_EQ(cells.size(), header.size());
     ++rows;
     if (std::strtod(cells[time].c_str(), nullptr) < 0.5) continue;
+    // On the bus the controller knows the object only by its estimate (from the fingers'
+    // kinematics and the contacts); the plant's truth stays in the emulator's process.
+    double object_sq = 0.0;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double d = std::strtod(cells[object_desired[a]].c_str(), nullptr);
+      const double m = std::strtod(cells[object_actual[a]].c_str(), nullptr);
+      object_sq += (d - m) * (d - m);
+    }
+    worst_object_mm = std::max(worst_object_mm, 1e3 * std::sqrt(object_sq));
     for (std::size_t finger = 0; finger < 3; ++finger) {
       double sq = 0.0;
       bool any_nan = false;
@@ -162,14 +177,16 @@ TEST(ControlOnVcan, RigControlAndRigEmulateProcesses_BringUpGraspAndTrackTheForc
       ++measured_rows;
     }
   }
-  // Bring-up (4 cycles) + 0.5 s grasp + 1 s motion, then one cycle of holding: the release ends it.
-  EXPECT_EQ(rows, 1505);
-  EXPECT_GT(measured_rows, 3 * 950);
+  // Bring-up (4 cycles) + 0.5 s grasp + 10 s motion, then one cycle of holding: the release ends it.
+  EXPECT_EQ(rows, 10505);
+  EXPECT_GT(measured_rows, 3 * 9950);
+  // The paper's limits (Sec. VIII): contact-force tracking error < 1.0 N, object error < 1.0 mm.
   EXPECT_LT(worst, 1.0);
+  EXPECT_LT(worst_object_mm, 1.0);
   std::printf("rig control + rig emulate over %s (%s): %ld cycles in %.1f s (%.0f cycles/s), force error max %.3f N "
-              "over %ld finger-cycles\n",
+              "over %ld finger-cycles, object error (estimate) max %.3f mm\n",
               iface.c_str(), std::getenv("HANDRIG_VCAN_VIA") != nullptr ? std::getenv("HANDRIG_VCAN_VIA") : "?", rows,
-              seconds, static_cast<double>(rows) / seconds, worst, measured_rows);
+              seconds, static_cast<double>(rows) / seconds, worst, measured_rows, worst_object_mm);
   std::printf("summary.json:\n%s\n", summary.c_str());
 }
 
