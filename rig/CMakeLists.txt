@@ -1,5 +1,5 @@
 # rig/: what users run. The `rig` command (cli/) and the libraries behind its subcommands:
-#   config/    how the rig's YAML files are read (errors name their key)
+#   support/   what the rig's programs share: YAML reading, clean stops on signals
 #   loop/      the controller and the plant in one process, without the bus
 #   run/       `rig run` for manipulation experiments (in process today)
 #   emulate/   `rig emulate`: the emulated hand as its own process on the bus
@@ -12,7 +12,7 @@ if(NOT (HANDRIG_WITH_CONTROLLERS AND HANDRIG_WITH_DRIVERS AND HANDRIG_WITH_PLANT
   message(STATUS "rig/ needs controllers, drivers and plant models: not built")
   return()
 endif()
-foreach(part config loop run emulate control record report)
+foreach(part support loop run emulate control record report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -20,6 +20,7 @@
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
 #include "handrig/rig/control_config.hpp"
+#include "handrig/rig/stop_signals.hpp"
 #include "handrig/rig_loop/signals.hpp"
 
 namespace handrig::rig {
@@ -27,39 +28,6 @@ namespace handrig::rig {
 namespace {
 
 using namespace std::chrono_literals;
-
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void on_control_stop_signal(int signal_number) { g_stop_signal = signal_number; }
-
-/// SIGINT and SIGTERM set a flag (without SA_RESTART, so a blocked receive returns at once); the
-/// previous handlers come back when this goes out of scope.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    struct sigaction action{};
-    action.sa_handler = on_control_stop_signal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  struct sigaction old_int_{};
-  struct sigaction old_term_{};
-};
-
-std::chrono::microseconds steady_now() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch());
-}
 
 const char* device_name(std::size_t device) {
   static constexpr std::array<const char*, 9> kNames{"joint0", "ft0", "tactile0", "joint1", "ft1",
@@ -187,14 +155,14 @@ int run_control(const ControlOptions& options) {
     const auto give_up = std::chrono::steady_clock::now() + 10s;
     std::vector<pollfd> fds(sockets.size());
     bool all_seen = false;
-    while (!all_seen && g_stop_signal == 0 && std::chrono::steady_clock::now() < give_up) {
+    while (!all_seen && stop_signal_received() == 0 && std::chrono::steady_clock::now() < give_up) {
       for (std::size_t c = 0; c < sockets.size(); ++c) fds[c] = {.fd = sockets[c]->native_handle(), .events = POLLIN, .revents = 0};
       if (::poll(fds.data(), fds.size(), 100) < 0 && errno != EINTR) throw std::system_error{errno, std::generic_category(), "poll"};
       node.poll(clock_now());
       all_seen = true;
       for (std::size_t d = 0; d < 9; ++d) all_seen = all_seen && proxy_of(node, d).state() != nodes::DeviceState::unconfigured;
     }
-    if (!all_seen && g_stop_signal == 0) std::fprintf(stderr, "rig control: not every device booted within 10 s; starting anyway\n");
+    if (!all_seen && stop_signal_received() == 0) std::fprintf(stderr, "rig control: not every device booted within 10 s; starting anyway\n");
   }
   node.start(clock_now());
   if (recorder) recorder->push(record::make_event(0.0, record::EventKind::Info, "rig", "controller started"));
@@ -208,7 +176,7 @@ int run_control(const ControlOptions& options) {
   double fault_since = -1.0;
   bool ended = false;
   bool faulted = false;
-  while (g_stop_signal == 0) {
+  while (stop_signal_received() == 0) {
     ++cycle;
     const std::chrono::microseconds now = lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0;
     node.begin_cycle(now);
@@ -251,12 +219,12 @@ int run_control(const ControlOptions& options) {
         next.tv_nsec -= 1'000'000'000L;
         ++next.tv_sec;
       }
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && g_stop_signal == 0) {
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && stop_signal_received() == 0) {
       }
     }
   }
   node.stop(true);  // NMT stop, then reset node, to every device
-  const int signal_number = static_cast<int>(g_stop_signal);
+  const int signal_number = stop_signal_received();
   const std::string status = ended ? "completed" : (faulted ? "aborted" : "stopped");
   if (recorder) {
     recorder->push(record::make_event(node.time_s(lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0),

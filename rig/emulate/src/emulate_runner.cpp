@@ -17,43 +17,11 @@
 #include "handrig/can/socketcan_channel.hpp"
 #include "handrig/emulator/event_log.hpp"
 #include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig/stop_signals.hpp"
 
 namespace handrig::rig {
 
 namespace {
-
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
-
-/// SIGINT and SIGTERM set a flag (without SA_RESTART, so a blocked poll() returns at once);
-/// the previous handlers come back when this goes out of scope.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal = 0;
-    struct sigaction action{};
-    action.sa_handler = on_stop_signal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  struct sigaction old_int_{};
-  struct sigaction old_term_{};
-};
-
-std::chrono::microseconds steady_now() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch());
-}
 
 /// Run-time fault commands, one a line, from a descriptor read without blocking. The buffer is
 /// sized at set-up; a line longer than it is dropped with a message.
@@ -190,7 +158,7 @@ int run_emulate(const EmulateOptions& options) {
 
   std::vector<pollfd> fds(sockets.size() + 1);
   bool done = false;
-  while (!done && g_stop_signal == 0) {
+  while (!done && stop_signal_received() == 0) {
     for (std::size_t c = 0; c < sockets.size(); ++c) fds[c] = {.fd = sockets[c]->native_handle(), .events = POLLIN, .revents = 0};
     fds[sockets.size()] = {.fd = control.fd(), .events = POLLIN, .revents = 0};  // fd -1 is ignored
     // Lockstep has nothing to do between frames (its time moves with the SYNCs); real time polls
@@ -218,10 +186,10 @@ int run_emulate(const EmulateOptions& options) {
     events->on_event({.kind = emulator::EventKind::stopped,
                       .time_s = static_cast<double>(now().count()) * 1e-6,
                       .cycle = hand.cycles(),
-                      .detail = g_stop_signal != 0 ? "signal" : (done ? "cycles reached" : "")});
+                      .detail = stop_signal_received() != 0 ? "signal" : (done ? "cycles reached" : "")});
   }
   hand.stop_real_time();
-  if (g_stop_signal != 0) std::fprintf(stderr, "rig emulate: stopped by signal %d\n", static_cast<int>(g_stop_signal));
+  if (stop_signal_received() != 0) std::fprintf(stderr, "rig emulate: stopped by signal %d\n", stop_signal_received());
   print_summary(hand);
   return 0;
 }
