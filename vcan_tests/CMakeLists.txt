@@ -1,7 +1,7 @@
-# Tests that need a real SocketCAN bus. Each executable runs whole under run_on_vcan.sh, which
+# Tests that need a real SocketCAN bus. Each executable runs whole under with_can_bus.sh, which
 # provides the bus natively (vcan) or by booting User-Mode Linux; one boot costs ~4 s, so the
 # executable is one ctest test (label vcan), not one test per case. A run without a bus fails.
-set(HANDRIG_VCAN_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/run_on_vcan.sh)
+set(HANDRIG_VCAN_RUNNER ${CMAKE_SOURCE_DIR}/rig/bus/with_can_bus.sh)
 
 function(handrig_add_vcan_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES" ${ARGN})
@@ -62,11 +62,14 @@ if(TARGET rig AND TARGET handrig::hand_emulator)
     DEPENDS vcan_emulator_test rig USES_TERMINAL)
 endif()
 
-# `rig control` and `rig emulate` as two processes on the real bus, in lockstep: the paper's
-# first experiment (100 mm in 10 s, ~2 min under User-Mode Linux), the controller's signals.csv
-# checked against the paper's limits.
+# `rig run` on the real bus: the bus runner starts `rig emulate`, `rig control` and candump as
+# processes on the interface and supervises them. The paper's lift within its limits, the bus log
+# replayed by canplayer, the two fault experiments' documented reaction, an emulator killed
+# mid-run and a Ctrl-C (about 4 min under User-Mode Linux).
 if(TARGET rig AND TARGET handrig::rig_control)
-  handrig_add_vcan_test(vcan_control_test SOURCES vcan_control_test.cpp TIMEOUT 600)
-  target_compile_definitions(vcan_control_test PRIVATE HANDRIG_RIG_EXE="$<TARGET_FILE:rig>")
-  add_dependencies(vcan_control_test rig)
+  add_test(NAME vcan_rig_run_test
+           COMMAND ${HANDRIG_VCAN_RUNNER} --workdir ${CMAKE_CURRENT_BINARY_DIR} --
+                   ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/vcan_rig_run_test.py $<TARGET_FILE:rig>
+                   ${CMAKE_SOURCE_DIR}/rig/experiments)
+  set_tests_properties(vcan_rig_run_test PROPERTIES LABELS vcan TIMEOUT 1200 RESOURCE_LOCK handrig_vcan_bus)
 endif()

@@ -1,4 +1,4 @@
-// vcan_bench: timing of the channel layer on a real SocketCAN bus. Run it under run_on_vcan.sh
+// vcan_bench: timing of the channel layer on a real SocketCAN bus. Run it under with_can_bus.sh
 // (target run_vcan_bench). Figures taken under User-Mode Linux describe UML's syscall cost, not
 // a rig's bus: see docs/bus-measurements.md.
 //
@@ -203,7 +203,7 @@ int throughput_two_processes(const std::string& iface, std::uint64_t total, std:
 int main() {
   const char* iface_env = std::getenv("HANDRIG_VCAN_IFACE");
   if (iface_env == nullptr) {
-    std::fprintf(stderr, "vcan_bench: HANDRIG_VCAN_IFACE not set; run it with vcan_tests/run_on_vcan.sh\n");
+    std::fprintf(stderr, "vcan_bench: HANDRIG_VCAN_IFACE not set; run it with rig/bus/with_can_bus.sh\n");
     return 2;
   }
   const std::string iface = iface_env;

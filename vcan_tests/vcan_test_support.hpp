@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the tests that run on a real SocketCAN bus (through run_on_vcan.sh).
+// Shared helpers of the tests that run on a real SocketCAN bus (through with_can_bus.sh).
 // Every wait here waits for an event (a frame, a receiver registering, a child exiting) with a
 // generous deadline that only guards against a hang: nothing is paced by sleeps.
 
@@ -31,12 +31,12 @@ using namespace std::chrono_literals;
 /// failure guard, not a pace.
 inline constexpr std::chrono::nanoseconds kGuard = 10s;
 
-/// The bus interface from run_on_vcan.sh, or "" with a test failure saying why.
+/// The bus interface from with_can_bus.sh, or "" with a test failure saying why.
 inline std::string bus_interface(const char* variable = "HANDRIG_VCAN_IFACE") {
   const char* value = std::getenv(variable);
   if (value == nullptr || *value == '\0') {
     ADD_FAILURE() << variable << " is not set: this test needs a real SocketCAN bus; run it with "
-                  << "vcan_tests/run_on_vcan.sh (ctest does), which provides one natively or under "
+                  << "rig/bus/with_can_bus.sh (ctest does), which provides one natively or under "
                   << "User-Mode Linux";
     return {};
   }

@@ -1,14 +1,17 @@
 #!/bin/bash
-# run_on_vcan.sh [--workdir DIR] [--] COMMAND [ARGS...]
+# with_can_bus.sh [--workdir DIR] [--] COMMAND [ARGS...]
 #
-# Runs COMMAND with a real SocketCAN bus of two virtual interfaces, whose names it exports as
-# HANDRIG_VCAN_IFACE and HANDRIG_VCAN_IFACE2 (HANDRIG_VCAN_VIA says "native" or "uml"), and
-# exits with COMMAND's status. Where the bus comes from, first that works:
-#   1. HANDRIG_VCAN_IFACE (and optionally HANDRIG_VCAN_IFACE2) name existing interfaces: use them.
-#   2. This kernel has vcan and we may create interfaces: create two, delete them afterwards.
+# Runs COMMAND with a real SocketCAN bus of three virtual interfaces, whose names it exports as
+# HANDRIG_VCAN_IFACE, HANDRIG_VCAN_IFACE2 and HANDRIG_VCAN_IFACE3 (HANDRIG_VCAN_VIA says "native"
+# or "uml"), and exits with COMMAND's status. `rig run` uses it to give an experiment a bus (one
+# interface, or three for bus_per_finger); the vcan tests run under it. Where the bus comes from,
+# first that works:
+#   1. HANDRIG_VCAN_IFACE (and optionally ..._IFACE2, ..._IFACE3) name existing interfaces (can0 in
+#      the lab): use them; a missing second or third repeats the first.
+#   2. This kernel has vcan and we may create interfaces: create three, delete them afterwards.
 #   3. Otherwise boot Debian's User-Mode Linux (/usr/bin/linux.uml) with the host file system as
 #      root, which brings its own CAN stack and needs no privileges; COMMAND runs inside it with
-#      vcan0 and vcan1. A boot costs about 4 s: run a whole test executable per call.
+#      vcan0, vcan1 and vcan2. A boot costs about 4 s: run a whole test executable per call.
 # HANDRIG_VCAN_MODE=native|uml forces one path (native = 1 or 2). If no bus can be had, it says
 # why and exits 2: a test without a bus must fail, never pass by skipping.
 # HANDRIG_VCAN_KEEP=1 keeps the UML run directory (console log) for inspection.
@@ -33,42 +36,47 @@ script_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 created_ifaces=()
 
 fail_no_bus() {
-  echo "run_on_vcan.sh: no SocketCAN bus: $*" >&2
+  echo "with_can_bus.sh: no SocketCAN bus: $*" >&2
   exit 2
 }
 
 is_can_iface() { [ -e "/sys/class/net/$1" ] && [ "$(cat "/sys/class/net/$1/type" 2>/dev/null)" = 280 ]; }
 
 run_native() {
-  export HANDRIG_VCAN_IFACE="$1" HANDRIG_VCAN_IFACE2="$2" HANDRIG_VCAN_VIA=native
+  export HANDRIG_VCAN_IFACE="$1" HANDRIG_VCAN_IFACE2="$2" HANDRIG_VCAN_IFACE3="$3" HANDRIG_VCAN_VIA=native
   cd "$workdir" || exit 2
-  "${@:3}"
+  "${@:4}"
   exit $?  # the EXIT trap deletes interfaces that we created
 }
 
-# Creates two vcan interfaces with per-run names (so that parallel ctest runs never share or
-# delete each other's bus) and sets created_ifaces; fails if this kernel or user cannot.
+# Creates three vcan interfaces with per-run names (so that parallel runs never share or delete
+# each other's bus) and sets created_ifaces; fails if this kernel or user cannot.
 try_create_native() {
-  local a="hrv${$}a" b="hrv${$}b"
+  local name
   modprobe vcan 2>/dev/null
-  ip link add dev "$a" type vcan 2>/dev/null || return 1
-  if ! { ip link add dev "$b" type vcan && ip link set up "$a" && ip link set up "$b"; } 2>/dev/null; then
-    ip link delete "$a" 2>/dev/null
-    ip link delete "$b" 2>/dev/null
-    return 1
-  fi
-  created_ifaces=("$a" "$b")
+  for name in "hrv${$}a" "hrv${$}b" "hrv${$}c"; do
+    if ! { ip link add dev "$name" type vcan && ip link set up "$name"; } 2>/dev/null; then
+      ip link delete "$name" 2>/dev/null
+      for name in "${created_ifaces[@]}"; do ip link delete "$name" 2>/dev/null; done
+      created_ifaces=()
+      return 1
+    fi
+    created_ifaces+=("$name")
+  done
   trap 'for i in "${created_ifaces[@]}"; do ip link delete "$i" 2>/dev/null; done' EXIT
 }
 
 if [ "$mode" != uml ]; then
   if [ -n "${HANDRIG_VCAN_IFACE:-}" ]; then
     is_can_iface "$HANDRIG_VCAN_IFACE" || fail_no_bus "HANDRIG_VCAN_IFACE=$HANDRIG_VCAN_IFACE is not a CAN interface here"
-    second="${HANDRIG_VCAN_IFACE2:-$HANDRIG_VCAN_IFACE}"
-    run_native "$HANDRIG_VCAN_IFACE" "$second" "$@"
+    for named in "${HANDRIG_VCAN_IFACE2:-}" "${HANDRIG_VCAN_IFACE3:-}"; do
+      [ -z "$named" ] || is_can_iface "$named" || fail_no_bus "$named (HANDRIG_VCAN_IFACE2/3) is not a CAN interface here"
+    done
+    run_native "$HANDRIG_VCAN_IFACE" "${HANDRIG_VCAN_IFACE2:-$HANDRIG_VCAN_IFACE}" \
+      "${HANDRIG_VCAN_IFACE3:-$HANDRIG_VCAN_IFACE}" "$@"
   fi
   if try_create_native; then
-    run_native "${created_ifaces[0]}" "${created_ifaces[1]}" "$@"
+    run_native "${created_ifaces[0]}" "${created_ifaces[1]}" "${created_ifaces[2]}" "$@"
   fi
   [ "$mode" = native ] && fail_no_bus "HANDRIG_VCAN_MODE=native, but this kernel cannot create a vcan interface (no vcan module, or no permission) and HANDRIG_VCAN_IFACE is not set"
 fi
@@ -84,7 +92,7 @@ trap cleanup EXIT
 {
   echo "cd $(printf '%q' "$workdir") || exit 93"
   printf 'export PATH=%q\n' "$PATH"
-  echo "export HANDRIG_VCAN_IFACE=vcan0 HANDRIG_VCAN_IFACE2=vcan1 HANDRIG_VCAN_VIA=uml"
+  echo "export HANDRIG_VCAN_IFACE=vcan0 HANDRIG_VCAN_IFACE2=vcan1 HANDRIG_VCAN_IFACE3=vcan2 HANDRIG_VCAN_VIA=uml"
   printf 'export TMPDIR=%q\n' "$run_dir"
   # The host's clock at boot, so a test can check that the guest's clock (and so its kernel
   # receive timestamps) follows the host's.
@@ -109,16 +117,16 @@ uml_status=$?
 [ -f "$run_dir/stdout" ] && cat "$run_dir/stdout"
 [ -f "$run_dir/stderr" ] && cat "$run_dir/stderr" >&2
 if [ ! -f "$run_dir/status" ]; then
-  echo "run_on_vcan.sh: User-Mode Linux ended (status $uml_status) without reporting the command's status; console:" >&2
+  echo "with_can_bus.sh: User-Mode Linux ended (status $uml_status) without reporting the command's status; console:" >&2
   tail -n 30 "$run_dir/console" >&2
   exit 2
 fi
 status="$(cat "$run_dir/status")"
 case "$status" in
   90|91|92)
-    echo "run_on_vcan.sh: no SocketCAN bus inside User-Mode Linux (init status $status):" >&2
+    echo "with_can_bus.sh: no SocketCAN bus inside User-Mode Linux (init status $status):" >&2
     cat "$run_dir/setup.log" >&2
     exit 2 ;;
-  93) echo "run_on_vcan.sh: cannot enter $workdir inside User-Mode Linux" >&2; exit 2 ;;
+  93) echo "with_can_bus.sh: cannot enter $workdir inside User-Mode Linux" >&2; exit 2 ;;
 esac
 exit "$status"

@@ -1,6 +1,6 @@
 #!/bin/sh
-# PID 1 inside User-Mode Linux (started by run_on_vcan.sh): bring up a real SocketCAN stack with
-# vcan0 and vcan1, run the command described in $HANDRIG_UML_RUN_DIR/command.sh, hand its exit
+# PID 1 inside User-Mode Linux (started by with_can_bus.sh): bring up a real SocketCAN stack with
+# vcan0, vcan1 and vcan2, run the command described in $HANDRIG_UML_RUN_DIR/command.sh, hand its exit
 # status back to the host, and halt. The root file system is the host's (hostfs), so the build
 # tree and the host's tools are used in place.
 export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
@@ -30,7 +30,7 @@ done
 # The plug qdisc lets a test fill an interface's transmit queue on purpose (ENOBUFS); optional.
 insmod "/usr/lib/uml/modules/$(uname -r)/kernel/net/sched/sch_plug.ko" 2>>"$run_dir/setup.log"
 ip link set up lo
-for iface in vcan0 vcan1; do
+for iface in vcan0 vcan1 vcan2; do
   if ! { ip link add dev "$iface" type vcan && ip link set up "$iface"; } 2>>"$run_dir/setup.log"; then
     echo "handrig UML init: cannot create $iface" >>"$run_dir/setup.log"
     finish 92
