@@ -12,6 +12,7 @@ option(HANDRIG_WITH_VCAN_TESTS "Build vcan_tests/ (tests on a real SocketCAN bus
 option(HANDRIG_WERROR "Treat compiler warnings as errors" OFF)
 option(HANDRIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HANDRIG_NATIVE "Optimize for the build machine's CPU (-march=native)" ON)
+option(HANDRIG_WITH_BENCHMARKS "Build the benchmarks with the default target (they stay buildable by name)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -48,4 +49,15 @@ if(HANDRIG_WITH_RIG)
 endif()
 if(HANDRIG_WITH_VCAN_TESTS AND HANDRIG_WITH_DRIVERS)
   add_subdirectory(vcan_tests)
+endif()
+
+# The benchmarks are programs run by hand for docs/ figures, not tests: a build that only runs the
+# tests (the sanitizer build of tools/test.sh) leaves them out of its default target.
+if(NOT HANDRIG_WITH_BENCHMARKS)
+  foreach(bench gfo_micro_bench manipulation_cycle_bench hand_plant_bench hand_emulator_bench
+                controller_cycle_bench canopen_codec_bench vcan_bench)
+    if(TARGET ${bench})
+      set_target_properties(${bench} PROPERTIES EXCLUDE_FROM_ALL TRUE)
+    endif()
+  endforeach()
 endif()

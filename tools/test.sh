@@ -4,8 +4,10 @@
 #     comparisons, the fuzzers, and the tests on a real SocketCAN bus (vcan natively, or inside
 #     User-Mode Linux where the kernel has no CAN);
 #  2. the same build under AddressSanitizer + UndefinedBehaviorSanitizer and its tests, except
-#     those that boot User-Mode Linux (ASan's shadow memory does not fit its address space) and
-#     the fuzzers (already built with both sanitizers) and the Python-only checks.
+#     those that boot User-Mode Linux (ASan's shadow memory does not fit its address space), the
+#     fuzzers (already built with both sanitizers) and the Python-only checks. At -O1 -g1 and
+#     without the vcan tests and the benchmarks, which it does not run: compiling is most of
+#     CI's time, and -O1 halves it against -O2 -g while ASan still reports file and line.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/tools/install-deps.sh"
@@ -16,6 +18,7 @@ cmake --build "$root/build/release" -j "$jobs"
 ctest --test-dir "$root/build/release" -j "$jobs" --output-on-failure
 
 cmake -S "$root" -B "$root/build/sanitize" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DHANDRIG_WERROR=ON -DHANDRIG_SANITIZE=ON -DHANDRIG_CANOPEN_FUZZ=OFF
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DHANDRIG_WERROR=ON -DHANDRIG_SANITIZE=ON \
+  -DHANDRIG_CANOPEN_FUZZ=OFF -DHANDRIG_WITH_VCAN_TESTS=OFF -DHANDRIG_WITH_BENCHMARKS=OFF
 cmake --build "$root/build/sanitize" -j "$jobs"
 ctest --test-dir "$root/build/sanitize" -j "$jobs" --output-on-failure -LE "vcan|fuzz|reference"
