@@ -1,7 +1,8 @@
 # rig/: what users run. The `rig` command (cli/) and the libraries behind its subcommands:
+#   bus/       with_can_bus.sh: a SocketCAN bus wherever the machine can give one (scripts only)
 #   support/   what the rig's programs share: YAML reading, clean stops on signals
 #   loop/      the controller and the plant in one process, without the bus
-#   run/       `rig run` for manipulation experiments (in process today)
+#   run/       `rig run` for manipulation experiments: the bus runner, and --in-process
 #   emulate/   `rig emulate`: the emulated hand as its own process on the bus
 #   control/   `rig control`: the grasp controller as its own process on the bus
 #   record/    the run directory: CSV signals, events, summary.json, written so a kill leaves a record

@@ -11,10 +11,12 @@ target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::run_record yaml-cpp hand
 # `rig report` / `rig compare` run the scripts of rig/report with Debian's Python (matplotlib).
 target_compile_definitions(rig PRIVATE
   HANDRIG_PYTHON="${HANDRIG_PYTHON}"
-  HANDRIG_REPORT_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../report")
+  HANDRIG_REPORT_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../report"
+  # `rig run` on the bus where no interface is named: the script that provides one.
+  HANDRIG_BUS_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/../bus/with_can_bus.sh")
 # `rig emulate` (rig/emulate/).
 target_link_libraries(rig PRIVATE handrig::rig_emulate)
-# `rig run --in-process` for manipulation experiments (rig/run/).
+# `rig run` for manipulation experiments, on the bus or in process (rig/run/).
 target_link_libraries(rig PRIVATE handrig::rig_run)
 # `rig control` (rig/control/).
 target_link_libraries(rig PRIVATE handrig::rig_control)

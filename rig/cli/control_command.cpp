@@ -1,5 +1,5 @@
 // `rig control EXPERIMENT.yaml --iface NAME [--iface ...] [--lockstep|--realtime] [--cycles N]
-//  [--signals FILE] [--events FILE] [--summary FILE]`: the grasp controller (ControllerNode) as its
+//  [--signals FILE] [--events FILE] [--summary FILE] [--lockstep-wait-ms MS]`: the grasp controller (ControllerNode) as its
 // own process on SocketCAN. The experiment format: docs/experiments.md; the controller's side:
 // docs/controller.md "rig control".
 #include <cstdio>
@@ -26,6 +26,11 @@ void add_control_command(CLI::App& app, int& exit_status) {
   command->add_option("--signals", options->signals, "write signals.csv (events.jsonl goes beside it)");
   command->add_option("--events", options->events, "the events log: must be events.jsonl beside --signals");
   command->add_option("--summary", options->summary, "write summary.json (incomplete at the start)");
+  command
+      ->add_option("--lockstep-wait-ms", options->lockstep_wait_ms,
+                   "lockstep: how long a cycle waits for a TPDO that does not come before going on without it")
+      ->check(CLI::Range(1, 60000))
+      ->capture_default_str();
   // The callback holds the flags' storage: CLI11 writes into it while parsing.
   command->callback([options, lockstep, realtime, &exit_status] {
     options->lockstep = *lockstep || !*realtime;

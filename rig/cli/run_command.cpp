@@ -3,15 +3,16 @@
 //
 // Two kinds of experiment. `optimizer` (paper-simulation) runs here, in process: every chosen
 // algorithm on one grasp, recording each iteration. `manipulation` (paper-lift, paper-regrasp,
-// fault-ft-lost) runs with `--in-process` (rig/run: the controller and the plant in one process,
-// no bus); without it, it needs the bus orchestration (the emulator and the controller as
-// processes on vcan), which is not built yet, so it is refused with exit status 2 before
-// anything is written, rather than faked.
+// fault-ft-lost, fault-frame-loss) runs on the bus (rig/run's bus runner: `rig emulate` and
+// `rig control` as processes on SocketCAN, provided by rig/bus/with_can_bus.sh where no interface
+// is named), or with `--in-process` the controller and the plant in one process, no bus.
 #include "commands.hpp"
 #include "handrig/gfo/solver.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
+#include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_run/bus_runner.hpp"
 #include "handrig/rig_run/in_process_runner.hpp"
 #include "handrig/rig_run/manipulation_experiment.hpp"
 
@@ -36,11 +37,9 @@ namespace {
 using nlohmann::json;
 
 // ---------------------------------------------------------------------------------------------
-// The experiment file. Every error names the file, the key and the line.
+// The experiment file. Every error names the file, the key and the line (rig::YamlReader).
 
-struct ConfigError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = rig::ConfigError;
 
 struct ContactSpec {
   double u_deg{0.0};  ///< latitude of the contact on the sphere [deg] (the paper's alpha_o = (u, v))
@@ -75,88 +74,7 @@ struct ExperimentSpec {
   OptimizerSpec optimizer{};
 };
 
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& what) const {
-    std::string where = file_ + ": " + key;
-    if (node.IsDefined() && node.Mark().line >= 0)
-      where += " (line " + std::to_string(node.Mark().line + 1) + ")";
-    throw ConfigError(where + ": " + what);
-  }
-
-  void only_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, key.empty() ? "(top level)" : key, "must be a mapping");
-    for (const auto& entry : map) {
-      const std::string name = entry.first.as<std::string>();
-      if (!allowed.contains(name)) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(entry.first, key.empty() ? name : key + "." + name, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be a number");
-    try {
-      const double value = node.as<double>();
-      if (!std::isfinite(value)) fail(node, key, "must be finite");
-      return value;
-    } catch (const YAML::BadConversion&) {
-      fail(node, key, "must be a number, not '" + node.Scalar() + "'");
-    }
-  }
-
-  double positive(const YAML::Node& node, const std::string& key) const {
-    const double value = number(node, key);
-    if (!(value > 0.0)) fail(node, key, "must be > 0");
-    return value;
-  }
-
-  int positive_int(const YAML::Node& node, const std::string& key) const {
-    const double value = number(node, key);
-    if (value < 1.0 || value > 1e7 || value != std::floor(value))
-      fail(node, key, "must be a whole number from 1 to 10000000");
-    return static_cast<int>(value);
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be a string");
-    return node.Scalar();
-  }
-
-  std::string choice(const YAML::Node& node, const std::string& key,
-                     const std::vector<std::string>& allowed) const {
-    const std::string value = text(node, key);
-    for (const std::string& a : allowed) {
-      if (a == value) return value;
-    }
-    std::string list;
-    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    fail(node, key, "'" + value + "' is not one of " + list);
-  }
-
-  std::vector<std::string> choices(const YAML::Node& node, const std::string& key,
-                                   const std::vector<std::string>& allowed) const {
-    std::vector<std::string> out;
-    if (node.IsScalar() && node.Scalar() == "all") return allowed;
-    if (!node.IsSequence() || node.size() == 0) fail(node, key, "must be a non-empty list (or 'all')");
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string value = choice(node[i], key + "[" + std::to_string(i) + "]", allowed);
-      for (const std::string& seen : out) {
-        if (seen == value)
-          fail(node[i], key + "[" + std::to_string(i) + "]", "'" + value + "' is listed twice");
-      }
-      out.push_back(value);
-    }
-    return out;
-  }
-
- private:
-  std::string file_;
-};
+using Reader = rig::YamlReader;
 
 std::vector<std::string> algorithm_names() {
   std::vector<std::string> names;
@@ -167,7 +85,7 @@ std::vector<std::string> algorithm_names() {
 GraspSpec parse_grasp(const Reader& r, const YAML::Node& node) {
   GraspSpec g;
   r.only_keys(node, "grasp", {"object", "radius_m", "contacts", "wrench"});
-  if (node["object"]) r.choice(node["object"], "grasp.object", {"sphere"});
+  if (node["object"]) (void)r.choice(node["object"], "grasp.object", {"sphere"});  // checked: the only object
   if (!node["radius_m"]) r.fail(node, "grasp.radius_m", "missing");
   g.radius_m = r.positive(node["radius_m"], "grasp.radius_m");
   const YAML::Node contacts = node["contacts"];
@@ -229,25 +147,6 @@ OptimizerSpec parse_optimizer(const Reader& r, const YAML::Node& node) {
   if (node["timing_repeats"])
     o.timing_repeats = r.positive_int(node["timing_repeats"], "optimizer.timing_repeats");
   return o;
-}
-
-YAML::Node load(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot read it");
-  } catch (const YAML::ParserException& error) {
-    throw ConfigError(path + ": line " + std::to_string(error.mark.line + 1) +
-                      ": not valid YAML: " + error.msg);
-  }
-}
-
-std::string manipulation_missing(const std::string& name) {
-  return "rig run: experiment '" + name +
-         "' is kind 'manipulation': on the bus it needs the runner that starts the emulated hand "
-         "(`rig emulate`) and the controller as processes on vcan and records them, which is not built yet; "
-         "nothing was run and no run directory was made. What works today: `rig run " +
-         "EXPERIMENT.yaml --in-process`, the controller and the plant in one process (no bus).";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -573,8 +472,8 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
   return 0;
 }
 
-int run_experiment(const std::string& path, const std::string& out, bool in_process) {
-  const YAML::Node root = load(path);
+int run_experiment(const std::string& path, const std::string& out, bool in_process, rig_run::BusRunOptions bus) {
+  const YAML::Node root = rig::load_yaml_file(path);
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "must be a mapping with experiment and kind");
   ExperimentSpec e;
@@ -583,12 +482,11 @@ int run_experiment(const std::string& path, const std::string& out, bool in_proc
   if (!root["kind"]) r.fail(root, "kind", "missing (optimizer or manipulation)");
   e.kind = r.choice(root["kind"], "kind", {"optimizer", "manipulation"});
   if (e.kind == "manipulation") {
-    if (!in_process) {
-      std::fprintf(stderr, "%s\n", manipulation_missing(e.name).c_str());
-      return 2;
-    }
     const rig_run::ManipulationExperiment experiment = rig_run::parse_manipulation(root, path);
-    return rig_run::run_in_process(experiment, out).exit_status;
+    if (in_process) return rig_run::run_in_process(experiment, out).exit_status;
+    bus.experiment_file = path;
+    bus.out = out;
+    return rig_run::run_on_bus(experiment, bus);
   }
   if (in_process) std::fprintf(stderr, "rig run: note: optimizer experiments always run in process\n");
   r.only_keys(root, "", {"experiment", "kind", "description", "grasp", "optimizer"});
@@ -610,6 +508,8 @@ void add_run_command(CLI::App& app, int& exit_status) {
     bool lockstep{false};
     bool realtime{false};
     bool in_process{false};
+    std::string run_directory{};
+    bool no_progress{false};
   };
   static Options options;
   CLI::App* command{app.add_subcommand("run", "run an experiment (YAML) into a new run directory")};
@@ -625,19 +525,25 @@ void add_run_command(CLI::App& app, int& exit_status) {
   command->add_flag("--realtime", options.realtime, "wall-clock time (manipulation experiments)")
       ->excludes(lockstep);
   command->add_flag("--in-process", options.in_process,
-                    "manipulation experiments: the controller and the plant in one process, no bus "
-                    "(what runs today; the bus runner is not built yet)");
+                    "manipulation experiments: the controller and the plant in one process, no bus");
+  command->add_flag("--no-progress", options.no_progress, "no progress line, even on a terminal");
+  // The providing `rig run` starts this command again on the bus it made, into the run directory
+  // it made: not for users.
+  command->add_option("--run-dir", options.run_directory)->group("");
   command->callback([&exit_status] {
     try {
       if (options.in_process && (!options.interfaces.empty() || options.realtime)) {
         std::fprintf(stderr, "rig run: note: --iface and --realtime have no effect with --in-process "
                              "(simulated lockstep time, no bus)\n");
-      } else if (!options.interfaces.empty() || options.lockstep || options.realtime) {
-        std::fprintf(
-            stderr,
-            "rig run: note: --iface, --lockstep and --realtime apply to manipulation experiments only\n");
       }
-      exit_status = run_experiment(options.experiment, options.out, options.in_process);
+      rig_run::BusRunOptions bus;
+      bus.run_directory = options.run_directory;
+      bus.interfaces = options.interfaces;
+      bus.lockstep = !options.realtime;
+      bus.progress = options.no_progress ? rig_run::ProgressDisplay::never : rig_run::ProgressDisplay::automatic;
+      bus.rig_executable = std::filesystem::read_symlink("/proc/self/exe");
+      bus.bus_script = HANDRIG_BUS_SCRIPT;
+      exit_status = run_experiment(options.experiment, options.out, options.in_process, bus);
     } catch (const std::exception& error) {
       // Configuration errors name the file and the key; the rest name the file or the call.
       std::fprintf(stderr, "rig run: %s\n", error.what());

@@ -4,6 +4,8 @@
 # keep regulating their last admissible forces and the finger with the lost device is sent
 # nothing; the object is not dropped. In process the sensor's readings stop and the finger's
 # devices are reported lost, as the heartbeat consumer would report them on the bus.
+# On the bus the emulator silences the sensor (its frames and heartbeat stop).
+#   rig run rig/experiments/fault-ft-lost.yaml             (on the bus)
 #   rig run rig/experiments/fault-ft-lost.yaml --in-process
 experiment: fault-ft-lost
 kind: manipulation

@@ -1,8 +1,9 @@
 # The paper's first experiment (Section VIII-C, Figs. 15 and 19): lift the ball 100 mm along the
-# palm's z axis in 10 s under rolling contact. Runs today in process:
+# palm's z axis in 10 s under rolling contact. On the bus (the emulated hand and the controller as
+# two processes; User-Mode Linux where the kernel has no CAN):
+#   rig run rig/experiments/paper-lift.yaml
+# or with the controller and the plant in one process, no bus:
 #   rig run rig/experiments/paper-lift.yaml --in-process
-# (the controller and the plant in one process, no bus); on the bus (`rig run` without
-# --in-process) it waits for the bus runner and is refused with exit status 2.
 experiment: paper-lift
 kind: manipulation
 description: >

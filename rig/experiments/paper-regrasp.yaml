@@ -1,6 +1,6 @@
 # The paper's second experiment (Section VIII-C, Figs. 16-18): the lift's motion, stopping in
-# 7 s, while the contacts roll to three symmetric points of the great circle u_o = 0. Runs today
-# in process (`rig run rig/experiments/paper-regrasp.yaml --in-process`), like paper-lift.yaml.
+# 7 s, while the contacts roll to three symmetric points of the great circle u_o = 0. Runs on
+# the bus (`rig run rig/experiments/paper-regrasp.yaml`) or in process (`--in-process`).
 experiment: paper-regrasp
 kind: manipulation
 description: >

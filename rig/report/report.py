@@ -384,6 +384,11 @@ def status_lines(summary, run_dir):
     if summary.get("mode") == "in-process":
         lines.append("- mode: **in-process**: the controller and the plant in one process, no bus "
                      "(simulated lockstep time; the object's actual pose is the plant's truth)")
+    elif summary.get("mode") == "bus":
+        interfaces = ", ".join(summary.get("bus", {}))
+        lines.append(f"- mode: **bus** ({summary.get('time', 'lockstep')}, {interfaces}): `rig emulate` and "
+                     "`rig control` as processes on SocketCAN; the object's actual pose is the controller's "
+                     "estimate (the plant's truth stays in the emulator); the bus log is bus.log (candump -L)")
     if summary.get("reason"):
         lines.append(f"- ended: {summary['reason']}")
     return lines + [""]

@@ -1,12 +1,14 @@
-# handrig::rig_run: `rig run` for manipulation experiments. Today the in-process run only
-# (rig_loop::InProcessRun recorded through rig/record); the bus runner (emulator and controller
-# processes on vcan) comes with `rig control`.
+# handrig::rig_run: `rig run` for manipulation experiments: on the bus (the bus runner starts
+# `rig emulate`, `rig control` and candump as supervised processes on SocketCAN, the bus given by
+# rig/bus/with_can_bus.sh where none is named), or in process (rig_loop::InProcessRun recorded
+# through rig/record).
 find_package(yaml-cpp REQUIRED)
-add_library(handrig_rig_run src/manipulation_experiment.cpp src/in_process_runner.cpp)
+add_library(handrig_rig_run src/manipulation_experiment.cpp src/in_process_runner.cpp src/bus_runner.cpp
+  src/child_process.cpp src/run_progress.cpp)
 add_library(handrig::rig_run ALIAS handrig_rig_run)
 target_include_directories(handrig_rig_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_run
-  PUBLIC handrig::rig_loop handrig::run_record yaml-cpp
+  PUBLIC handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp
   PRIVATE handrig::build_options)
 target_compile_features(handrig_rig_run PUBLIC cxx_std_20)
 
@@ -17,3 +19,11 @@ add_test(NAME rig_run_in_process_test
          COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_in_process_test.py
                  $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
 set_tests_properties(rig_run_in_process_test PROPERTIES TIMEOUT 600)
+
+# `rig run` with no interface named, from outside the bus it provides (User-Mode Linux here): the
+# progress line on a terminal and none into a pipe, Ctrl-C relayed to the run inside. Boots User-
+# Mode Linux twice (label vcan: one bus at a time).
+add_test(NAME rig_run_bus_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_bus_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
+set_tests_properties(rig_run_bus_test PROPERTIES LABELS vcan TIMEOUT 900 RESOURCE_LOCK handrig_vcan_bus)

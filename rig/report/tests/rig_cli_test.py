@@ -168,11 +168,6 @@ try:
     r = run("run", simulation, "--out", first, expect=1)
     check("existing run directory" in r.stderr, f"--out a run: {r.stderr}")
     check(tree_digest(first) == digest, "a refused run changed the first run's files")
-    r = run("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--out", out, expect=2)
-    check("manipulation" in r.stderr and "not built yet" in r.stderr and "nothing was run" in r.stderr
-          and "--in-process" in r.stderr,
-          f"paper-lift refusal: {r.stderr}")
-    check(len(run_dirs(out)) == 2, "a refused manipulation run made a directory")
     text = open(simulation).read()
     bad_cases = [
         (text.replace("stopping: [paper, tight]", "stopping: [paper, loose]"), "optimizer.stopping[1]"),

@@ -184,6 +184,12 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
 InProcessResult run_in_process(const ManipulationExperiment& e, const std::filesystem::path& out) {
   // Set-up before the run directory exists: a grasp or a controller that cannot be built
   // leaves nothing.
+  for (std::size_t i = 0; i < e.faults.size(); ++i) {
+    if (e.faults[i].type != "ft_lost") {
+      throw ExperimentError(e.source + ": faults[" + std::to_string(i) + "]: " + e.faults[i].type +
+                            " needs the bus: run it without --in-process");
+    }
+  }
   const rig_loop::InProcessConfig config = in_process_config(e);
   std::unique_ptr<rig_loop::InProcessRun> loop;
   try {
@@ -197,7 +203,7 @@ InProcessResult run_in_process(const ManipulationExperiment& e, const std::files
   const record::RunDirectory run = record::RunDirectory::create(out, e.name, started);
   record::replace_file_atomically(run.file("summary.json"),
                                   record::incomplete_summary(e.name, "manipulation", started).dump(2) + "\n");
-  record::write_new_file(run.file("config.yaml"), resolved_yaml(e));
+  record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "in-process"));
   std::printf("rig run: %s (in process) -> %s\n", e.name.c_str(), run.path().c_str());
   std::fflush(stdout);
 

@@ -1,6 +1,7 @@
 #include "handrig/rig_run/manipulation_experiment.hpp"
 
 #include "handrig/gfo/solver.hpp"
+#include "handrig/rig/yaml_reader.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -9,91 +10,7 @@
 namespace handrig::rig_run {
 namespace {
 
-// Every error names the file, the key and (when known) its line.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& what) const {
-    std::string where = file_ + ": " + key;
-    if (node.IsDefined() && node.Mark().line >= 0) where += " (line " + std::to_string(node.Mark().line + 1) + ")";
-    throw ExperimentError(where + ": " + what);
-  }
-
-  void only_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, key, "must be a mapping");
-    for (const auto& entry : map) {
-      const std::string name = entry.first.as<std::string>();
-      if (!allowed.contains(name)) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(entry.first, key.empty() ? name : key + "." + name, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-
-  void mapping(const YAML::Node& map, const std::string& key) const {
-    if (!map.IsMap()) fail(map, key, "must be a mapping");
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be a number");
-    try {
-      const double value = node.as<double>();
-      if (!std::isfinite(value)) fail(node, key, "must be finite");
-      return value;
-    } catch (const YAML::BadConversion&) {
-      fail(node, key, "must be a number, not '" + node.Scalar() + "'");
-    }
-  }
-
-  double positive(const YAML::Node& node, const std::string& key) const {
-    const double value = number(node, key);
-    if (!(value > 0.0)) fail(node, key, "must be > 0");
-    return value;
-  }
-
-  double non_negative(const YAML::Node& node, const std::string& key) const {
-    const double value = number(node, key);
-    if (value < 0.0) fail(node, key, "must be >= 0");
-    return value;
-  }
-
-  bool boolean(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be true or false");
-    try {
-      return node.as<bool>();
-    } catch (const YAML::BadConversion&) {
-      fail(node, key, "must be true or false, not '" + node.Scalar() + "'");
-    }
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be a string");
-    return node.Scalar();
-  }
-
-  std::string choice(const YAML::Node& node, const std::string& key, const std::vector<std::string>& allowed) const {
-    const std::string value = text(node, key);
-    for (const std::string& a : allowed) {
-      if (a == value) return value;
-    }
-    std::string list;
-    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    fail(node, key, "'" + value + "' is not one of " + list);
-  }
-
-  template <std::size_t N>
-  std::array<double, N> numbers(const YAML::Node& node, const std::string& key, const char* what) const {
-    if (!node.IsSequence() || node.size() != N) fail(node, key, std::string("must be a list of ") + what);
-    std::array<double, N> out{};
-    for (std::size_t i = 0; i < N; ++i) out[i] = number(node[i], key + "[" + std::to_string(i) + "]");
-    return out;
-  }
-
- private:
-  std::string file_;
-};
+using Reader = rig::YamlReader;
 
 std::vector<std::string> algorithm_names() {
   std::vector<std::string> names;
@@ -105,7 +22,7 @@ void parse_plant(const Reader& r, const YAML::Node& node, ManipulationExperiment
   r.only_keys(node, "plant", {"object", "mu"});
   if (const YAML::Node object = node["object"]) {
     r.only_keys(object, "plant.object", {"shape", "radius_m", "mass_kg"});
-    if (object["shape"]) r.choice(object["shape"], "plant.object.shape", {"sphere"});
+    if (object["shape"]) (void)r.choice(object["shape"], "plant.object.shape", {"sphere"});  // checked: the only shape
     if (object["radius_m"]) e.object_radius_m = r.positive(object["radius_m"], "plant.object.radius_m");
     if (object["mass_kg"]) e.object_mass_kg = r.positive(object["mass_kg"], "plant.object.mass_kg");
   }
@@ -171,20 +88,39 @@ void parse_faults(const Reader& r, const YAML::Node& node, ManipulationExperimen
   for (std::size_t i = 0; i < node.size(); ++i) {
     const std::string key = "faults[" + std::to_string(i) + "]";
     const YAML::Node f = node[i];
-    r.only_keys(f, key, {"type", "finger", "at_s"});
+    r.only_keys(f, key, {"type", "finger", "at_s", "fraction", "duration_s"});
     ScheduledFault fault;
     if (!f["type"]) r.fail(f, key + ".type", "missing");
-    // Bus faults (frame loss, bus-off) need the bus: the bus runner will take them.
-    fault.type = r.choice(f["type"], key + ".type", {"ft_lost"});
+    fault.type = r.choice(f["type"], key + ".type", {"ft_lost", "frame_loss"});
     if (!f["finger"]) r.fail(f, key + ".finger", "missing (0, 1 or 2)");
     const double finger = r.number(f["finger"], key + ".finger");
     if (finger != 0.0 && finger != 1.0 && finger != 2.0) r.fail(f["finger"], key + ".finger", "must be 0, 1 or 2");
     fault.finger = static_cast<std::size_t>(finger);
     if (!f["at_s"]) r.fail(f, key + ".at_s", "missing (the controller time of the fault [s])");
     fault.at_s = r.non_negative(f["at_s"], key + ".at_s");
+    if (fault.type == "frame_loss") {
+      if (!f["fraction"]) r.fail(f, key + ".fraction", "missing (the probability that a frame is lost)");
+      fault.fraction = r.positive(f["fraction"], key + ".fraction");
+      if (fault.fraction > 1.0) r.fail(f["fraction"], key + ".fraction", "must be at most 1");
+      if (f["duration_s"]) fault.duration_s = r.positive(f["duration_s"], key + ".duration_s");
+    } else if (f["fraction"] || f["duration_s"]) {
+      r.fail(f["fraction"] ? f["fraction"] : f["duration_s"], key, "fraction and duration_s are frame_loss's");
+    }
     if (!e.faults.empty() && fault.at_s < e.faults.back().at_s)
       r.fail(f["at_s"], key + ".at_s", "faults must be listed in time order");
     e.faults.push_back(fault);
+  }
+}
+
+void parse_bus(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
+  r.only_keys(node, "bus", {"layout", "interfaces"});
+  if (node["layout"]) e.bus_layout = r.choice(node["layout"], "bus.layout", {"one_bus", "bus_per_finger"});
+  const std::size_t wanted = e.bus_layout == "one_bus" ? 1 : 3;
+  if (const YAML::Node names = node["interfaces"]) {
+    if (!names.IsSequence() || names.size() != wanted)
+      r.fail(names, "bus.interfaces", "layout " + e.bus_layout + " needs " + std::to_string(wanted) + " interface(s)");
+    for (std::size_t i = 0; i < names.size(); ++i)
+      e.bus_interfaces.push_back(r.text(names[i], "bus.interfaces[" + std::to_string(i) + "]"));
   }
 }
 
@@ -212,6 +148,7 @@ ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::str
   if (root["controller"]) parse_controller(r, root["controller"], e);
   if (root["faults"]) parse_faults(r, root["faults"], e);
   if (root["run"]) parse_run(r, root["run"], e);
+  if (root["bus"]) parse_bus(r, root["bus"], e);
   if (e.max_duration_s == 0.0) e.max_duration_s = e.grasp_settle_s + e.motion_duration_s + e.hold_s + 1.0;
   for (std::size_t i = 0; i < e.faults.size(); ++i) {
     if (e.faults[i].at_s >= e.max_duration_s)
@@ -257,15 +194,15 @@ rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   return c;
 }
 
-std::string resolved_yaml(const ManipulationExperiment& e) {
+std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mode) {
   YAML::Emitter out;
   out.SetDoublePrecision(15);
-  out << YAML::Comment("resolved from " + e.source + " by rig run --in-process: every default filled in");
+  out << YAML::Comment("resolved from " + e.source + " by rig run (" + mode + "): every default filled in");
   out << YAML::BeginMap;
   out << YAML::Key << "experiment" << YAML::Value << e.name;
   out << YAML::Key << "kind" << YAML::Value << "manipulation";
   out << YAML::Key << "description" << YAML::Value << e.description;
-  out << YAML::Key << "mode" << YAML::Value << "in-process";
+  out << YAML::Key << "mode" << YAML::Value << mode;
   out << YAML::Key << "plant" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "shape" << YAML::Value
       << "sphere" << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg"
@@ -301,9 +238,15 @@ std::string resolved_yaml(const ManipulationExperiment& e) {
   out << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
   for (const ScheduledFault& f : e.faults) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "type" << YAML::Value << f.type << YAML::Key << "finger"
-        << YAML::Value << f.finger << YAML::Key << "at_s" << YAML::Value << f.at_s << YAML::EndMap;
+        << YAML::Value << f.finger << YAML::Key << "at_s" << YAML::Value << f.at_s;
+    if (f.type == "frame_loss")
+      out << YAML::Key << "fraction" << YAML::Value << f.fraction << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
+    out << YAML::EndMap;
   }
   out << YAML::EndSeq;
+  out << YAML::Key << "bus" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "layout" << YAML::Value << e.bus_layout;
+  out << YAML::Key << "interfaces" << YAML::Value << YAML::Flow << e.bus_interfaces << YAML::EndMap;
   out << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "max_duration_s" << YAML::Value << e.max_duration_s;
   out << YAML::Key << "run_on_after_fault_s" << YAML::Value << e.run_on_after_fault_s;

@@ -98,10 +98,12 @@ tmp = tempfile.mkdtemp(prefix="rig-run-in-process-")
 try:
     out = os.path.join(tmp, "runs")
 
-    # Without --in-process a manipulation experiment still needs the bus runner: refused, nothing made.
-    r = rig("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--out", out, expect=2)
-    check("--in-process" in r.stderr and "nothing was run" in r.stderr, f"refusal: {r.stderr}")
-    check(not os.path.isdir(out) or not os.listdir(out), "the refusal made a run directory")
+    # On the bus, an interface that is not a CAN interface here is refused before anything is made.
+    r = rig("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--iface", "nosuch0", "--out", out, expect=1)
+    check("nosuch0 is not a CAN interface" in r.stderr, f"bad interface: {r.stderr}")
+    r = rig("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--iface", "a", "--iface", "b", "--out", out, expect=1)
+    check("needs 1 interface(s), 2 named" in r.stderr, f"interface count: {r.stderr}")
+    check(not os.path.isdir(out) or not os.listdir(out), "a refused bus run made a run directory")
 
     # Errors at set-up name the file and the key, and leave no run directory; the controller
     # section tolerates keys that are `rig control`'s.
@@ -110,7 +112,11 @@ try:
         (text.replace("hold_s: 0.5", "hold_s: -1"), "controller.phases.hold_s"),
         (text.replace("mu: 0.5\ngrasp:", "mu: zero\ngrasp:"), "plant.mu"),
         (text.replace("controller:\n", "controler:\n"), "controler"),
-        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0}\n", "faults[0].type"),
+        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0, fraction: 0.05}\n", "faults[0]: frame_loss needs the bus"),
+        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0}\n", "faults[0].fraction"),
+        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0, fraction: 1.5}\n", "faults[0].fraction"),
+        (text + "faults:\n  - {type: melt, finger: 0, at_s: 5.0}\n", "faults[0].type"),
+        (text + "bus: {layout: one_bus, interfaces: [a, b]}\n", "bus.interfaces"),
         (text + "faults:\n  - {type: ft_lost, finger: 3, at_s: 5.0}\n", "faults[0].finger"),
     ]
     for i, (content, key) in enumerate(bad):

@@ -5,9 +5,9 @@
 // Errors are thrown at set-up as ExperimentError, naming the file, the key and its line:
 //   rig run: lift.yaml: controller.phases.hold_s (line 31): must be >= 0
 // Unknown keys are errors, except in `controller` (also read by `rig control`, whose keys are
-// its own) and the sections reserved for the bus runner (`bus`, `emulator`), which the in-process
-// run does not read.
+// its own) and `emulator` (reserved).
 
+#include "handrig/rig/yaml_reader.hpp"
 #include "handrig/rig_loop/in_process.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -20,17 +20,21 @@
 
 namespace handrig::rig_run {
 
-struct ExperimentError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+/// A configuration error naming the file, the key and the line (rig/support's reader throws it).
+using ExperimentError = rig::ConfigError;
 
 /// A fault the experiment injects at a simulated time.
 struct ScheduledFault {
-  /// `ft_lost`: the finger's F/T sensor stops answering and its devices are reported lost (the
-  /// heartbeat consumer's verdict); the only kind the in-process run can inject.
+  /// `ft_lost`: the finger's F/T sensor stops answering (on the bus: the emulator's `silent`
+  /// fault on ft<finger>, so its heartbeat stops and the controller reports it lost; in process:
+  /// its readings stop and its devices are reported lost, the heartbeat consumer's verdict).
+  /// `frame_loss`: each frame of the finger's three devices is lost with probability `fraction`
+  /// (the emulator's `drop` fault; that finger's bus in bus_per_finger); the bus only.
   std::string type{"ft_lost"};
   std::size_t finger{0};  ///< 0-based, in the hand description's order
   double at_s{0.0};       ///< controller time [s]
+  double fraction{0.0};   ///< frame_loss: probability that a frame is lost, (0, 1]
+  double duration_s{0.0}; ///< frame_loss: how long [s]; 0 = to the end of the run
 };
 
 struct ManipulationExperiment {
@@ -64,6 +68,10 @@ struct ManipulationExperiment {
   bool regrasp{false};  ///< roll the contacts to three symmetric points of u_o = 0 during the motion
   double control_period_s{0.001};
 
+  // bus (the bus runner; the in-process run has no bus)
+  std::string bus_layout{"one_bus"};       ///< one_bus | bus_per_finger
+  std::vector<std::string> bus_interfaces{}; ///< named interfaces (empty: the runner provides a bus)
+
   // run
   double max_duration_s{0.0};  ///< 0 in the file: grasp_settle_s + motion_duration_s + hold_s + 1
   double run_on_after_fault_s{1.0};
@@ -76,7 +84,8 @@ ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::str
 /// The in-process run's configuration (plant, controller, grasp, run limits).
 rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& experiment);
 
-/// The resolved configuration (every default filled in) as YAML, for the run's config.yaml.
-std::string resolved_yaml(const ManipulationExperiment& experiment);
+/// The resolved configuration (every default filled in) as YAML, for the run's config.yaml;
+/// `mode` says how it ran ("in-process", "bus").
+std::string resolved_yaml(const ManipulationExperiment& experiment, const std::string& mode);
 
 }  // namespace handrig::rig_run

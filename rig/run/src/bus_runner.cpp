@@ -1,0 +1,479 @@
+#include "handrig/rig_run/bus_runner.hpp"
+
+#include <unistd.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "child_process.hpp"
+#include "handrig/record/run_directory.hpp"
+#include "handrig/rig/stop_signals.hpp"
+#include "run_progress.hpp"
+
+namespace handrig::rig_run {
+
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+/// The file the providing `rig run` (outside User-Mode Linux) creates to ask the supervisor
+/// inside to stop: the two kernels share files (hostfs), not signals.
+constexpr const char* kStopRequest = "stop-request";
+constexpr int kExitCompleted = 0;
+constexpr int kExitAborted = 1;
+constexpr int kExitNoBus = 2;
+constexpr int kExitStopped = 3;
+/// How long a lockstep cycle of the controller waits for a frame that does not come [ms]. The
+/// emulator answers a SYNC within its step (well under 1 ms natively, ~5 ms under User-Mode
+/// Linux); a frame the bus lost (fault-frame-loss) never comes, and each such cycle costs this
+/// much wall time, so it is short - 20x UML's cycle - yet long enough that a frame merely
+/// delayed by a loaded machine is not taken for lost (then it counts as late, and the cycle goes
+/// on with the previous reading).
+constexpr const char* kLockstepWaitMs = "100";
+
+std::string device_name(const char* kind, std::size_t finger) { return kind + std::to_string(finger); }
+
+// ---------------------------------------------------------------------------------------------
+// The interfaces: their kernel counters, read from sysfs (vcan counts every frame it carries).
+
+bool is_can_interface(const std::string& name) {
+  std::ifstream type{"/sys/class/net/" + name + "/type"};
+  int value = 0;
+  return static_cast<bool>(type >> value) && value == 280;  // ARPHRD_CAN
+}
+
+struct InterfaceStatistics {
+  std::map<std::string, std::uint64_t> values{};
+};
+
+InterfaceStatistics read_statistics(const std::string& name) {
+  InterfaceStatistics s;
+  for (const char* key : {"tx_packets", "rx_packets", "tx_errors", "rx_errors", "tx_dropped", "rx_dropped"}) {
+    std::ifstream in{"/sys/class/net/" + name + "/statistics/" + key};
+    std::uint64_t v = 0;
+    if (in >> v) s.values[key] = v;
+  }
+  return s;
+}
+
+/// Receivers registered on `name` (every bound CAN_RAW socket appears in a list of /proc/net/can).
+int can_receivers(const std::string& name) {
+  int count = 0;
+  for (const char* list : {"rcvlist_all", "rcvlist_fil", "rcvlist_inv", "rcvlist_sff", "rcvlist_eff", "rcvlist_err"}) {
+    std::ifstream in{std::string{"/proc/net/can/"} + list};
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream words{line};
+      std::string first;
+      words >> first;
+      if (first == name) ++count;
+    }
+  }
+  return count;
+}
+
+/// Frames per interface in a candump -L log ("(time) iface frame").
+std::map<std::string, std::uint64_t> logged_frames(const std::filesystem::path& log) {
+  std::map<std::string, std::uint64_t> out;
+  std::ifstream in{log};
+  std::string stamp;
+  std::string iface;
+  std::string frame;
+  while (in >> stamp >> iface >> frame) ++out[iface];
+  return out;
+}
+
+json read_json_file(const std::filesystem::path& path) {
+  std::ifstream in{path};
+  if (!in) return json{};
+  std::stringstream text;
+  text << in.rdbuf();
+  return json::parse(text.str(), nullptr, false);
+}
+
+std::string tail_of(const std::filesystem::path& path, std::size_t lines) {
+  std::ifstream in{path};
+  std::vector<std::string> all;
+  std::string line;
+  while (std::getline(in, line)) all.push_back(line);
+  std::string out;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += all[i] + "\n";
+  return out;
+}
+
+json faults_json(const ManipulationExperiment& e) {
+  json out = json::array();
+  for (const ScheduledFault& f : e.faults) {
+    json j{{"type", f.type}, {"finger", f.finger}, {"at_s", f.at_s}};
+    if (f.type == "ft_lost") {
+      j["emulator"] = "silent on " + device_name("ft", f.finger) + " (its frames, heartbeat included, stop)";
+    } else {
+      j["fraction"] = f.fraction;
+      j["duration_s"] = f.duration_s;
+      j["emulator"] = "drop on joint" + std::to_string(f.finger) + ", ft" + std::to_string(f.finger) + ", tactile" +
+                      std::to_string(f.finger);
+    }
+    out.push_back(j);
+  }
+  return out;
+}
+
+std::vector<std::string> interface_arguments(const std::vector<std::string>& interfaces) {
+  std::vector<std::string> out;
+  for (const std::string& name : interfaces) {
+    out.push_back("--iface");
+    out.push_back(name);
+  }
+  return out;
+}
+
+bool stop_requested(const record::RunDirectory& run) {
+  return rig::stop_signal_received() != 0 || std::filesystem::exists(run.file(kStopRequest));
+}
+
+bool progress_wanted(ProgressDisplay display) {
+  return display == ProgressDisplay::automatic && ::isatty(STDOUT_FILENO) == 1;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The supervisor: the three processes on named interfaces.
+
+struct Ending {
+  std::string status{"completed"};
+  std::string reason{};
+  int exit_status{kExitCompleted};
+};
+
+int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const record::RunDirectory& run,
+              std::chrono::system_clock::time_point started) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::vector<std::string>& ifaces = o.interfaces;
+  record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
+  record::write_new_file(run.file("emulator.yaml"), emulator_yaml(e, ifaces, o.lockstep));
+  std::map<std::string, InterfaceStatistics> before;
+  for (const std::string& name : ifaces) before[name] = read_statistics(name);
+
+  const rig::StopSignals signals;
+  const bool progress = progress_wanted(o.progress);
+  const std::string rig = o.rig_executable.string();
+  const char* time_flag = o.lockstep ? "--lockstep" : "--realtime";
+  Ending ending;
+  json processes = json::object();
+
+  // The bus log first, and only once candump listens on every interface: it must see the
+  // controller's first frame.
+  std::map<std::string, int> receivers_before;
+  for (const std::string& name : ifaces) receivers_before[name] = can_receivers(name);
+  // Line-buffered (stdbuf -oL, coreutils), so that bus.log grows frame by frame and the runner can
+  // tell when candump has written everything the bus carried (below); a 4 MiB receive buffer, so
+  // that a candump slowed by its writes (under User-Mode Linux) falls behind without losing frames.
+  std::vector<std::string> dump{"stdbuf", "-oL", "candump", "-L", "-r", "4194304"};
+  for (const std::string& name : ifaces) dump.push_back(name);
+  ChildProcess candump{"candump (the bus log)", dump, run.file("bus.log"), run.file("candump.out")};
+  const auto listening_by = std::chrono::steady_clock::now() + 10s;
+  bool listening = false;
+  while (!listening && candump.running() && std::chrono::steady_clock::now() < listening_by) {
+    listening = true;
+    for (const std::string& name : ifaces) listening = listening && can_receivers(name) > receivers_before[name];
+    if (!listening) std::this_thread::sleep_for(5ms);
+  }
+  std::unique_ptr<ChildProcess> control;
+  std::unique_ptr<ChildProcess> emulate;
+  if (!listening) {
+    ending = {"aborted", "candump (the bus log) did not start listening within 10 s: " + candump.describe() + "; " +
+                             tail_of(run.file("candump.out"), 5),
+              kExitAborted};
+  } else {
+    // The controller resets the devices (NMT) and waits for their boot-up, so the order in which
+    // the two come up does not matter.
+    std::vector<std::string> c{rig, "control", o.experiment_file.string(), time_flag, "--lockstep-wait-ms", kLockstepWaitMs,
+                               "--signals", run.file("signals.csv").string(),
+                               "--summary", run.file("controller-summary.json").string()};
+    for (const std::string& a : interface_arguments(ifaces)) c.push_back(a);
+    control = std::make_unique<ChildProcess>("rig control", c, run.file("controller.out"), run.file("controller.out"));
+    std::vector<std::string> m{rig, "emulate", run.file("emulator.yaml").string(), time_flag, "--events",
+                               run.file("emulator-events.jsonl").string(), "--control", ""};
+    for (const std::string& a : interface_arguments(ifaces)) m.push_back(a);
+    emulate = std::make_unique<ChildProcess>("rig emulate", m, run.file("emulator.out"), run.file("emulator.out"));
+
+    RunProgress watch{run.path()};
+    while (true) {
+      if (stop_requested(run)) {
+        ending = {"aborted",
+                  rig::stop_signal_received() != 0
+                      ? std::string("stopped by signal ") + ::sigabbrev_np(rig::stop_signal_received())
+                      : std::string("stopped on request (Ctrl-C)"),
+                  kExitStopped};
+        break;
+      }
+      if (!control->running()) break;  // the controller ends the run
+      if (!emulate->running()) {
+        ending = {"aborted", "rig emulate " + emulate->describe() + " while the controller ran: " +
+                                 tail_of(run.file("emulator.out"), 3), kExitAborted};
+        break;
+      }
+      if (!candump.running()) {
+        ending = {"aborted", "candump (the bus log) " + candump.describe() + ": " + tail_of(run.file("candump.out"), 3),
+                  kExitAborted};
+        break;
+      }
+      if (progress) show_progress(stdout, e.name, watch.poll());
+      std::this_thread::sleep_for(50ms);
+    }
+    if (progress) {
+      show_progress(stdout, e.name, watch.poll());
+      end_progress(stdout);
+    }
+    // Stop what still runs: the controller first (it sends NMT stop to the devices), then the
+    // emulator, then the log, which so holds the last frame of both.
+    control->stop(SIGTERM, 10s);
+    emulate->stop(SIGTERM, 10s);
+    // The bus is quiet now, but candump may still be behind: a SIGTERM would end it with frames
+    // unread in its socket. Stop it once bus.log holds every frame the kernel counted.
+    std::uint64_t carried = 0;
+    for (const std::string& name : ifaces) {
+      InterfaceStatistics now = read_statistics(name);
+      carried += now.values["tx_packets"] - before[name].values["tx_packets"];
+    }
+    const auto drained_by = std::chrono::steady_clock::now() + 60s;
+    auto logged_total = [&run] {
+      std::uint64_t n = 0;
+      for (const auto& [name, count] : logged_frames(run.file("bus.log"))) n += count;
+      return n;
+    };
+    while (candump.running() && logged_total() < carried && std::chrono::steady_clock::now() < drained_by)
+      std::this_thread::sleep_for(100ms);
+  }
+  candump.stop(SIGTERM, 5s);
+  for (const ChildProcess* p : {control.get(), emulate.get()}) {
+    if (p != nullptr) processes[p->name()] = p->describe();
+  }
+  processes[candump.name()] = candump.describe();
+
+  // The controller's summary is the run's metrics; the rest is the supervisor's.
+  json summary = read_json_file(run.file("controller-summary.json"));
+  if (!summary.is_object() || summary.value("status", "") == "incomplete") {
+    summary = record::incomplete_summary(e.name, "manipulation", started);
+    if (ending.status == "completed") {
+      ending = {"aborted", "rig control " + (control ? control->describe() : std::string("not started")) +
+                               " without a summary: " + tail_of(run.file("controller.out"), 3), kExitAborted};
+    }
+  }
+  if (ending.status == "completed" && control && control->exit_code() != 0) {
+    const json& end = summary["controller"];
+    ending = {"aborted",
+              control->exit_code() == 1 && end.is_object() && end.value("phase", "") == "fault"
+                  ? "the controller went to fault: " + end.value("cause", std::string{"?"}) + ", finger " +
+                        std::to_string(end.value("fault_finger", -1))
+                  : "rig control " + control->describe() + ": " + tail_of(run.file("controller.out"), 3),
+              kExitAborted};
+  }
+  const json controller_bus = summary.contains("bus") ? summary["bus"] : json::object();
+  summary["status"] = ending.status;
+  if (!ending.reason.empty()) summary["reason"] = ending.reason;
+  summary["mode"] = "bus";
+  summary["time"] = o.lockstep ? "lockstep" : "realtime";
+  summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const std::map<std::string, std::uint64_t> logged = logged_frames(run.file("bus.log"));
+  json bus = json::object();
+  for (const std::string& name : ifaces) {
+    const InterfaceStatistics after = read_statistics(name);
+    auto delta = [&](const char* key) {
+      const auto a = after.values.find(key);
+      const auto b = before[name].values.find(key);
+      return a != after.values.end() && b != before[name].values.end() ? a->second - b->second : 0;
+    };
+    const auto in_log = logged.find(name);
+    bus[name] = {{"frames", delta("tx_packets")},
+                 {"errors", delta("tx_errors") + delta("rx_errors")},
+                 {"drops", delta("tx_dropped") + delta("rx_dropped")},
+                 {"logged_frames", in_log != logged.end() ? in_log->second : 0},
+                 {"controller", controller_bus.contains(name) ? controller_bus[name] : json(nullptr)}};
+  }
+  summary["bus"] = bus;
+  summary["bus_note"] = "frames, errors, drops: the kernel's counters of each interface over the run (sysfs); "
+                        "logged_frames: lines of bus.log; controller: the controller's receive counters";
+  summary["faults_injected"] = faults_json(e);
+  json emulator_events = json::object();
+  {
+    std::ifstream in{run.file("emulator-events.jsonl")};
+    std::string line;
+    while (std::getline(in, line)) {
+      const json event = json::parse(line, nullptr, false);
+      if (event.is_object() && event.contains("event")) {
+        const std::string kind = event["event"].get<std::string>();
+        emulator_events[kind] = emulator_events.value(kind, 0) + 1;
+      }
+    }
+  }
+  summary["emulator_events"] = emulator_events;
+  summary["processes"] = processes;
+  record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+
+  const json& force = summary["force_tracking_error_n"];
+  const json& position = summary["object_position_error_mm"];
+  std::printf("  %s: %s cycles, force error max %s N, object error max %s mm (the controller's estimate)%s%s\n",
+              ending.status.c_str(), summary.value("cycles", json(0)).dump().c_str(),
+              force.is_object() ? force["max"].dump().c_str() : "null",
+              position.is_object() ? position["max"].dump().c_str() : "null", ending.reason.empty() ? "" : "; ",
+              ending.reason.c_str());
+  std::fflush(stdout);
+  return ending.exit_status;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The provider: no interfaces named, so rig/bus/with_can_bus.sh gives a bus and this command runs
+// again inside it; this process follows the run directory and relays Ctrl-C.
+
+int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& o, const record::RunDirectory& run,
+                          std::chrono::system_clock::time_point started) {
+  const std::string layout_ifaces = e.bus_layout == "one_bus"
+                                        ? "--iface \"$HANDRIG_VCAN_IFACE\""
+                                        : "--iface \"$HANDRIG_VCAN_IFACE\" --iface \"$HANDRIG_VCAN_IFACE2\" "
+                                          "--iface \"$HANDRIG_VCAN_IFACE3\"";
+  const std::vector<std::string> argv{
+      "bash",
+      o.bus_script.string(),
+      "--workdir",
+      std::filesystem::current_path().string(),
+      "--",
+      "/bin/sh",
+      "-c",
+      "exec \"$0\" run \"$1\" --run-dir \"$2\" --no-progress " + std::string(o.lockstep ? "--lockstep " : "--realtime ") +
+          layout_ifaces,
+      o.rig_executable.string(),
+      std::filesystem::absolute(o.experiment_file).string(),
+      run.path().string()};
+  const rig::StopSignals signals;
+  const bool progress = progress_wanted(o.progress);
+  ChildProcess bus{"the bus (rig/bus/with_can_bus.sh)", argv, run.file("bus-provider.out"), run.file("bus-provider.out")};
+  RunProgress watch{run.path()};
+  int relayed_signal = 0;
+  auto relayed_at = std::chrono::steady_clock::now();
+  while (bus.running()) {
+    if (rig::stop_signal_received() != 0 && relayed_signal == 0) {
+      // Inside User-Mode Linux a signal cannot reach the supervisor: ask through the run directory.
+      relayed_signal = rig::stop_signal_received();
+      relayed_at = std::chrono::steady_clock::now();
+      record::replace_file_atomically(run.file(kStopRequest), "stop\n");
+    }
+    if (relayed_signal != 0 && std::chrono::steady_clock::now() - relayed_at > 30s) bus.stop(SIGKILL, 1s);
+    if (progress) show_progress(stdout, e.name, watch.poll());
+    std::this_thread::sleep_for(100ms);
+  }
+  if (progress) end_progress(stdout);
+  // What the supervisor inside printed (its end line, errors) comes back through the script.
+  std::fputs(tail_of(run.file("bus-provider.out"), 20).c_str(), stdout);
+  const json summary = read_json_file(run.file("summary.json"));
+  if (summary.is_object() && summary.value("status", "") != "incomplete") return bus.exit_code() < 0 ? kExitAborted : bus.exit_code();
+  // The supervisor never wrote its summary: no bus, or the machine under it died.
+  json aborted = record::incomplete_summary(e.name, "manipulation", started);
+  aborted["status"] = "aborted";
+  aborted["mode"] = "bus";
+  aborted["reason"] = (bus.exit_code() == kExitNoBus ? "no SocketCAN bus could be had: " : "the bus ") + bus.describe() +
+                      " before the run's summary was written: " + tail_of(run.file("bus-provider.out"), 5);
+  aborted["processes"] = {{bus.name(), bus.describe()}};
+  aborted["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  record::replace_file_atomically(run.file("summary.json"), aborted.dump(2) + "\n");
+  std::fprintf(stderr, "rig run: %s\n", aborted["reason"].get<std::string>().c_str());
+  return bus.exit_code() == kExitNoBus ? kExitNoBus : kExitAborted;
+}
+
+}  // namespace
+
+std::string emulator_yaml(const ManipulationExperiment& e, const std::vector<std::string>& interfaces, bool lockstep) {
+  const rig_loop::InProcessConfig start = in_process_config(e);
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::Comment("rig emulate's configuration, derived by rig run from " + e.source);
+  out << YAML::BeginMap;
+  out << YAML::Key << "time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "mode" << YAML::Value
+      << (lockstep ? "lockstep" : "realtime") << YAML::Key << "sync_period_s" << YAML::Value << e.control_period_s
+      << YAML::EndMap;
+  out << YAML::Key << "bus" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "layout" << YAML::Value
+      << e.bus_layout << YAML::Key << "interfaces" << YAML::Value << YAML::Flow << interfaces << YAML::EndMap;
+  out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg" << YAML::Value
+      << e.object_mass_kg << YAML::Key << "position_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << e.object_center_m[0] << e.object_center_m[1] << e.object_center_m[2] << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "depth_m" << YAML::Value << e.squeeze_depth_m;
+  out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
+  for (const manip::Vec2& site : start.grasp.alpha_o) {
+    // The paper's alpha_o = (u_o, v_o): latitude u_o, longitude v_o.
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site(1) << YAML::Key
+        << "latitude_rad" << YAML::Value << site(0) << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
+      << YAML::Value << e.plant_mu << YAML::EndMap;
+  out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap << YAML::Key << "schedule" << YAML::Value
+      << YAML::BeginSeq;
+  for (const ScheduledFault& f : e.faults) {
+    if (f.type == "ft_lost") {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << device_name("ft", f.finger)
+          << YAML::Key << "kind" << YAML::Value << "silent" << YAML::Key << "start_s" << YAML::Value << f.at_s
+          << YAML::EndMap;
+      continue;
+    }
+    for (const char* kind : {"joint", "ft", "tactile"}) {
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << device_name(kind, f.finger)
+          << YAML::Key << "kind" << YAML::Value << "drop" << YAML::Key << "fraction" << YAML::Value << f.fraction
+          << YAML::Key << "start_s" << YAML::Value << f.at_s;
+      if (f.duration_s > 0.0) out << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
+      out << YAML::EndMap;
+    }
+  }
+  out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
+  const std::size_t wanted = e.bus_layout == "one_bus" ? 1 : 3;
+  const std::vector<std::string>& named = o.interfaces.empty() ? e.bus_interfaces : o.interfaces;
+  if (!named.empty()) {
+    if (named.size() != wanted) {
+      throw ExperimentError(e.source + ": layout " + e.bus_layout + " needs " + std::to_string(wanted) +
+                            " interface(s), " + std::to_string(named.size()) + " named (--iface or bus.interfaces)");
+    }
+    for (const std::string& name : named) {
+      if (!is_can_interface(name))
+        throw ExperimentError(name + " is not a CAN interface on this machine (see `ip -details link show`)");
+    }
+  } else if (!std::filesystem::exists(o.bus_script)) {
+    throw ExperimentError("no interface named and the bus script " + o.bus_script.string() + " is missing");
+  }
+  // The emulator's configuration is checked before anything is written.
+  (void)in_process_config(e);
+
+  const auto started = std::chrono::system_clock::now();
+  std::optional<record::RunDirectory> run;
+  if (!o.run_directory.empty()) {
+    run = record::RunDirectory::open(o.run_directory);
+  } else {
+    run = record::RunDirectory::create(o.out, e.name, started);
+    record::replace_file_atomically(run->file("summary.json"),
+                                    record::incomplete_summary(e.name, "manipulation", started).dump(2) + "\n");
+    std::printf("rig run: %s (on the bus%s) -> %s\n", e.name.c_str(),
+                named.empty() ? ", provided by rig/bus/with_can_bus.sh" : "", run->path().c_str());
+    std::fflush(stdout);
+  }
+  if (named.empty()) return run_with_provided_bus(e, o, *run, started);
+  BusRunOptions on_named = o;
+  on_named.interfaces = named;
+  return supervise(e, on_named, *run, started);
+}
+
+}  // namespace handrig::rig_run

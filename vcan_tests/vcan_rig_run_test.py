@@ -1,0 +1,282 @@
+#!/usr/bin/python3
+"""`rig run` on a real SocketCAN bus (run under rig/bus/with_can_bus.sh, which names the interface).
+
+usage: vcan_rig_run_test.py RIG EXPERIMENTS_DIR
+
+The bus runner starts `rig emulate`, `rig control` and candump as processes on the interface and
+supervises them. Expected values come from outside rig: the paper's limits (Sec. VIII-C: force
+tracking error < 1.0 N, object position error < 1.0 mm after the first 0.5 s), recomputed here
+from signals.csv; the bus log read back with can-utils (canplayer replays it, candump records the
+replay: the same frames); the reactions docs/controller.md documents (a lost device: fault with
+cause device_lost); and POSIX process semantics (a SIGKILLed emulator, a SIGINT to the runner).
+"""
+import csv
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+RIG, EXPERIMENTS = sys.argv[1:3]
+IFACE = os.environ.get("HANDRIG_VCAN_IFACE", "")
+OTHER = os.environ.get("HANDRIG_VCAN_IFACE2", "")
+failures = []
+CANDUMP_LINE = re.compile(r"^\((\d+\.\d{6})\) (\S+) ([0-9A-F]{3}|[0-9A-F]{8})#(R\d?|#[0-9A-F][0-9A-F]*|[0-9A-F]*)$")
+
+
+def check(condition, message):
+    if not condition:
+        failures.append(message)
+        print("FAIL:", message, flush=True)
+    return condition
+
+
+def load_json(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def rows_of(run_dir):
+    with open(os.path.join(run_dir, "signals.csv"), encoding="utf-8") as f:
+        text = f.read()
+    check(text.endswith("\n"), f"{run_dir}: signals.csv ends in a cut line")
+    lines = list(csv.reader(text.splitlines()))
+    header = lines[0]
+    for i, row in enumerate(lines[1:], start=2):
+        check(len(row) == len(header), f"{run_dir}: signals.csv line {i} has {len(row)} fields")
+    return [{h: v for h, v in zip(header, row)} for row in lines[1:]]
+
+
+def events_of(run_dir, name="events.jsonl"):
+    with open(os.path.join(run_dir, name), encoding="utf-8") as f:
+        return [json.loads(line) for line in f]
+
+
+def worst_errors(rows):
+    """Max force error [N] per finger-cycle with a reading, after 0.5 s; max object error [mm]."""
+    force, obj = 0.0, 0.0
+    for r in rows:
+        if float(r["time_s"]) < 0.5:
+            continue
+        for f in (1, 2, 3):
+            e = math.sqrt(sum((float(r[f"finger{f}_force_desired_{a}_n"]) - float(r[f"finger{f}_force_{a}_n"])) ** 2
+                              for a in "xyz"))
+            if math.isfinite(e):
+                force = max(force, e)
+        obj = max(obj, 1000 * math.sqrt(sum((float(r[f"object_desired_{a}_m"]) - float(r[f"object_actual_{a}_m"])) ** 2
+                                            for a in "xyz")))
+    return force, obj
+
+
+def start_run(experiment, out, *extra):
+    return subprocess.Popen([RIG, "run", experiment, "--iface", IFACE, "--out", out, *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish(process, name, expect):
+    stdout, stderr = process.communicate(timeout=900)
+    check(process.returncode == expect, f"{name}: exit {process.returncode}, expected {expect}\n{stdout}\n{stderr}")
+    print(stdout.strip(), flush=True)
+    return stdout
+
+
+def only_run_dir(out):
+    made = os.listdir(out)
+    check(len(made) == 1, f"{out}: {made}")
+    return os.path.join(out, made[0])
+
+
+def rig_processes():
+    """pids of rig emulate / rig control / candump processes still alive."""
+    alive = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                argv = f.read().split(b"\0")
+        except OSError:
+            continue
+        if argv and (argv[0].endswith(b"candump") or argv[1:2] in ([b"emulate"], [b"control"])):
+            alive.append(int(pid))
+    return alive
+
+
+def wait_for_rows(run_dir, rows, guard_s=300):
+    path = os.path.join(run_dir, "signals.csv")
+    deadline = time.monotonic() + guard_s
+    while time.monotonic() < deadline:
+        if os.path.exists(path) and os.path.getsize(path) > 0:
+            with open(path, encoding="utf-8") as f:
+                if sum(1 for _ in f) > rows:
+                    return True
+        time.sleep(0.05)
+    return False
+
+
+def new_run_dir(out, guard_s=60):
+    deadline = time.monotonic() + guard_s
+    while time.monotonic() < deadline:
+        if os.path.isdir(out) and os.listdir(out):
+            return os.path.join(out, os.listdir(out)[0])
+        time.sleep(0.02)
+    return None
+
+
+def receivers(iface):
+    """CAN_RAW sockets bound to iface (each appears in a receive list of /proc/net/can)."""
+    count = 0
+    for name in ("rcvlist_all", "rcvlist_fil", "rcvlist_inv", "rcvlist_sff", "rcvlist_eff", "rcvlist_err"):
+        with open(f"/proc/net/can/{name}", encoding="utf-8") as f:
+            count += sum(1 for line in f if line.split()[:1] == [iface])
+    return count
+
+
+def check_bus_log(run_dir, summary):
+    frames = []
+    with open(os.path.join(run_dir, "bus.log"), encoding="utf-8") as f:
+        for n, line in enumerate(f, start=1):
+            m = CANDUMP_LINE.match(line.rstrip("\n"))
+            if not check(m is not None, f"bus.log line {n} is not candump -L format: {line!r}"):
+                break
+            frames.append(m.group(3) + "#" + m.group(4))
+    bus = summary["bus"][IFACE]
+    check(len(frames) == bus["logged_frames"] == bus["frames"] > 0,
+          f"bus.log has {len(frames)} frames; summary logged {bus['logged_frames']}, the kernel counted {bus['frames']}")
+    check(bus["errors"] == 0 and bus["drops"] == 0, f"bus errors/drops: {bus}")
+    # The controller's first act is NMT reset node to all (CANopen: id 0, command 0x81, node 0):
+    # candump listened before either process started.
+    check(frames[:1] == ["000#8100"], f"the bus log's first frame is {frames[:1]}, not the NMT reset")
+    return frames
+
+
+def check_replay(run_dir, frames):
+    """canplayer replays the first frames of bus.log onto the second interface; candump there
+    records them: the same frames, in order."""
+    count = min(len(frames), 2000)
+    part = os.path.join(run_dir, "..", "part.log")
+    with open(os.path.join(run_dir, "bus.log"), encoding="utf-8") as f, open(part, "w", encoding="utf-8") as out:
+        for _ in range(count):
+            out.write(f.readline())
+    baseline = receivers(OTHER)
+    dump = subprocess.Popen(["candump", "-L", "-r", "4194304", "-n", str(count), OTHER], stdout=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while receivers(OTHER) <= baseline and time.monotonic() < deadline:
+        time.sleep(0.005)  # /proc has no poll: look again until candump has bound its socket
+    subprocess.run(["canplayer", "-I", part, f"{OTHER}={IFACE}"], check=True, timeout=300)
+    try:
+        replayed, _ = dump.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        dump.kill()
+        replayed, _ = dump.communicate()
+    again = [line.split()[2] for line in replayed.splitlines()]
+    check(again == frames[:count], f"canplayer's replay differs from bus.log ({len(again)} of {count} frames)")
+
+
+def paper_lift(tmp):
+    out = os.path.join(tmp, "lift")
+    t0 = time.monotonic()
+    finish(start_run(os.path.join(EXPERIMENTS, "paper-lift.yaml"), out), "paper-lift", 0)
+    seconds = time.monotonic() - t0
+    run_dir = only_run_dir(out)
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    check(s["status"] == "completed" and s["mode"] == "bus" and s["time"] == "lockstep", f"paper-lift: {s.get('status')}")
+    check(all(v.startswith("exited with status 0") for v in s["processes"].values()), f"processes: {s['processes']}")
+    for name in ("config.yaml", "emulator.yaml", "signals.csv", "events.jsonl", "emulator-events.jsonl", "bus.log"):
+        check(os.path.exists(os.path.join(run_dir, name)), f"paper-lift: no {name}")
+    rows = rows_of(run_dir)
+    # Bring-up (4 cycles) + 0.5 s settle + 10 s motion + 0.5 s hold; the release ends the run.
+    check(len(rows) == s["cycles"] == 11004, f"paper-lift: {len(rows)} rows, summary {s['cycles']}")
+    force, obj = worst_errors(rows)
+    check(force < 1.0, f"paper-lift: force tracking error max {force:.3f} N, the paper's limit is 1.0 N")
+    check(obj < 1.0, f"paper-lift: object error (the controller's estimate) max {obj:.3f} mm, the limit is 1.0 mm")
+    check(abs(s["force_tracking_error_n"]["max"] - force) < 1e-6, "summary's force error differs from signals.csv")
+    phases = [e["text"] for e in events_of(run_dir) if e["kind"] == "state_change" and e["source"] == "controller"]
+    check(phases[:3] == ["bring_up -> grasping", "grasping -> manipulating", "manipulating -> holding"],
+          f"paper-lift phases: {phases}")
+    frames = check_bus_log(run_dir, s)
+    check_replay(run_dir, frames)
+    print(f"paper-lift on {IFACE} ({os.environ.get('HANDRIG_VCAN_VIA')}): {len(rows)} cycles in {seconds:.1f} s, "
+          f"force error max {force:.3f} N, object error (estimate) max {obj:.3f} mm, {len(frames)} frames", flush=True)
+
+
+def fault_experiment(tmp, name, cause):
+    out = os.path.join(tmp, name)
+    finish(start_run(os.path.join(EXPERIMENTS, name + ".yaml"), out), name, 1)
+    run_dir = only_run_dir(out)
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    check(s["status"] == "aborted" and "the controller went to fault: " + cause in s.get("reason", ""),
+          f"{name}: {s.get('status')}: {s.get('reason')}")
+    check(s["controller"]["phase"] == "fault" and s["controller"]["fault_finger"] == 0, f"{name}: {s['controller']}")
+    check(len(s["faults_injected"]) == 1, f"{name}: faults {s['faults_injected']}")
+    injected = [e for e in events_of(run_dir, "emulator-events.jsonl") if e.get("event") == "fault_start"]
+    check(len(injected) >= 1 and s["emulator_events"].get("fault_start") == len(injected),
+          f"{name}: the emulator logged {len(injected)} fault starts, the summary {s.get('emulator_events')}")
+    ev = events_of(run_dir)
+    fault = [e for e in ev if e["kind"] == "fault" and e["source"] == "controller"]
+    check(len(fault) == 1 and cause in fault[0]["text"], f"{name}: controller faults {fault}")
+    # The documented reaction: the motion stops where it is; the run goes on 1 s to show it.
+    rows = rows_of(run_dir)
+    t_fault = fault[0]["t_s"] if fault else 0.0
+    after = [r for r in rows if float(r["time_s"]) >= t_fault]
+    check(len(after) >= 990, f"{name}: {len(after)} cycles after the fault, expected about 1 s")
+    if after:
+        z = [float(r["object_desired_z_m"]) for r in after]
+        check(max(z) - min(z) < 1e-9, f"{name}: the desired object moved after the fault ({min(z)}..{max(z)})")
+    print(f"{name}: fault at {t_fault:.3f} s: {fault[0]['text'] if fault else '?'}", flush=True)
+
+
+def short_experiment(tmp):
+    text = open(os.path.join(EXPERIMENTS, "paper-lift.yaml"), encoding="utf-8").read()
+    path = os.path.join(tmp, "long-hold.yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text.replace("experiment: paper-lift", "experiment: long-hold").replace("hold_s: 0.5", "hold_s: 60"))
+    return path
+
+
+def emulator_dies(tmp):
+    out = os.path.join(tmp, "dies")
+    runner = start_run(short_experiment(tmp), out)
+    run_dir = new_run_dir(out)
+    check(run_dir is not None and wait_for_rows(run_dir, 300), "the run did not start")
+    emulators = [p for p in rig_processes() if b"emulate" in open(f"/proc/{p}/cmdline", "rb").read()]
+    check(len(emulators) == 1, f"rig emulate processes: {emulators}")
+    for p in emulators:
+        os.kill(p, signal.SIGKILL)
+    finish(runner, "emulator killed", 1)
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    check(s["status"] == "aborted" and "rig emulate killed by signal 9" in s.get("reason", ""),
+          f"emulator killed: {s.get('status')}: {s.get('reason')}")
+    check(s["processes"].get("rig control", "").startswith("exited"), f"the controller: {s['processes']}")
+    check(s.get("cycles", 0) > 0 and "force_tracking_error_n" in s, "emulator killed: the metrics are missing")
+    rows_of(run_dir)
+    check(rig_processes() == [], f"processes left behind: {rig_processes()}")
+
+
+def interrupted(tmp):
+    out = os.path.join(tmp, "interrupted")
+    runner = start_run(short_experiment(tmp), out)
+    run_dir = new_run_dir(out)
+    check(run_dir is not None and wait_for_rows(run_dir, 300), "the run did not start")
+    runner.send_signal(signal.SIGINT)
+    finish(runner, "Ctrl-C", 3)
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    check(s["status"] == "aborted" and s.get("reason") == "stopped by signal INT", f"Ctrl-C: {s.get('reason')}")
+    check(s["processes"].get("rig control") == "exited with status 3"
+          and s["processes"].get("rig emulate") == "exited with status 0", f"Ctrl-C: {s['processes']}")
+    check(len(rows_of(run_dir)) == s["cycles"] > 300, "Ctrl-C: signals.csv and the summary disagree")
+    check(rig_processes() == [], f"processes left behind: {rig_processes()}")
+
+
+if not check(IFACE != "" and OTHER != "", "run me under rig/bus/with_can_bus.sh (HANDRIG_VCAN_IFACE, _IFACE2)"):
+    sys.exit(1)
+with tempfile.TemporaryDirectory(prefix="vcan-rig-run-") as tmp:
+    paper_lift(tmp)
+    fault_experiment(tmp, "fault-ft-lost", "device_lost")
+    fault_experiment(tmp, "fault-frame-loss", "device_lost")
+    emulator_dies(tmp)
+    interrupted(tmp)
+print(f"{len(failures)} failure(s)")
+sys.exit(1 if failures else 0)
