@@ -18,6 +18,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -234,6 +235,19 @@ record::CsvSchema iterations_schema(const OptimizerSpec& o) {
   return record::CsvSchema(std::move(c));
 }
 
+/// Algorithm 4's inner recursion per outer step (the paper's Fig. 12), one row per term.
+record::CsvSchema step_recursion_schema(const OptimizerSpec& o) {
+  std::vector<record::Column> c;
+  c.push_back({"algorithm", o.algorithms, "the algorithm (newton-recursive only)"});
+  c.push_back({"representation", o.representations, "friction-cone representation (hhm, bhm)"});
+  c.push_back({"stopping", o.stopping, "stopping rule"});
+  c.push_back({"iteration", {}, "k, the outer step (0: from P(0) to P(1))"});
+  c.push_back({"inner", {}, "l, the term of the recursion (-1: alpha_k(-1) = 0)"});
+  c.push_back({"alpha", {}, "alpha_k(l), the step size estimate"});
+  c.push_back({"lambda", {}, "lambda_k(l) = -phi'(alpha_k(l)) / sqrt(phi''(alpha_k(l)))"});
+  return record::CsvSchema(std::move(c));
+}
+
 std::size_t index_in(const std::vector<std::string>& list, const std::string& value) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (list[i] == value) return i;
@@ -323,6 +337,9 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
 
   json cases = json::array();
   bool all_solved = true;
+  const record::CsvSchema recursion_schema = step_recursion_schema(o);
+  std::string recursion_csv = recursion_schema.header_line();
+  std::vector<char> line(record::kMaxRowChars);
   for (const std::string& rep_name : o.representations) {
     const gfo::Representation rep = rep_name == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
     gfo::Formulation formulation(models, rep);
@@ -336,6 +353,17 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
         const std::vector<gfo::IterationRecord> history(workspace.history().begin(),
                                                         workspace.history().end());
+        for (const gfo::StepRecursionRecord& term : workspace.step_recursion()) {
+          record::Row row;
+          row.values[0] = static_cast<double>(index_in(o.algorithms, name));
+          row.values[1] = static_cast<double>(index_in(o.representations, rep_name));
+          row.values[2] = static_cast<double>(index_in(o.stopping, stopping));
+          row.values[3] = term.iteration;
+          row.values[4] = term.inner;
+          row.values[5] = term.alpha;
+          row.values[6] = term.lambda;
+          recursion_csv.append(line.data(), record::format_row(recursion_schema, row, line));
+        }
         const Eigen::VectorXd final_forces = workspace.forces();
         const bool has_forces =
             result.status == gfo::SolveStatus::Optimal || result.status == gfo::SolveStatus::MaxIterations;
@@ -446,6 +474,8 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
   }
   recorder.push(record::make_event(elapsed_s(), record::EventKind::Info, "rig", "run finished"));
   const record::RecorderStats stats = recorder.finish();
+  if (std::find(o.algorithms.begin(), o.algorithms.end(), "newton-recursive") != o.algorithms.end())
+    record::write_new_file(run.file("step_recursion.csv"), recursion_csv);
 
   json summary = record::incomplete_summary(e.name, e.kind, started);
   summary["status"] = "completed";

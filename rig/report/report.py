@@ -119,7 +119,32 @@ def plot_optimizer(summary, table, out_dir):
     return written, figures
 
 
-def optimizer_markdown(summary, figures, run_dir):
+def plot_step_recursion(table, out_dir):
+    """Fig. 12: alpha_1(l) and lambda_1(l), Algorithm 4's inner recursion in the first step."""
+    written = []
+    n = len(table["iteration"])
+    cases = {}
+    for i in range(n):
+        if table["iteration"][i] == 0:
+            cases.setdefault((table["representation"][i], table["stopping"][i]), []).append(i)
+    for (representation, stopping), rows in cases.items():
+        l = [table["inner"][i] for i in rows]
+        fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
+        fig.suptitle(f"Algorithm 4, {representation.upper()}, {stopping} tolerance: the first step's recursion",
+                     fontsize=10)
+        axes[0].plot(l, [table["alpha"][i] for i in rows], "o-")
+        axes[0].set_ylabel("(a) alpha_1(l) [-]")
+        axes[1].plot(l, [table["lambda"][i] for i in rows], "s-", color="tab:orange")
+        axes[1].set_ylabel("(b) lambda_1(l) [-]")
+        axes[1].set_xlabel("term l of the recursion (l = -1: alpha = 0)")
+        for ax in axes:
+            ax.grid(True, alpha=0.3)
+            ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+        save(fig, out_dir, f"fig12-step-recursion-{representation}-{stopping}.png", written)
+    return written
+
+
+def optimizer_markdown(summary, figures, run_dir, recursion_figures=()):
     paper = summary.get("paper_table_iii_iterations", {})
     lines = [f"# {summary.get('experiment')}: report", ""]
     lines += status_lines(summary, run_dir)
@@ -139,9 +164,7 @@ def optimizer_markdown(summary, figures, run_dir):
             f"{runlib.fmt(case.get('iterations'))} | {runlib.fmt(paper.get(case['algorithm']))} | "
             f"{runlib.fmt(case.get('final_cost'))} | {runlib.fmt(t.get('p50'))} | {runlib.fmt(t.get('p99'))} |")
     lines += ["", "The paper's Table III counts iterations under its own stopping rule (Table II), "
-              "from an initial force it does not give; see docs/gfo.md for why the counts differ. "
-              "The paper's Fig. 12 (the inner recursion of Algorithm 4's step) is not drawn: "
-              "the optimizer does not record the inner recursion.", ""]
+              "from an initial force it does not give; see docs/gfo.md for why the counts differ.", ""]
     lines += ["## Final forces (contact frame: x, y tangential, z normal) [N]", "",
               "| algorithm | representation | stopping | finger 1 | finger 2 | finger 3 |", "|---|---|---|---|---|---|"]
     for case in summary.get("cases", []):
@@ -153,6 +176,8 @@ def optimizer_markdown(summary, figures, run_dir):
         lines.append(f"| {case['algorithm']} | {case['representation']} | {case['stopping']} | "
                      + " | ".join(cells[:3]) + " |")
     lines += ["", "## Figures", ""]
+    for name in recursion_figures:
+        lines += [f"![Fig. 12: Algorithm 4's first-step recursion]({name})", ""]
     for (algorithm, representation, stopping), (conv, forces) in figures.items():
         lines += [f"### {PAPER_NAMES.get(algorithm, algorithm)}, {representation.upper()}, {stopping}", "",
                   f"![cost, step size, Tr(dP^2)]({conv})", "", f"![finger forces]({forces})", ""]
@@ -408,7 +433,12 @@ def main():
         if kind == "optimizer":
             table = runlib.load_table(os.path.join(run_dir, "iterations.csv"))
             written, figures = plot_optimizer(summary, table, out_dir)
-            lines = optimizer_markdown(summary, figures, run_dir)
+            recursion = []
+            recursion_csv = os.path.join(run_dir, "step_recursion.csv")
+            if os.path.exists(recursion_csv):  # newton-recursive was among the algorithms
+                recursion = plot_step_recursion(runlib.load_table(recursion_csv), out_dir)
+                written += recursion
+            lines = optimizer_markdown(summary, figures, run_dir, recursion)
         elif kind == "manipulation":
             table = runlib.load_table(os.path.join(run_dir, "signals.csv"))
             written = plot_manipulation(summary, table, out_dir, run_dir)

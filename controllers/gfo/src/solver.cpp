@@ -106,6 +106,7 @@ Workspace::Data::Data(const Formulation& f, int capacity, int inequality_capacit
   dual_dsigma = Eigen::VectorXd::Zero(6 * k);
   dual_cross = Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(6 * k, 6);
   history.reserve(static_cast<std::size_t>(std::max(capacity, 0)));
+  if (capacity > 0) step_recursion.reserve(static_cast<std::size_t>(Workspace::kStepRecursionCapacity));
   solution_frames.assign(static_cast<std::size_t>(k), Eigen::Matrix3d::Identity());
 }
 
@@ -122,6 +123,7 @@ Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 const Eigen::VectorXd& Workspace::forces() const { return data_->solution; }
 std::span<const IterationRecord> Workspace::history() const { return data_->history; }
+std::span<const StepRecursionRecord> Workspace::step_recursion() const { return data_->step_recursion; }
 
 double inequality_slack(const Formulation& f, const ForceInequality& inequality,
                         const Eigen::VectorXd& x) {
@@ -370,17 +372,27 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     } else {
       // Algorithm 4: alpha(l+1) = alpha(l) - s(l) phi'/phi'', a monotone sequence to alpha*.
       alpha = 0.0;
-      for (int inner = 0; inner < 100; ++inner) {
+      int inner = 0;
+      bool converged = false;
+      for (; inner < 100; ++inner) {
         const double d1 = line.first(alpha);
         const double d2 = line.second(alpha);
+        const double lambda = d2 > 0.0 ? -d1 / std::sqrt(d2) : std::nan("");
+        w.push_step_recursion({k, inner - 1, alpha, lambda});
         if (!(d1 < 0.0) || !(d2 > 0.0)) break;
-        const double lambda = -d1 / std::sqrt(d2);
         const double next = alpha - estimated_step(lambda) * d1 / d2;
         if (next - alpha <= 1e-15 * std::max(1.0, alpha)) {
           alpha = next;
+          converged = true;
           break;
         }
         alpha = next;
+      }
+      if (w.record && converged) {
+        // The converged alpha_k*, whose lambda is ~0 (phi' = 0 at the fixed point).
+        const double d1 = line.first(alpha);
+        const double d2 = line.second(alpha);
+        w.push_step_recursion({k, inner, alpha, d2 > 0.0 ? -d1 / std::sqrt(d2) : std::nan("")});
       }
     }
     const double phi_before = w.phi;
@@ -433,6 +445,7 @@ SolveResult begin(const Formulation& f, const SolverSettings& s, Workspace::Data
   result.algorithm = s.algorithm;
   stop = true;
   w.history.clear();
+  w.step_recursion.clear();
   w.record = s.record_history;
   if (!inequalities.empty() && s.algorithm != Algorithm::InteriorPoint) {
     result.status = SolveStatus::InvalidInput;

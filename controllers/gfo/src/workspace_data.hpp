@@ -74,6 +74,10 @@ struct Workspace::Data {
   void push_history(const IterationRecord& record_entry) {
     if (record && static_cast<int>(history.size()) < history_capacity) history.push_back(record_entry);
   }
+  std::vector<StepRecursionRecord> step_recursion;  // reserved when history_capacity > 0
+  void push_step_recursion(const StepRecursionRecord& entry) {
+    if (record && step_recursion.size() < step_recursion.capacity()) step_recursion.push_back(entry);
+  }
 };
 
 // Calls f(std::integral_constant<int, N>{}, std::integral_constant<int, L>{}) for a block's

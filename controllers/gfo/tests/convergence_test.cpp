@@ -125,3 +125,71 @@ TEST(StoppingRules, PaperTolerance_StopsNoLaterThanTight) {
 }
 
 }  // namespace
+
+namespace {
+
+// Algorithm 4's inner recursion (the paper's Fig. 12), checked against its defining properties:
+// alpha_k(-1) = 0, a strictly increasing sequence, lambda_k(l) > 0 falling to 0, and a limit at
+// which phi'(alpha) = d/dalpha Phi(P_k + alpha Delta) vanishes - that derivative taken here by
+// central differences of Phi itself along the step the solver took, not by the solver's formula.
+TEST(StepRecursion, FirstStepOfThePaperProblem_IncreasesToTheLineMinimum) {
+  for (const Representation representation : {Representation::HHM, Representation::BHM}) {
+    Formulation f(std::vector<ContactModel>(3, ContactModel::PointWithFriction), representation);
+    ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+    Workspace workspace(f, 100);
+    SolverSettings settings;
+    settings.algorithm = Algorithm::NewtonRecursive;
+    settings.record_history = true;
+    const SolveResult result = solve(f, settings, workspace);
+    ASSERT_EQ(result.status, SolveStatus::Optimal);
+    std::vector<StepRecursionRecord> first;
+    for (const StepRecursionRecord& r : workspace.step_recursion()) {
+      if (r.iteration == 0) first.push_back(r);
+    }
+    ASSERT_GE(first.size(), 3U);
+    EXPECT_EQ(first.front().inner, -1);
+    EXPECT_EQ(first.front().alpha, 0.0);
+    for (std::size_t l = 1; l < first.size(); ++l) {
+      EXPECT_EQ(first[l].inner, first[l - 1].inner + 1);
+      // Strictly while the step is above rounding; the recursion stops when it is not.
+      if (first[l - 1].lambda > 1e-10) {
+        EXPECT_GT(first[l].alpha, first[l - 1].alpha) << "l = " << first[l].inner;
+        EXPECT_LT(first[l].lambda, first[l - 1].lambda) << "l = " << first[l].inner;
+      } else {
+        EXPECT_GE(first[l].alpha, first[l - 1].alpha) << "l = " << first[l].inner;
+      }
+      EXPECT_GE(first[l].lambda, -1e-9) << "l = " << first[l].inner;
+    }
+    EXPECT_LT(first.back().lambda, 1e-6 * first.front().lambda);
+    const double alpha_star = first.back().alpha;
+    ASSERT_FALSE(workspace.history().empty());
+    EXPECT_DOUBLE_EQ(workspace.history()[0].step, alpha_star);  // taken whole: no halving
+
+    // x(0) and x(1), from the same solve stopped after 0 and 1 iterations (deterministic).
+    SolverSettings capped = settings;
+    capped.record_history = false;
+    capped.max_iterations = 0;
+    (void)solve(f, capped, workspace);
+    const Eigen::VectorXd x0 = workspace.forces();
+    capped.max_iterations = 1;
+    (void)solve(f, capped, workspace);
+    const Eigen::VectorXd direction = (workspace.forces() - x0) / alpha_star;
+    auto phi_at = [&](double alpha) {
+      double phi = 0.0;
+      double d2 = 0.0;
+      EXPECT_TRUE(evaluate_objective(f, workspace, x0 + alpha * direction, phi, d2)) << alpha;
+      return phi;
+    };
+    const double h = 1e-5;
+    const double slope_at_start = (phi_at(h) - phi_at(0.0)) / h;
+    const double slope_at_limit = (phi_at(alpha_star + h) - phi_at(alpha_star - h)) / (2.0 * h);
+    EXPECT_LT(slope_at_start, 0.0);
+    EXPECT_LT(std::abs(slope_at_limit), 1e-4 * std::abs(slope_at_start))
+        << "phi'(alpha*) " << slope_at_limit << ", phi'(0) " << slope_at_start;
+    std::printf("%s: Algorithm 4's first step: alpha* = %.6f after %zu terms, lambda(-1) = %.4f\n",
+                representation == Representation::HHM ? "hhm" : "bhm", alpha_star, first.size() - 1,
+                first.front().lambda);
+  }
+}
+
+}  // namespace

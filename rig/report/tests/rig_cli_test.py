@@ -151,6 +151,23 @@ try:
                 if key[0] != "interior-point":
                     check(all(b <= a + 1e-12 * abs(a) for a, b in zip(costs, costs[1:])),
                           f"{key}: cost rose during the iterations {costs}")
+    # Algorithm 4's inner recursion (Fig. 12): for every outer step a sequence from alpha = 0 up to
+    # the step iterations.csv says was taken (docs/gfo.md: Algorithm 4 never halves it here).
+    recursion = whole_csv(os.path.join(first, "step_recursion.csv"))
+    check({r["algorithm"] for r in recursion} == {"newton-recursive"}, "step_recursion.csv: other algorithms")
+    for key, case in cases.items():
+        if key[0] != "newton-recursive":
+            continue
+        mine = [r for r in rows if (r["algorithm"], r["representation"], r["stopping"]) == key]
+        for k in range(case["iterations"]):
+            terms = [r for r in recursion if (r["representation"], r["stopping"]) == key[1:]
+                     and int(float(r["iteration"])) == k]
+            alphas = [float(r["alpha"]) for r in terms]
+            check(len(terms) >= 2 and int(float(terms[0]["inner"])) == -1 and alphas[0] == 0.0,
+                  f"{key} step {k}: the recursion does not start at alpha(-1) = 0")
+            check(all(b >= a for a, b in zip(alphas, alphas[1:])), f"{key} step {k}: alpha fell {alphas}")
+            check(close(alphas[-1], float(mine[k]["step"]), 1e-12),
+                  f"{key} step {k}: the recursion ends at {alphas[-1]}, the step taken was {mine[k]['step']}")
     with open(os.path.join(first, "events.jsonl")) as f:
         events = [json.loads(line) for line in f]
     check(len(events) == 24 + 2, f"{len(events)} events")
@@ -198,6 +215,9 @@ try:
         else:
             check_png(os.path.join(report_dir, f"extra-convergence-{algorithm}-{rep}-{stopping}.png"))
             check_png(os.path.join(report_dir, f"extra-forces-{algorithm}-{rep}-{stopping}.png"))
+    for rep in ("hhm", "bhm"):
+        for stopping in ("paper", "tight"):
+            check_png(os.path.join(report_dir, f"fig12-step-recursion-{rep}-{stopping}.png"))
     md = open(os.path.join(report_dir, "report.md")).read()
     table = md_table_rows(md, 9)
     check(len(table) == 24, f"report.md: {len(table)} algorithm rows")

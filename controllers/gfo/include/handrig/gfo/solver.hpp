@@ -105,6 +105,16 @@ struct IterationRecord {
   double d2{0.0};          ///< d2(P(k)) = ||grad_T Phi(P(k))||_g (dual: the Newton decrement)
 };
 
+/// One term of Algorithm 4's inner recursion alpha_k(l+1) = alpha_k(l) - s_k(l) phi'/phi''
+/// (the paper's Fig. 12 draws alpha_1(l) and lambda_1(l) of the first step).
+struct StepRecursionRecord {
+  int iteration{0};   ///< k, the outer iteration (0: the step from P(0) to P(1))
+  int inner{-1};      ///< l; -1 is the start alpha_k(-1) = 0, as in the paper
+  double alpha{0.0};  ///< alpha_k(l)
+  /// lambda_k(l) = -phi'(alpha_k(l)) / sqrt(phi''(alpha_k(l))); NaN where phi'' <= 0
+  double lambda{0.0};
+};
+
 struct SolveResult {
   SolveStatus status{SolveStatus::NumericalFailure};
   InfeasibleReason reason{InfeasibleReason::None};
@@ -141,6 +151,10 @@ class Workspace {
   const Eigen::VectorXd& forces() const;
   /// The iteration history of the last solve (empty unless requested).
   std::span<const IterationRecord> history() const;
+  /// Algorithm 4's inner recursion in the last solve, every outer step's in turn, up to
+  /// kStepRecursionCapacity terms (empty unless the history was requested).
+  std::span<const StepRecursionRecord> step_recursion() const;
+  static constexpr int kStepRecursionCapacity = 2048;
 
   struct Data;
   Data& data() { return *data_; }
