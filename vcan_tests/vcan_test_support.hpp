@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "handrig/can/channel.hpp"
+#include "handrig/can/interfaces.hpp"
 
 namespace handrig::can::vcan_test {
 
@@ -91,21 +92,7 @@ inline ::testing::AssertionResult receive_frame(Channel& channel, Received& out,
   }
 }
 
-/// Number of CAN receivers (raw sockets, filters) registered on `iface`, from /proc/net/can.
-inline int registered_receivers(const std::string& iface) {
-  int count = 0;
-  for (const char* list : {"rcvlist_all", "rcvlist_fil", "rcvlist_inv", "rcvlist_sff", "rcvlist_eff", "rcvlist_err"}) {
-    std::ifstream in{std::string{"/proc/net/can/"} + list};
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream words{line};
-      std::string first;
-      words >> first;
-      if (first == iface) ++count;
-    }
-  }
-  return count;
-}
+using can::registered_receivers;
 
 /// Waits until `iface` has more than `baseline` receivers, i.e. a process we started has bound its
 /// socket and will see the frames we send from now on. Yields between looks: /proc has no poll.

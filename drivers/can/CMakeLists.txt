@@ -4,6 +4,7 @@ add_library(handrig_can
   src/bus_event.cpp
   src/bus_recorder.cpp
   src/candump.cpp
+  src/interfaces.cpp
   src/socketcan_channel.cpp
   src/virtual_bus.cpp)
 add_library(handrig::can ALIAS handrig_can)
@@ -16,5 +17,6 @@ handrig_add_gtest(can_bus_recorder_test SOURCES tests/bus_recorder_test.cpp LIBS
 handrig_add_gtest(can_bus_event_test SOURCES tests/bus_event_test.cpp LIBS handrig::can)
 handrig_add_gtest(can_virtual_bus_test SOURCES tests/virtual_bus_test.cpp LIBS handrig::can)
 handrig_add_gtest(can_channel_test SOURCES tests/channel_test.cpp LIBS handrig::can)
+handrig_add_gtest(can_interfaces_test SOURCES tests/interfaces_test.cpp LIBS handrig::can)
 handrig_add_gtest(can_no_allocation_test
   SOURCES tests/no_allocation_test.cpp tests/allocation_counter.cpp LIBS handrig::can)

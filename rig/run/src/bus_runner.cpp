@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "handrig/can/interfaces.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/rig/stop_signals.hpp"
 #include "run_progress.hpp"
@@ -45,13 +46,7 @@ constexpr const char* kLockstepWaitMs = "100";
 std::string device_name(const char* kind, std::size_t finger) { return kind + std::to_string(finger); }
 
 // ---------------------------------------------------------------------------------------------
-// The interfaces: their kernel counters, read from sysfs (vcan counts every frame it carries).
-
-bool is_can_interface(const std::string& name) {
-  std::ifstream type{"/sys/class/net/" + name + "/type"};
-  int value = 0;
-  return static_cast<bool>(type >> value) && value == 280;  // ARPHRD_CAN
-}
+// The interfaces' kernel counters, read from sysfs (vcan counts every frame it carries).
 
 struct InterfaceStatistics {
   std::map<std::string, std::uint64_t> values{};
@@ -65,22 +60,6 @@ InterfaceStatistics read_statistics(const std::string& name) {
     if (in >> v) s.values[key] = v;
   }
   return s;
-}
-
-/// Receivers registered on `name` (every bound CAN_RAW socket appears in a list of /proc/net/can).
-int can_receivers(const std::string& name) {
-  int count = 0;
-  for (const char* list : {"rcvlist_all", "rcvlist_fil", "rcvlist_inv", "rcvlist_sff", "rcvlist_eff", "rcvlist_err"}) {
-    std::ifstream in{std::string{"/proc/net/can/"} + list};
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream words{line};
-      std::string first;
-      words >> first;
-      if (first == name) ++count;
-    }
-  }
-  return count;
 }
 
 /// Frames per interface in a candump -L log ("(time) iface frame").
@@ -174,7 +153,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   // The bus log first, and only once candump listens on every interface: it must see the
   // controller's first frame.
   std::map<std::string, int> receivers_before;
-  for (const std::string& name : ifaces) receivers_before[name] = can_receivers(name);
+  for (const std::string& name : ifaces) receivers_before[name] = can::registered_receivers(name);
   // Line-buffered (stdbuf -oL, coreutils), so that bus.log grows frame by frame and the runner can
   // tell when candump has written everything the bus carried (below); a 4 MiB receive buffer, so
   // that a candump slowed by its writes (under User-Mode Linux) falls behind without losing frames.
@@ -185,7 +164,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   bool listening = false;
   while (!listening && candump.running() && std::chrono::steady_clock::now() < listening_by) {
     listening = true;
-    for (const std::string& name : ifaces) listening = listening && can_receivers(name) > receivers_before[name];
+    for (const std::string& name : ifaces) listening = listening && can::registered_receivers(name) > receivers_before[name];
     if (!listening) std::this_thread::sleep_for(5ms);
   }
   std::unique_ptr<ChildProcess> control;
@@ -449,7 +428,7 @@ int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
                             " interface(s), " + std::to_string(named.size()) + " named (--iface or bus.interfaces)");
     }
     for (const std::string& name : named) {
-      if (!is_can_interface(name))
+      if (!can::is_can_interface(name))
         throw ExperimentError(name + " is not a CAN interface on this machine (see `ip -details link show`)");
     }
   } else if (!std::filesystem::exists(o.bus_script)) {
