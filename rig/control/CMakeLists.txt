@@ -1,12 +1,12 @@
-# handrig_rig_control: `rig control`'s library: the manipulation experiment's YAML read into the
-# controller node's configuration (the one place it is read) and the runner (SocketCAN
+# handrig_rig_control: `rig control`'s library: the manipulation experiment (read by
+# rig/experiment) turned into the controller node's configuration, and the runner (SocketCAN
 # interfaces, lockstep or real time, the run's record through rig/record).
 find_package(yaml-cpp REQUIRED)
 add_library(handrig_rig_control STATIC src/control_config.cpp src/control_runner.cpp)
 add_library(handrig::rig_control ALIAS handrig_rig_control)
 target_include_directories(handrig_rig_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_control
-  PUBLIC handrig::controller_node
+  PUBLIC handrig::controller_node handrig::rig_experiment
   PRIVATE handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)

@@ -1,4 +1,4 @@
-#include "handrig/rig_run/manipulation_experiment.hpp"
+#include "handrig/rig_experiment/manipulation_experiment.hpp"
 
 #include "handrig/gfo/solver.hpp"
 #include "handrig/rig/yaml_reader.hpp"
@@ -7,7 +7,7 @@
 #include <numbers>
 #include <set>
 
-namespace handrig::rig_run {
+namespace handrig::rig_experiment {
 namespace {
 
 using Reader = rig::YamlReader;
@@ -46,10 +46,10 @@ void parse_grasp(const Reader& r, const YAML::Node& node, ManipulationExperiment
     e.squeeze_depth_m = r.non_negative(node["squeeze_depth_m"], "grasp.squeeze_depth_m");
 }
 
-// `controller` is shared with `rig control`: the keys the in-process run reads are checked, the
-// others are left to their reader.
 void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
-  r.mapping(node, "controller");
+  r.only_keys(node, "controller",
+              {"algorithm", "representation", "compliance_m_per_n_s", "mu", "control_period_s", "phases", "motion",
+               "command_mode", "heartbeat_timeout_s", "tactile_period_cycles"});
   if (node["algorithm"]) e.algorithm = r.choice(node["algorithm"], "controller.algorithm", algorithm_names());
   if (node["representation"])
     e.representation = r.choice(node["representation"], "controller.representation", {"hhm", "bhm"});
@@ -81,6 +81,16 @@ void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExper
     if (motion["amount"]) e.amount = r.number(motion["amount"], "controller.motion.amount");
     if (motion["regrasp"]) e.regrasp = r.boolean(motion["regrasp"], "controller.motion.regrasp");
   }
+  if (node["command_mode"])
+    e.command_mode = r.choice(node["command_mode"], "controller.command_mode", {"position", "velocity"});
+  if (node["heartbeat_timeout_s"])
+    e.heartbeat_timeout_s = r.positive(node["heartbeat_timeout_s"], "controller.heartbeat_timeout_s");
+  if (node["tactile_period_cycles"]) {
+    e.tactile_period_cycles = r.positive_int(node["tactile_period_cycles"], "controller.tactile_period_cycles");
+    if (e.tactile_period_cycles < 5 || e.tactile_period_cycles > 1000)
+      r.fail(node["tactile_period_cycles"], "controller.tactile_period_cycles", "must be 5..1000");
+  }
+  if (e.control_period_s < 1e-6) r.fail(node["control_period_s"], "controller.control_period_s", "must be at least 1 us");
 }
 
 void parse_faults(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
@@ -149,49 +159,15 @@ ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::str
   if (root["faults"]) parse_faults(r, root["faults"], e);
   if (root["run"]) parse_run(r, root["run"], e);
   if (root["bus"]) parse_bus(r, root["bus"], e);
-  if (e.max_duration_s == 0.0) e.max_duration_s = e.grasp_settle_s + e.motion_duration_s + e.hold_s + 1.0;
+  if (e.max_duration_s == 0.0) {
+    e.max_duration_s = e.bring_up_timeout_s + e.grasp_settle_s + e.motion_duration_s + e.hold_s + e.release_s + 1.0;
+  }
   for (std::size_t i = 0; i < e.faults.size(); ++i) {
     if (e.faults[i].at_s >= e.max_duration_s)
       r.fail(root["faults"][i]["at_s"], "faults[" + std::to_string(i) + "].at_s",
              "lies beyond the run's end (run.max_duration_s = " + std::to_string(e.max_duration_s) + " s)");
   }
   return e;
-}
-
-rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
-  rig_loop::InProcessConfig c{};
-  c.plant.sync_period_s = e.control_period_s;
-  c.plant.world.object_radius_m = e.object_radius_m;
-  c.plant.world.object_mass_kg = e.object_mass_kg;
-  c.plant.world.surface.friction_coefficient = e.plant_mu;
-
-  std::array<manip::Vec2, hand::kFingers> contacts{};
-  for (std::size_t i = 0; i < hand::kFingers; ++i)
-    contacts[i] = manip::Vec2{e.contacts_deg[i][0] * kDeg, e.contacts_deg[i][1] * kDeg};
-  c.grasp = rig_loop::nearest_finger_grasp(c.plant.geometry, contacts);
-  c.grasp.object_center_w_m = kin::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
-  c.grasp.squeeze_depth_m = e.squeeze_depth_m;
-
-  control::GraspControllerConfig& k = c.controller;
-  k.solver.algorithm = *gfo::algorithm_from_string(e.algorithm);
-  k.representation = e.representation == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
-  k.friction_mu = e.controller_mu;
-  manip::ComplianceMatrix compliance{manip::ComplianceMatrix::Zero()};
-  compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kin::Mat3::Identity();
-  k.manipulation.compliance = {compliance, compliance, compliance};
-  k.supervisor.bring_up_timeout_s = e.bring_up_timeout_s;
-  k.supervisor.grasp_settle_s = e.grasp_settle_s;
-  k.supervisor.motion_duration_s = e.motion_duration_s;
-  k.supervisor.hold_s = e.hold_s;
-  k.supervisor.release_s = e.release_s;
-  for (int j = 0; j < 6; ++j) k.motion.unit_twist_w(j) = e.twist[static_cast<std::size_t>(j)];
-  k.motion.amount = e.amount;
-  k.motion.regrasp = e.regrasp;
-
-  c.max_duration_s = e.max_duration_s;
-  c.run_on_after_fault_s = e.run_on_after_fault_s;
-  return c;
 }
 
 std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mode) {
@@ -222,6 +198,9 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   out << YAML::Key << "compliance_m_per_n_s" << YAML::Value << e.compliance_m_per_n_s;
   out << YAML::Key << "mu" << YAML::Value << e.controller_mu;
   out << YAML::Key << "control_period_s" << YAML::Value << e.control_period_s;
+  out << YAML::Key << "command_mode" << YAML::Value << e.command_mode;
+  out << YAML::Key << "heartbeat_timeout_s" << YAML::Value << e.heartbeat_timeout_s;
+  out << YAML::Key << "tactile_period_cycles" << YAML::Value << e.tactile_period_cycles;
   out << YAML::Key << "phases" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "bring_up_timeout_s" << YAML::Value << e.bring_up_timeout_s;
   out << YAML::Key << "grasp_settle_s" << YAML::Value << e.grasp_settle_s;
@@ -254,4 +233,4 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   return std::string(out.c_str()) + "\n";
 }
 
-}  // namespace handrig::rig_run
+}  // namespace handrig::rig_experiment

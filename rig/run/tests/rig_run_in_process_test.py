@@ -105,8 +105,9 @@ try:
     check("needs 1 interface(s), 2 named" in r.stderr, f"interface count: {r.stderr}")
     check(not os.path.isdir(out) or not os.listdir(out), "a refused bus run made a run directory")
 
-    # Errors at set-up name the file and the key, and leave no run directory; the controller
-    # section tolerates keys that are `rig control`'s.
+    # Errors at set-up name the file and the key, and leave no run directory. `rig run` and
+    # `rig control` read the experiment with one reader: a key neither knows is refused, the keys
+    # only the controller on the bus uses are accepted in process too.
     text = open(os.path.join(EXPERIMENTS, "paper-lift.yaml"), encoding="utf-8").read()
     bad = [
         (text.replace("hold_s: 0.5", "hold_s: -1"), "controller.phases.hold_s"),
@@ -118,6 +119,9 @@ try:
         (text + "faults:\n  - {type: melt, finger: 0, at_s: 5.0}\n", "faults[0].type"),
         (text + "bus: {layout: one_bus, interfaces: [a, b]}\n", "bus.interfaces"),
         (text + "faults:\n  - {type: ft_lost, finger: 3, at_s: 5.0}\n", "faults[0].finger"),
+        (text.replace("controller:\n", "controller:\n  node_id: 1\n"), "controller.node_id"),
+        (text.replace("controller:\n", "controller:\n  command_mode: torque\n"), "controller.command_mode"),
+        (text.replace("controller:\n", "controller:\n  tactile_period_cycles: 2\n"), "controller.tactile_period_cycles"),
     ]
     for i, (content, key) in enumerate(bad):
         path = os.path.join(tmp, f"bad{i}.yaml")
@@ -128,7 +132,8 @@ try:
     check(not os.path.isdir(out) or not os.listdir(out), "a bad configuration made a run directory")
     tolerant = os.path.join(tmp, "tolerant.yaml")
     with open(tolerant, "w", encoding="utf-8") as f:
-        f.write(text.replace("controller:\n", "controller:\n  node_id: 1\n").replace("motion_duration_s: 10.0", "motion_duration_s: 0.2"))
+        f.write(text.replace("controller:\n", "controller:\n  command_mode: position\n  heartbeat_timeout_s: 0.2\n")
+                .replace("motion_duration_s: 10.0", "motion_duration_s: 0.2"))
     r = rig("run", tolerant, "--in-process", "--out", os.path.join(tmp, "tolerant"))
 
     # --- paper-lift ------------------------------------------------------------------------

@@ -1,8 +1,9 @@
 #pragma once
 // The configuration of `rig control`: a manipulation experiment (rig/experiments/paper-lift.yaml,
-// paper-regrasp.yaml), read from YAML in this one place into the controller node's typed structs
-// (docs/controller.md "rig control"). Every error names the key, as a path from the document's
-// root ("manipulation.motion.duration_s: must be a positive number").
+// paper-regrasp.yaml), read by rig/experiment (the reader `rig run` uses too) and turned into the
+// controller node's typed structs (docs/controller.md "rig control"). Every error names the
+// file, the key as a path from the document's root, and its line
+// ("lift.yaml: controller.phases.hold_s (line 31): must be >= 0").
 
 #include <array>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "handrig/controller_node/controller_node.hpp"
+#include "handrig/rig_experiment/manipulation_experiment.hpp"
 
 namespace handrig::rig {
 
@@ -27,13 +29,15 @@ struct ControlConfig {
   std::array<manip::Vec2, control::kFingers> initial_contacts_rad{};
   /// In fault, keep running this long [s] to show the reaction, then stop.
   double run_on_after_fault_s{1.0};
-  /// The whole run's length if nothing ends it earlier [s]: bring-up timeout + settle + motion +
-  /// hold + release + 1 s.
+  /// The whole run's length if nothing ends it earlier [s] (run.max_duration_s: by default
+  /// bring-up timeout + settle + motion + hold + release + 1 s).
   double max_duration_s{0.0};
 };
 
-/// Parses an experiment document of kind manipulation. Throws std::invalid_argument naming the
-/// key at fault; `source` (a file name) prefixes the message.
+/// The controller's side of an experiment (the plant's is the emulator's).
+ControlConfig control_config(const rig_experiment::ManipulationExperiment& experiment);
+/// Parses an experiment document of kind manipulation. Throws rig::ConfigError (a
+/// std::invalid_argument) naming the key at fault; `source` (a file name) prefixes the message.
 ControlConfig parse_control_config(const std::string& yaml_text, const std::string& source = "experiment");
 /// Reads and parses a file; throws std::invalid_argument (also if it cannot be read).
 ControlConfig load_control_config(const std::filesystem::path& path);

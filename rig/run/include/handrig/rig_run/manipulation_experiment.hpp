@@ -1,91 +1,21 @@
 #pragma once
-// A `kind: manipulation` experiment file (docs/experiments.md) as typed settings with defaults,
-// read in one place, and the in-process configuration built from it.
-//
-// Errors are thrown at set-up as ExperimentError, naming the file, the key and its line:
-//   rig run: lift.yaml: controller.phases.hold_s (line 31): must be >= 0
-// Unknown keys are errors, except in `controller` (also read by `rig control`, whose keys are
-// its own) and `emulator` (reserved).
+// The manipulation experiment (read by rig/experiment) as `rig run` uses it, and the in-process
+// run's configuration built from it.
 
 #include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_experiment/manipulation_experiment.hpp"
 #include "handrig/rig_loop/in_process.hpp"
-
-#include <yaml-cpp/yaml.h>
-
-#include <array>
-#include <cstddef>
-#include <stdexcept>
-#include <string>
-#include <vector>
 
 namespace handrig::rig_run {
 
-/// A configuration error naming the file, the key and the line (rig/support's reader throws it).
+using rig_experiment::ManipulationExperiment;
+using rig_experiment::parse_manipulation;
+using rig_experiment::resolved_yaml;
+using rig_experiment::ScheduledFault;
+/// A configuration error naming the file, the key and the line.
 using ExperimentError = rig::ConfigError;
-
-/// A fault the experiment injects at a simulated time.
-struct ScheduledFault {
-  /// `ft_lost`: the finger's F/T sensor stops answering (on the bus: the emulator's `silent`
-  /// fault on ft<finger>, so its heartbeat stops and the controller reports it lost; in process:
-  /// its readings stop and its devices are reported lost, the heartbeat consumer's verdict).
-  /// `frame_loss`: each frame of the finger's three devices is lost with probability `fraction`
-  /// (the emulator's `drop` fault; that finger's bus in bus_per_finger); the bus only.
-  std::string type{"ft_lost"};
-  std::size_t finger{0};  ///< 0-based, in the hand description's order
-  double at_s{0.0};       ///< controller time [s]
-  double fraction{0.0};   ///< frame_loss: probability that a frame is lost, (0, 1]
-  double duration_s{0.0}; ///< frame_loss: how long [s]; 0 = to the end of the run
-};
-
-struct ManipulationExperiment {
-  std::string name{};
-  std::string description{};
-  std::string source{};  ///< the file it was read from
-
-  // plant: the emulated object and contact (the truth the controller does not know).
-  double object_radius_m{0.122};  ///< R [m] (paper's experiments: 122 mm)
-  double object_mass_kg{0.6};     ///< [kg] (paper: 600 g)
-  double plant_mu{0.5};           ///< Coulomb friction of the fingertip skin on the object
-
-  // grasp: where the fingers start.
-  std::array<double, 3> object_center_m{0.0, 0.0, 0.40};  ///< object centre in W [m]
-  /// (u_o, v_o) [deg] per contact, in any order: each goes to the finger nearest in longitude.
-  std::array<std::array<double, 2>, 3> contacts_deg{{{0.0, 151.8}, {0.0, -94.5}, {0.0, 34.5}}};
-  double squeeze_depth_m{0.5e-3};  ///< fingertips start this far inside the sphere [m]
-
-  // controller
-  std::string algorithm{"newton-recursive"};  ///< the optimizer in the loop (gfo names)
-  std::string representation{"hhm"};
-  double compliance_m_per_n_s{0.001};  ///< C_i = c [I_3x3 0]^T [m/(N s)] (paper: 0.001)
-  double controller_mu{0.5};           ///< the mu the optimizer assumes
-  double bring_up_timeout_s{5.0};
-  double grasp_settle_s{0.5};
-  double motion_duration_s{10.0};
-  double hold_s{0.5};
-  double release_s{0.5};
-  std::array<double, 6> twist{0, 0, 1, 0, 0, 0};  ///< unit spatial twist of the motion, in W
-  double amount{0.100};                           ///< along it [m] (or [rad])
-  bool regrasp{false};  ///< roll the contacts to three symmetric points of u_o = 0 during the motion
-  double control_period_s{0.001};
-
-  // bus (the bus runner; the in-process run has no bus)
-  std::string bus_layout{"one_bus"};       ///< one_bus | bus_per_finger
-  std::vector<std::string> bus_interfaces{}; ///< named interfaces (empty: the runner provides a bus)
-
-  // run
-  double max_duration_s{0.0};  ///< 0 in the file: grasp_settle_s + motion_duration_s + hold_s + 1
-  double run_on_after_fault_s{1.0};
-  std::vector<ScheduledFault> faults{};
-};
-
-/// Reads a `kind: manipulation` document (`root`, from `file`). Throws ExperimentError.
-ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::string& file);
 
 /// The in-process run's configuration (plant, controller, grasp, run limits).
 rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& experiment);
-
-/// The resolved configuration (every default filled in) as YAML, for the run's config.yaml;
-/// `mode` says how it ran ("in-process", "bus").
-std::string resolved_yaml(const ManipulationExperiment& experiment, const std::string& mode);
 
 }  // namespace handrig::rig_run

@@ -16,8 +16,8 @@
 namespace handrig::rig {
 
 /// A configuration error: the message names the file, the key and the line.
-struct ConfigError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct ConfigError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
 };
 
 class YamlReader {
