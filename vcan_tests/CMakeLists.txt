@@ -65,7 +65,8 @@ endif()
 # `rig run` on the real bus: the bus runner starts `rig emulate`, `rig control` and candump as
 # processes on the interface and supervises them. The paper's lift within its limits, the bus log
 # replayed by canplayer, the two fault experiments' documented reaction, an emulator killed
-# mid-run and a Ctrl-C (about 4 min under User-Mode Linux).
+# mid-run, a Ctrl-C, bus_per_finger on three interfaces and --no-emulator against an emulator the
+# test starts (about 3 min under User-Mode Linux).
 if(TARGET rig AND TARGET handrig::rig_control)
   add_test(NAME vcan_rig_run_test
            COMMAND ${HANDRIG_VCAN_RUNNER} --workdir ${CMAKE_CURRENT_BINARY_DIR} --

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""`rig run` on a real SocketCAN bus (run under rig/bus/with_can_bus.sh, which names the interface).
+"""`rig run` on a real SocketCAN bus (run under rig/bus/with_can_bus.sh, which names the interfaces).
 
 usage: vcan_rig_run_test.py RIG EXPERIMENTS_DIR
 
@@ -72,8 +72,9 @@ def worst_errors(rows):
     return force, obj
 
 
-def start_run(experiment, out, *extra):
-    return subprocess.Popen([RIG, "run", experiment, "--iface", IFACE, "--out", out, *extra],
+def start_run(experiment, out, *extra, interfaces=None):
+    names = [a for name in (interfaces or [IFACE]) for a in ("--iface", name)]
+    return subprocess.Popen([RIG, "run", experiment, *names, "--out", out, *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -228,6 +229,72 @@ def fault_experiment(tmp, name, cause):
     print(f"{name}: fault at {t_fault:.3f} s: {fault[0]['text'] if fault else '?'}", flush=True)
 
 
+def short_lift(tmp, name, extra=""):
+    """paper-lift shortened to 10 mm in 1 s (2000 cycles after the bring-up)."""
+    text = open(os.path.join(EXPERIMENTS, "paper-lift.yaml"), encoding="utf-8").read()
+    for old, new in (("experiment: paper-lift", f"experiment: {name}"), ("motion_duration_s: 10.0", "motion_duration_s: 1.0"),
+                     ("amount: 0.100", "amount: 0.010")):
+        check(old in text, f"paper-lift.yaml has no {old!r}")
+        text = text.replace(old, new)
+    path = os.path.join(tmp, name + ".yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text + extra)
+    return path
+
+
+def bus_per_finger(tmp):
+    """Each finger's three devices on a bus of their own: three interfaces, one controller."""
+    third = os.environ.get("HANDRIG_VCAN_IFACE3", "")
+    if not check(third != "", "no third interface (HANDRIG_VCAN_IFACE3)"):
+        return
+    out = os.path.join(tmp, "per-finger")
+    names = [IFACE, OTHER, third]
+    finish(start_run(short_lift(tmp, "per-finger", "bus: {layout: bus_per_finger}\n"), out, interfaces=names),
+           "bus_per_finger", 0)
+    run_dir = only_run_dir(out)
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    # Bring-up (its cycles depend on when the three buses' devices answer) + 0.5 s settle + 1 s
+    # motion + 0.5 s hold, then the release ends the run.
+    grasping = [e["t_s"] for e in events_of(run_dir) if e["text"] == "bring_up -> grasping"]
+    bring_up = round(grasping[0] / 1e-3) if grasping else -1
+    check(s["status"] == "completed" and s["cycles"] == bring_up + 2000,
+          f"bus_per_finger: {s.get('status')}, {s.get('cycles')} cycles, bring-up {bring_up}")
+    lines = {}
+    with open(os.path.join(run_dir, "bus.log"), encoding="utf-8") as f:
+        for line in f:
+            lines[line.split()[1]] = lines.get(line.split()[1], 0) + 1
+    for name in names:
+        bus = s["bus"].get(name, {})
+        check(bus.get("frames", 0) > 2000 and bus.get("frames") == bus.get("logged_frames") == lines.get(name),
+              f"bus_per_finger: {name}: {bus}, {lines.get(name)} lines in bus.log")
+    force, obj = worst_errors(rows_of(run_dir))
+    check(force < 1.0 and obj < 1.0, f"bus_per_finger: force {force:.3f} N, object {obj:.3f} mm")
+    print(f"bus_per_finger on {names}: {s['cycles']} cycles, frames {[s['bus'][n]['frames'] for n in names]}, "
+          f"force error max {force:.3f} N", flush=True)
+
+
+def emulator_started_by_hand(tmp):
+    """--no-emulator: the runner starts the controller and the log only; the devices here are a
+    `rig emulate` this test starts itself from the run's emulator.yaml, as a lab would a hand."""
+    out = os.path.join(tmp, "by-hand")
+    runner = start_run(short_lift(tmp, "by-hand"), out, "--no-emulator")
+    run_dir = new_run_dir(out)
+    config = os.path.join(run_dir, "emulator.yaml") if run_dir else ""
+    deadline = time.monotonic() + 60
+    while run_dir and not os.path.exists(config) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    check(run_dir is not None and os.path.exists(config), "--no-emulator: no emulator.yaml in the run directory")
+    emulator = subprocess.Popen([RIG, "emulate", config, "--iface", IFACE, "--lockstep", "--control", ""],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    finish(runner, "--no-emulator", 0)
+    emulator.send_signal(signal.SIGTERM)
+    emulator.communicate(timeout=60)
+    check(emulator.returncode == 0, f"the hand-started emulator: exit {emulator.returncode}")
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    check(s["status"] == "completed" and s["processes"]["rig emulate"].startswith("not started"),
+          f"--no-emulator: {s.get('status')}, {s.get('processes')}")
+
+
 def short_experiment(tmp):
     text = open(os.path.join(EXPERIMENTS, "paper-lift.yaml"), encoding="utf-8").read()
     path = os.path.join(tmp, "long-hold.yaml")
@@ -278,5 +345,7 @@ with tempfile.TemporaryDirectory(prefix="vcan-rig-run-") as tmp:
     fault_experiment(tmp, "fault-frame-loss", "device_lost")
     emulator_dies(tmp)
     interrupted(tmp)
+    bus_per_finger(tmp)
+    emulator_started_by_hand(tmp)
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)

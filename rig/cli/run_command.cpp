@@ -540,6 +540,7 @@ void add_run_command(CLI::App& app, int& exit_status) {
     bool in_process{false};
     std::string run_directory{};
     bool no_progress{false};
+    bool no_emulator{false};
   };
   static Options options;
   CLI::App* command{app.add_subcommand("run", "run an experiment (YAML) into a new run directory")};
@@ -557,6 +558,9 @@ void add_run_command(CLI::App& app, int& exit_status) {
   command->add_flag("--in-process", options.in_process,
                     "manipulation experiments: the controller and the plant in one process, no bus");
   command->add_flag("--no-progress", options.no_progress, "no progress line, even on a terminal");
+  command->add_flag("--no-emulator", options.no_emulator,
+                    "on the bus: start no emulator (a real hand, or `rig emulate` run by hand): only the controller "
+                    "and the bus log");
   // The providing `rig run` starts this command again on the bus it made, into the run directory
   // it made: not for users.
   command->add_option("--run-dir", options.run_directory)->group("");
@@ -570,6 +574,7 @@ void add_run_command(CLI::App& app, int& exit_status) {
       bus.run_directory = options.run_directory;
       bus.interfaces = options.interfaces;
       bus.lockstep = !options.realtime;
+      bus.start_emulator = !options.no_emulator;
       bus.progress = options.no_progress ? rig_run::ProgressDisplay::never : rig_run::ProgressDisplay::automatic;
       bus.rig_executable = std::filesystem::read_symlink("/proc/self/exe");
       bus.bus_script = HANDRIG_BUS_SCRIPT;

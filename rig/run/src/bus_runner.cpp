@@ -140,8 +140,6 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   const std::vector<std::string>& ifaces = o.interfaces;
   record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
   record::write_new_file(run.file("emulator.yaml"), emulator_yaml(e, ifaces, o.lockstep));
-  std::map<std::string, InterfaceStatistics> before;
-  for (const std::string& name : ifaces) before[name] = read_statistics(name);
 
   const rig::StopSignals signals;
   const bool progress = progress_wanted(o.progress);
@@ -167,6 +165,10 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     for (const std::string& name : ifaces) listening = listening && can::registered_receivers(name) > receivers_before[name];
     if (!listening) std::this_thread::sleep_for(5ms);
   }
+  // The run's frames are counted from here: from now on candump logs every frame the kernel
+  // carries (devices not started by us, as with --no-emulator, may have sent some before).
+  std::map<std::string, InterfaceStatistics> before;
+  for (const std::string& name : ifaces) before[name] = read_statistics(name);
   std::unique_ptr<ChildProcess> control;
   std::unique_ptr<ChildProcess> emulate;
   if (!listening) {
@@ -181,10 +183,12 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
                                "--summary", run.file("controller-summary.json").string()};
     for (const std::string& a : interface_arguments(ifaces)) c.push_back(a);
     control = std::make_unique<ChildProcess>("rig control", c, run.file("controller.out"), run.file("controller.out"));
-    std::vector<std::string> m{rig, "emulate", run.file("emulator.yaml").string(), time_flag, "--events",
-                               run.file("emulator-events.jsonl").string(), "--control", ""};
-    for (const std::string& a : interface_arguments(ifaces)) m.push_back(a);
-    emulate = std::make_unique<ChildProcess>("rig emulate", m, run.file("emulator.out"), run.file("emulator.out"));
+    if (o.start_emulator) {
+      std::vector<std::string> m{rig, "emulate", run.file("emulator.yaml").string(), time_flag, "--events",
+                                 run.file("emulator-events.jsonl").string(), "--control", ""};
+      for (const std::string& a : interface_arguments(ifaces)) m.push_back(a);
+      emulate = std::make_unique<ChildProcess>("rig emulate", m, run.file("emulator.out"), run.file("emulator.out"));
+    }
 
     RunProgress watch{run.path()};
     while (true) {
@@ -197,7 +201,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
         break;
       }
       if (!control->running()) break;  // the controller ends the run
-      if (!emulate->running()) {
+      if (emulate && !emulate->running()) {
         ending = {"aborted", "rig emulate " + emulate->describe() + " while the controller ran: " +
                                  tail_of(run.file("emulator.out"), 3), kExitAborted};
         break;
@@ -217,7 +221,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     // Stop what still runs: the controller first (it sends NMT stop to the devices), then the
     // emulator, then the log, which so holds the last frame of both.
     control->stop(SIGTERM, 10s);
-    emulate->stop(SIGTERM, 10s);
+    if (emulate) emulate->stop(SIGTERM, 10s);
     // The bus is quiet now, but candump may still be behind: a SIGTERM would end it with frames
     // unread in its socket. Stop it once bus.log holds every frame the kernel counted.
     std::uint64_t carried = 0;
@@ -239,6 +243,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     if (p != nullptr) processes[p->name()] = p->describe();
   }
   processes[candump.name()] = candump.describe();
+  if (!o.start_emulator) processes["rig emulate"] = "not started (--no-emulator: the devices are someone else's)";
 
   // The controller's summary is the run's metrics; the rest is the supervisor's.
   json summary = read_json_file(run.file("controller-summary.json"));
@@ -331,7 +336,7 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
       "/bin/sh",
       "-c",
       "exec \"$0\" run \"$1\" --run-dir \"$2\" --no-progress " + std::string(o.lockstep ? "--lockstep " : "--realtime ") +
-          layout_ifaces,
+          (o.start_emulator ? "" : "--no-emulator ") + layout_ifaces,
       o.rig_executable.string(),
       std::filesystem::absolute(o.experiment_file).string(),
       run.path().string()};

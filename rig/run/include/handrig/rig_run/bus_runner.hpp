@@ -40,6 +40,9 @@ struct BusRunOptions {
   /// SocketCAN interfaces (1 for one_bus, 3 for bus_per_finger); empty: provide a bus.
   std::vector<std::string> interfaces{};
   bool lockstep{true};  ///< false: both processes on the monotonic clock
+  /// false: the devices are real (a hand on can0) or emulated elsewhere (`rig emulate` started
+  /// by hand, on another host): only the controller and the bus log are started.
+  bool start_emulator{true};
   ProgressDisplay progress{ProgressDisplay::automatic};  ///< automatic: on a terminal only
   /// This program (`rig`), started again as `rig emulate`, `rig control` and, inside the bus,
   /// `rig run`.
