@@ -3,7 +3,7 @@
 # run end to end on a SocketCAN bus, and its report. `rig run` starts the emulated hand
 # (`rig emulate`) and the controller (`rig control`) as processes on the bus the machine can give:
 # vcan where the kernel has it and we may create interfaces, User-Mode Linux otherwise (about
-# 2 minutes here); docs/experiments.md. Prints where the run and its report are.
+# a minute here); docs/experiments.md. Prints where the run and its report are.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/tools/install-deps.sh"
