@@ -147,9 +147,14 @@ def check_bus_log(run_dir, summary):
     check(len(frames) == bus["logged_frames"] == bus["frames"] > 0,
           f"bus.log has {len(frames)} frames; summary logged {bus['logged_frames']}, the kernel counted {bus['frames']}")
     check(bus["errors"] == 0 and bus["drops"] == 0, f"bus errors/drops: {bus}")
-    # The controller's first act is NMT reset node to all (CANopen: id 0, command 0x81, node 0):
-    # candump listened before either process started.
-    check(frames[:1] == ["000#8100"], f"the bus log's first frame is {frames[:1]}, not the NMT reset")
+    # candump listened before either process started, so the log holds each one's first frames:
+    # the controller's NMT reset node to all (CANopen: id 0, command 0x81, node 0) and the boot-up
+    # (0x700 + node, one byte 0) of every emulated device, before the first SYNC (id 0x080). Which
+    # process speaks first is up to the scheduler.
+    first_sync = next((i for i, f in enumerate(frames) if f.startswith("080#")), len(frames))
+    check("000#8100" in frames[:first_sync], "the controller's NMT reset is not in bus.log before the first SYNC")
+    for node in (0x10, 0x11, 0x12, 0x20, 0x21, 0x22, 0x30, 0x31, 0x32):
+        check(f"{0x700 + node:03X}#00" in frames[:first_sync], f"node 0x{node:02X}'s boot-up is not in bus.log")
     return frames
 
 
