@@ -104,6 +104,19 @@ try:
     r = rig("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--iface", "a", "--iface", "b", "--out", out, expect=1)
     check("needs 1 interface(s), 2 named" in r.stderr, f"interface count: {r.stderr}")
     check(not os.path.isdir(out) or not os.listdir(out), "a refused bus run made a run directory")
+    # No interface named and no bus to be had (rig/bus/with_can_bus.sh told to use a User-Mode
+    # Linux kernel that is not there): exit 2, and the run directory says why.
+    no_bus = os.path.join(tmp, "no-bus")
+    env = dict(os.environ, HANDRIG_VCAN_MODE="uml", HANDRIG_UML_KERNEL="/nonexistent/linux.uml")
+    r = subprocess.run([RIG, "run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--out", no_bus],
+                       capture_output=True, text=True, timeout=120, env=env)
+    check(r.returncode == 2, f"no bus: exit {r.returncode}, expected 2\n{r.stdout}\n{r.stderr}")
+    made = os.listdir(no_bus) if os.path.isdir(no_bus) else []
+    if check(len(made) == 1, f"no bus: run directories {made}"):
+        s = summary_of(os.path.join(no_bus, made[0]))
+        check(s["status"] == "aborted" and "no SocketCAN bus could be had" in s.get("reason", "")
+              and "/nonexistent/linux.uml is missing" in s.get("reason", ""), f"no bus: {s.get('reason')}")
+        check("no SocketCAN bus could be had" in r.stderr, f"no bus: stderr {r.stderr}")
 
     # Errors at set-up name the file and the key, and leave no run directory. `rig run` and
     # `rig control` read the experiment with one reader: a key neither knows is refused, the keys
