@@ -139,7 +139,7 @@ OptimizerSpec parse_optimizer(const Reader& r, const YAML::Node& node) {
   }
   if (node["stopping"]) o.stopping = r.choices(node["stopping"], "optimizer.stopping", {"tight", "paper"});
   if (node["initial_point"]) {
-    o.initial_point = r.choice(node["initial_point"], "optimizer.initial_point", {"auto", "han", "gradient"});
+    o.initial_point = r.choice(node["initial_point"], "optimizer.initial_point", {"auto", "centre-ray", "han", "gradient"});
   }
   if (node["dikin_norm"])
     o.dikin_norm = r.choice(node["dikin_norm"], "optimizer.dikin_norm", {"g", "spectral"});
@@ -260,8 +260,9 @@ gfo::SolverSettings settings_for(const OptimizerSpec& o, gfo::Algorithm algorith
   gfo::SolverSettings s;
   s.algorithm = algorithm;
   s.stopping = stopping == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
-  s.initial_point = o.initial_point == "han"        ? gfo::InitialPointMethod::Han
-                    : o.initial_point == "gradient" ? gfo::InitialPointMethod::Gradient
+  s.initial_point = o.initial_point == "han"          ? gfo::InitialPointMethod::Han
+                    : o.initial_point == "gradient"   ? gfo::InitialPointMethod::Gradient
+                    : o.initial_point == "centre-ray" ? gfo::InitialPointMethod::CentreRay
                                                     : gfo::InitialPointMethod::Auto;
   s.dikin_norm = o.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
   s.max_iterations = o.max_iterations;
@@ -438,7 +439,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         c["representation"] = rep_name;
         c["stopping"] = stopping;
         c["status"] = gfo::to_string(result.status);
-        if (result.reason != gfo::InfeasibleReason::None) c["reason"] = gfo::describe(result.reason);
+        if (result.reason != gfo::SolveReason::None) c["reason"] = gfo::describe(result.reason);
         c["iterations"] = result.iterations;
         c["initial_point"] = {
             {"method", result.initial_point_method ? std::string(gfo::to_string(*result.initial_point_method))

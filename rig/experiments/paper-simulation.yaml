@@ -20,7 +20,7 @@ optimizer:
   algorithms: all                  # the paper's five and dual-newton
   representations: [hhm, bhm]      # Helmke-Hueper-Moore, Buss-Hashimoto-Moore
   stopping: [paper, tight]         # Table II's rules; d2 < 1e-10
-  initial_point: auto              # the gradient method, then Han's phase I
+  initial_point: gradient          # the paper's minimal-eigenvalue ascent (Section V), as its figures
   dikin_norm: g
   max_iterations: 500
   timing_repeats: 200              # timed solves per case (median and p99 in summary.json)

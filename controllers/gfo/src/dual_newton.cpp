@@ -168,7 +168,7 @@ void report_certificate(const Formulation& f, const Eigen::Matrix<double, 6, 1>&
                         SolveResult& result) {
   // In wrench space y = T^T da: y.(G x) <= 0 for every admissible x while y.w > 0.
   result.status = SolveStatus::Infeasible;
-  result.reason = InfeasibleReason::NoAdmissibleForce;
+  result.reason = SolveReason::NoAdmissibleForce;
   result.certificate = f.wrench_transform().transpose() * da;
   const double norm = result.certificate.norm();
   if (norm > 0.0) result.certificate /= norm;
@@ -229,6 +229,7 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   }
   if (!result.warm_started && !evaluate_dual(f, w, dual_value)) {
     result.status = SolveStatus::NumericalFailure;  // C is not positive definite
+    result.reason = SolveReason::SingularSystem;
     return result;
   }
   // Han's phase I as the sound judge of a dual that does not converge: true (with `result`
@@ -238,10 +239,11 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     const InitialPointOutcome phase_one = find_initial_point(f, SolverSettings{}, w);
     if (!phase_one.found && phase_one.certified_infeasible) {
       result.status = SolveStatus::Infeasible;
-      result.reason = InfeasibleReason::NoAdmissibleForce;
+      result.reason = SolveReason::NoAdmissibleForce;
       return true;
     }
     result.status = SolveStatus::NumericalFailure;
+    result.reason = SolveReason::DualDiverged;
     return false;
   };
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
@@ -291,7 +293,12 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     }
     // A weakly infeasible grasp (admissible forces approached only at infinity) has no strict
     // certificate, and D then grows only logarithmically. Han's phase I decides soundly.
-    if (k == kArbiterIteration && arbitrate(k)) return result;
+    if (k == kArbiterIteration) {
+      if (arbitrate(k)) return result;
+      // Han found forces: the grasp is feasible and the dual goes on towards its optimum.
+      result.status = SolveStatus::NumericalFailure;
+      result.reason = SolveReason::None;
+    }
     double alpha = line.minimize(1e30);
     w.trial_P = w.P;
     const double before = dual_value;
@@ -325,9 +332,20 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   f.forces_of_matrix(w.P, w.x);
   if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w)) {
     result.status = SolveStatus::NumericalFailure;
+    result.reason = SolveReason::SingularSystem;
+    return result;
+  }
+  // The primal point of the dual's optimum, certified like every primal answer: a dual that
+  // converged in its own decrement but left forces off G x = w or outside the cones is no answer.
+  result.duality_gap = duality_gap(f, w, 0.0);
+  if (converged && !gap_certifies(s, result.duality_gap, w.phi)) {
+    result.status = SolveStatus::NumericalFailure;
+    result.reason = SolveReason::NotCertified;
+    result.iterations = k;
     return result;
   }
   result.status = converged ? SolveStatus::Optimal : SolveStatus::MaxIterations;
+  if (!converged) result.reason = SolveReason::IterationLimit;
   w.has_dual_multipliers = converged;
   store_solution(f, w);
   result.objective = w.phi;

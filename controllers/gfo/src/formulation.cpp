@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace handrig::gfo {
 
@@ -111,6 +112,11 @@ void fill_structure_basis(ContactBlock& block) {
 Formulation::Formulation(std::span<const ContactModel> models, Representation representation)
     : representation_(representation) {
   if (models.empty()) throw std::invalid_argument("gfo::Formulation: a grasp needs at least one contact");
+  if (models.size() > static_cast<std::size_t>(kMaxContacts)) {
+    throw std::invalid_argument("gfo::Formulation: " + std::to_string(models.size()) +
+                                " contacts, more than the limit of " + std::to_string(kMaxContacts) +
+                                " (kMaxContacts)");
+  }
   blocks_.resize(models.size());
   for (std::size_t i = 0; i < models.size(); ++i) {
     ContactBlock& block = blocks_[i];
@@ -149,6 +155,7 @@ InputCheck Formulation::update(std::span<const Contact> contacts, const Wrench& 
     if (error != InputError::None) return {error, static_cast<int>(i)};
   }
   if (!wrench.allFinite()) return {InputError::NonFiniteWrench, -1};
+  if (wrench.cwiseAbs().maxCoeff() > kMaxWrenchMagnitude) return {InputError::WrenchOutOfRange, -1};
 
   wrench_ = wrench;
   for (std::size_t i = 0; i < contacts.size(); ++i) {

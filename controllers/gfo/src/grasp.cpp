@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace handrig::gfo {
 
@@ -24,43 +26,64 @@ std::string_view describe(InputError error) {
     case InputError::NonPositiveTorsionalMu: return "mu_t must be finite and > 0 for a soft contact";
     case InputError::NonPositiveCostWeight: return "cost_weight must be finite and > 0";
     case InputError::NonFiniteWrench: return "wrench is not finite";
+    case InputError::TooManyContacts: return "more than 500 contacts (kMaxContacts)";
+    case InputError::PositionOutOfRange: return "position component beyond 1e3 m (kMaxPositionM)";
+    case InputError::WrenchOutOfRange: return "wrench component beyond 1e9 N or N m (kMaxWrenchMagnitude)";
+    case InputError::FrictionOutOfRange: return "mu or mu_t above 1e3 (kMaxFrictionCoefficient)";
+    case InputError::CostWeightOutOfRange: return "cost_weight outside [1e-6, 1e6] (kMinCostWeight, kMaxCostWeight)";
   }
   return "unknown error";
 }
 
 namespace {
-// Below this length a normal or an orthogonalized tangent carries no direction we can trust.
+// Below this length (relative) an orthogonalized tangent carries no direction we can trust.
 constexpr double kMinDirectionNorm = 1e-12;
+
+// The unit vector along v, computed from v divided by its largest component first, so that
+// neither 1e300 nor 1e-300 over- or underflows in the squared norm. v must be finite.
+Eigen::Vector3d direction_of(const Eigen::Vector3d& v) {
+  const double largest = v.cwiseAbs().maxCoeff();
+  if (!(largest > 0.0)) return Eigen::Vector3d::Zero();
+  return (v / largest).normalized();
+}
 }  // namespace
 
 InputError check_contact(const Contact& contact) {
   if (!contact.position_m.allFinite()) return InputError::NonFinitePosition;
+  if (contact.position_m.cwiseAbs().maxCoeff() > kMaxPositionM) return InputError::PositionOutOfRange;
   if (!contact.normal.allFinite()) return InputError::NonFiniteNormal;
-  if (contact.normal.norm() < kMinDirectionNorm) return InputError::ZeroNormal;
+  if (!(contact.normal.cwiseAbs().maxCoeff() >= std::numeric_limits<double>::min())) {
+    return InputError::ZeroNormal;
+  }
   if (!(std::isfinite(contact.mu) && contact.mu > 0.0)) return InputError::NonPositiveMu;
-  if (contact.model == ContactModel::SoftFinger &&
-      !(std::isfinite(contact.mu_torsion_m) && contact.mu_torsion_m > 0.0)) {
-    return InputError::NonPositiveTorsionalMu;
+  if (contact.mu > kMaxFrictionCoefficient) return InputError::FrictionOutOfRange;
+  if (contact.model == ContactModel::SoftFinger) {
+    if (!(std::isfinite(contact.mu_torsion_m) && contact.mu_torsion_m > 0.0)) {
+      return InputError::NonPositiveTorsionalMu;
+    }
+    if (contact.mu_torsion_m > kMaxFrictionCoefficient) return InputError::FrictionOutOfRange;
   }
   if (!(std::isfinite(contact.cost_weight) && contact.cost_weight > 0.0)) {
     return InputError::NonPositiveCostWeight;
   }
+  if (contact.cost_weight < kMinCostWeight || contact.cost_weight > kMaxCostWeight) {
+    return InputError::CostWeightOutOfRange;
+  }
   if (contact.has_tangent) {
     if (!contact.tangent.allFinite()) return InputError::NonFiniteTangent;
-    const Eigen::Vector3d n = contact.normal.normalized();
-    const Eigen::Vector3d t = contact.tangent - contact.tangent.dot(n) * n;
-    if (t.norm() < kMinDirectionNorm * std::max(1.0, contact.tangent.norm())) {
-      return InputError::TangentParallelToNormal;
-    }
+    const Eigen::Vector3d n = direction_of(contact.normal);
+    const Eigen::Vector3d tangent = direction_of(contact.tangent);
+    const Eigen::Vector3d t = tangent - tangent.dot(n) * n;
+    if (!(t.norm() >= kMinDirectionNorm)) return InputError::TangentParallelToNormal;
   }
   return InputError::None;
 }
 
 Eigen::Matrix3d contact_frame(const Contact& contact) {
-  const Eigen::Vector3d n = contact.normal.normalized();
+  const Eigen::Vector3d n = direction_of(contact.normal);
   Eigen::Vector3d seed;
   if (contact.has_tangent) {
-    seed = contact.tangent;
+    seed = direction_of(contact.tangent);
   } else {
     // The world axis least aligned with n gives the best-conditioned tangent; ties go to the
     // first axis so the frame is a deterministic function of the normal.

@@ -257,6 +257,10 @@ bool han_method(const Formulation& f, Workspace::Data& w, int budget, int& itera
   y.setZero();
   double t = 1.0 / std::max(1.0, std::abs(margin));
   for (int outer = 0; outer < 60; ++outer) {
+    // Only a converged centring bounds s*: a centring cut short (the barrier is unbounded below
+    // where the admissible forces are, as for a pure squeeze, and the trust region stops it)
+    // proves nothing.
+    bool centred = false;
     for (int inner = 0; inner < 100; ++inner) {
       double value = 0.0;
       if (!han_evaluate(f, w, w.x, s, t, true, value)) return false;
@@ -282,7 +286,10 @@ bool han_method(const Formulation& f, Workspace::Data& w, int budget, int& itera
       }
       if (!factored_ok) return false;
       const double decrement2 = -w.y_grad.head(q + 1).dot(step);
-      if (decrement2 < 1e-10) break;
+      if (decrement2 < 1e-10) {
+        centred = true;
+        break;
+      }
       // A trust region on the force scale: where the admissible set is unbounded the barrier
       // has no minimizer and a full Newton step would jump towards infinity.
       w.x_scratch.noalias() = w.q_full.rightCols(q) * step.head(q);
@@ -304,15 +311,24 @@ bool han_method(const Formulation& f, Workspace::Data& w, int budget, int& itera
       s += alpha * step(q);
       std::swap(w.x, w.x_trial);
       ++iterations;
-      if (s < 0.0 && admissibility_margin(f, w, w.x) > 0.0) return true;
+      // Admissible once on G x = w to working precision: x0 + V y holds it only up to the
+      // rounding of V, which can exceed the cone margin of the first point with s < 0.
+      if (s < 0.0) {
+        w.x_trial = w.x;
+        project_onto_constraints(f, w.x_trial);
+        if (admissibility_margin(f, w, w.x_trial) > 0.0) {
+          std::swap(w.x, w.x_trial);
+          return true;
+        }
+      }
       if (iterations >= budget) return false;
     }
     // Centred: s* >= s - m / t. A non-negative bound proves there is no strictly admissible x.
-    if (s - barrier_count / t > 0.0) {
+    if (centred && s - barrier_count / t > 0.0) {
       certified = true;
       return false;
     }
-    if (t > 1e14) {
+    if (centred && t > 1e14) {
       // Any admissible force would have a cone margin below 1e-12 of the forces' scale.
       certified = true;
       return false;
@@ -322,26 +338,85 @@ bool han_method(const Formulation& f, Workspace::Data& w, int budget, int& itera
   return false;
 }
 
+// The best point on the ray x0 + tau z: x0 the smallest solution of G x = w in the metric of the
+// B_i, z the cone centres (P_i(c_i) = C_i^-1, the minimizer of contact i's own term of Phi) with
+// their part outside the null space of G removed, an internal squeeze. Where z is strictly inside
+// every cone, P(x0) + tau P(z) > 0 for all tau beyond the largest -nu, nu the generalized
+// eigenvalues of (P(x0), P(z)), and Phi along the ray is
+//   Phi(tau) = const + tau Tr(C P(z)) - sum w log(nu + tau),
+// convex, with its minimizer found from these eigenvalues alone. Every step is per contact, O(k).
+bool centre_ray(const Formulation& f, Workspace::Data& w) {
+  Eigen::VectorXd& z = w.x_trial;
+  z.setZero();
+  for (const ContactBlock& block : f.blocks()) {
+    z(block.x_offset + 2) = block.weight * block.block_dim / block.linear_cost(2);
+  }
+  project_onto_null_space(f, z);
+  if (!evaluate_all(f, w, z, false)) return false;  // the squeeze leaves some cone
+  w.x.setZero();
+  project_onto_constraints(f, w.x);  // x0
+  double slope = 0.0;
+  for (const ContactBlock& block : f.blocks()) {
+    slope += block.linear_cost.head(block.force_dim).dot(z.segment(block.x_offset, block.force_dim));
+    with_block_shape(block, [&](auto n_const, auto l_const) {
+      constexpr int N = decltype(n_const)::value;
+      constexpr int L = decltype(l_const)::value;
+      Eigen::Matrix<double, N, N> p0;
+      Eigen::Map<Eigen::Matrix<double, N * N, 1>>(p0.data()).noalias() =
+          ConeMap<N, L>(block.A.data()) * w.x.segment<L>(block.x_offset);
+      generalized_eigenvalues<N>(w.chol_inverse.data() + block.flat_offset, p0,
+                                 w.eig_values.data() + block.eig_offset);
+    });
+  }
+  if (!(slope > 0.0)) return false;
+  const int count = f.eigen_count();
+  const auto nu = w.eig_values.head(count);
+  const auto weights = w.eig_weights.head(count);
+  auto derivative = [&](double tau) { return slope - (weights.array() / (nu.array() + tau)).sum(); };
+  // Bracket the root of Phi'(tau) in (-min nu, hi): Phi' -> -infinity at the pole and > 0 far out.
+  const double pole = -nu.minCoeff();
+  double lo = pole;
+  double step = std::max(1.0, std::abs(pole));
+  double hi = pole + step;
+  for (int expansion = 0; expansion < 200 && !(derivative(hi) > 0.0); ++expansion) {
+    lo = hi;
+    step *= 2.0;
+    hi = pole + step;
+  }
+  if (!(derivative(hi) > 0.0)) return false;
+  for (int bisection = 0; bisection < 200 && hi - lo > 1e-12 * std::max(1.0, std::abs(hi)); ++bisection) {
+    const double mid = 0.5 * (lo + hi);
+    (derivative(mid) > 0.0 ? hi : lo) = mid;
+  }
+  w.x += hi * z;
+  return evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
+}
+
 }  // namespace
 
 InitialPointOutcome find_initial_point(const Formulation& f, const SolverSettings& s,
                                        Workspace::Data& w) {
   InitialPointOutcome outcome;
-  compute_reduced_basis(f, w);
   int iterations = 0;
-  const bool gradient_allowed = w.inequalities.empty();
-  if (gradient_allowed && (s.initial_point == InitialPointMethod::Gradient ||
-                           s.initial_point == InitialPointMethod::Auto)) {
-    // Auto gives the cheap gradient ascent a few steps before the robust phase I.
-    const int budget = s.initial_point == InitialPointMethod::Auto
-                           ? std::min(10, s.max_initial_iterations)
-                           : s.max_initial_iterations;
-    outcome.method = InitialPointMethod::Gradient;
-    if (gradient_method(f, w, budget, iterations)) {
+  if (s.initial_point == InitialPointMethod::CentreRay || s.initial_point == InitialPointMethod::Auto) {
+    outcome.method = InitialPointMethod::CentreRay;
+    if (centre_ray(f, w)) {
       outcome.found = true;
-      outcome.iterations = iterations;
       return outcome;
     }
+    if (s.initial_point == InitialPointMethod::CentreRay) return outcome;
+  }
+  compute_reduced_basis(f, w);
+  const bool gradient_allowed = w.inequalities.empty();
+  if (gradient_allowed && s.initial_point == InitialPointMethod::Gradient) {
+    outcome.method = InitialPointMethod::Gradient;
+    int gradient_iterations = 0;
+    if (gradient_method(f, w, s.max_initial_iterations, gradient_iterations)) {
+      outcome.found = true;
+      outcome.iterations = gradient_iterations;
+      return outcome;
+    }
+    iterations += gradient_iterations;
   }
   // Han's phase I decides: it finds a point or proves there is none. (After a failed gradient
   // ascent it is also what certifies an infeasible grasp.)

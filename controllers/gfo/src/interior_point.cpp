@@ -63,10 +63,14 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
   y.noalias() = w.q_full.rightCols(q).transpose() * w.x_scratch;
   double t = s.barrier_t0;
   const double inequality_count = static_cast<double>(w.inequalities.size());
-  if (!evaluate_all(f, w, w.x, true)) {
+  auto fail = [&](SolveReason reason, int iterations) {
     result.status = SolveStatus::NumericalFailure;
+    result.reason = reason;
+    result.iterations = iterations;
     return result;
-  }
+  };
+  if (!evaluate_all(f, w, w.x, true)) return fail(SolveReason::SingularSystem, 0);
+  int uncertified = 0;
   double phi_previous = w.phi;
   for (int outer = 0; outer < s.max_iterations; ++outer) {
     w.y_trial.head(q) = y;  // y at the start of this centring
@@ -74,18 +78,14 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
     for (int inner = 0; inner < 100; ++inner) {
       double value = 0.0;
       if (!barrier_value(f, w, w.x, t, value) || !evaluate_all(f, w, w.x, true)) {
-        result.status = SolveStatus::NumericalFailure;
-        return result;
+        return fail(SolveReason::LineSearchFailed, outer);
       }
       barrier_derivatives(f, w, t);
       auto step = w.y_step.head(q);
       step = -w.y_grad.head(q);
       Eigen::Ref<Eigen::MatrixXd> factored(w.y_hessian.topLeftCorner(q, q));  // in place
       const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(factored);
-      if (llt.info() != Eigen::Success) {
-        result.status = SolveStatus::NumericalFailure;
-        return result;
-      }
+      if (llt.info() != Eigen::Success) return fail(SolveReason::SingularSystem, outer);
       llt.solveInPlace(step);
       // Newton decrement of Psi = t phi is sqrt(t) times that of phi: centre to d2 < tolerance.
       const double decrement2 = -w.y_grad.head(q).dot(step);
@@ -108,8 +108,7 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
       last_step = alpha;
     }
     if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w)) {
-      result.status = SolveStatus::NumericalFailure;
-      return result;
+      return fail(SolveReason::SingularSystem, outer);
     }
     const double moved = (y - w.y_trial.head(q)).norm();
     // Tr((P(k+1) - P(k))^2) between centres: P is linear in x and x - x' = V (y - y').
@@ -130,14 +129,23 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
     }
     phi_previous = w.phi;
     if (done) {
-      result.status = SolveStatus::Optimal;
-      result.iterations = outer + 1;
-      return result;
+      // The centre is optimal only if the dual point built from it proves it (with the
+      // inequalities' multipliers 1 / (t slack)); a centre that stopped moving unproven twice is
+      // stuck at the numerical floor.
+      result.duality_gap = duality_gap(f, w, t);
+      if (gap_certifies(s, result.duality_gap, w.phi)) {
+        result.status = SolveStatus::Optimal;
+        result.iterations = outer + 1;
+        return result;
+      }
+      if (++uncertified >= 2) return fail(SolveReason::NotCertified, outer + 1);
     }
     t *= s.barrier_growth;
   }
   result.status = SolveStatus::MaxIterations;
+  result.reason = SolveReason::IterationLimit;
   result.iterations = s.max_iterations;
+  result.duality_gap = duality_gap(f, w, t / s.barrier_growth);
   return result;
 }
 

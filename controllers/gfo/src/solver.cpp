@@ -30,6 +30,7 @@ std::string_view to_string(InitialPointMethod method) {
     case InitialPointMethod::Auto: return "auto";
     case InitialPointMethod::Han: return "han";
     case InitialPointMethod::Gradient: return "gradient";
+    case InitialPointMethod::CentreRay: return "centre-ray";
   }
   return "unknown";
 }
@@ -45,15 +46,31 @@ std::string_view to_string(SolveStatus status) {
   return "unknown";
 }
 
-std::string_view describe(InfeasibleReason reason) {
+std::string_view describe(SolveReason reason) {
   switch (reason) {
-    case InfeasibleReason::None: return "";
-    case InfeasibleReason::WrenchOutsideGraspRange:
+    case SolveReason::None: return "";
+    case SolveReason::WrenchOutsideGraspRange:
       return "the wrench is outside the range of the grasp map: no contact forces can exert it";
-    case InfeasibleReason::NoAdmissibleForce:
+    case SolveReason::NoAdmissibleForce:
       return "no contact forces strictly inside the friction cones exert the wrench";
-    case InfeasibleReason::UnsupportedConstraint:
-      return "extra force inequalities are supported by the interior-point algorithm only";
+    case SolveReason::UnsupportedConstraint:
+      return "extra force inequalities are supported by the interior-point algorithm only, and only "
+             "as many as the workspace was sized for";
+    case SolveReason::IterationLimit:
+      return "the iteration limit was reached before the optimum was certified";
+    case SolveReason::InitialPointNotFound:
+      return "the initial-point method ran out of iterations: it neither found an admissible force "
+             "nor proved that there is none";
+    case SolveReason::NotCertified:
+      return "the iterates stopped at a point that the duality gap does not certify as optimal";
+    case SolveReason::LineSearchFailed:
+      return "no step along the search direction stays inside the friction cones and improves the "
+             "objective";
+    case SolveReason::SingularSystem:
+      return "the Newton system is singular to working precision";
+    case SolveReason::DualDiverged:
+      return "the dual iterates diverged without reaching an optimum or a certificate of "
+             "infeasibility";
   }
   return "unknown";
 }
@@ -190,10 +207,13 @@ bool evaluate_all(const Formulation& f, Workspace::Data& w, const Eigen::VectorX
 // The Newton direction grad_T Phi (29) in x: d = H^-1 (g - G~^T beta) with
 // Gamma beta = G~ H^-1 g, Gamma = G~ H^-1 G~^T. Rows of G~ beyond the rank are zero, so fixed
 // 6-sized algebra works for every grasp with an identity padding Gamma's unused diagonal.
-bool compute_newton_direction(const Formulation& f, Workspace::Data& w) {
+bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
+                              const Eigen::Matrix<double, 6, 1>* primal_residual) {
   const int r = f.wrench_rank();
   w.gamma.setZero();
   Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  // From a point off G x = w the step -d must also remove the residual: G~ d = G~ x - w~.
+  if (primal_residual != nullptr) rhs = -*primal_residual;
   int index = 0;
   for (const ContactBlock& block : f.blocks()) {
     with_block_shape(block, [&](auto, auto l_const) {
@@ -231,6 +251,112 @@ bool compute_newton_direction(const Formulation& f, Workspace::Data& w) {
   }
   w.decrement = std::sqrt(std::max(decrement2, 0.0));
   return true;
+}
+
+Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::VectorXd& x) {
+  Eigen::Matrix<double, 6, 1> r;
+  r.noalias() = f.wrench_rows() * x;
+  r -= f.wrench_rhs();
+  return r;
+}
+
+// The dual point: at the optimum P^-1 = C - sum beta_i B_i (+ sum lambda_r R_r for the extra
+// inequalities, R_r the matrix of a_r^T x; - sum sigma_j S_j for BHM's structure constraints),
+// eq. (46). Near it these multipliers make S = C - ... > 0, and for any such S weak duality gives
+//   Phi(x) - Phi* <= Phi(x) - D(S) = sum_b w_b sum (mu - 1 - log mu) + beta.(G~ x - w~) + lambda.slack,
+// mu the eigenvalues of P^1/2 S P^1/2: a bound that needs no trust in how x was found, and that
+// is dimensionless and so blind to the scale of the forces (Boyd and Vandenberghe, Sec. 11.7).
+double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  if (!w.inequalities.empty()) {
+    if (!(barrier_t > 0.0)) return kInfinity;
+    // The multipliers of the inequalities at the barrier's centre, lambda_r = 1 / (t slack_r),
+    // enter the gradient before the wrench multipliers are estimated.
+    const double decrement = w.decrement;
+    for (const ForceInequality& inequality : w.inequalities) {
+      const ContactBlock& block = f.blocks()[static_cast<std::size_t>(inequality.contact)];
+      const double lambda = 1.0 / (barrier_t * inequality_slack(f, inequality, w.x));
+      w.gradient.segment(block.x_offset, block.force_dim) += lambda * inequality.coefficients.head(block.force_dim);
+    }
+    const bool ok = compute_newton_direction(f, w);
+    w.decrement = decrement;
+    if (!ok) return kInfinity;
+  }
+  double gap = 0.0;
+  int index = 0;
+  for (const ContactBlock& block : f.blocks()) {
+    const bool feasible = with_block_shape(block, [&](auto n_const, auto l_const) {
+      constexpr int N = decltype(n_const)::value;
+      constexpr int L = decltype(l_const)::value;
+      using MatN = Eigen::Matrix<double, N, N>;
+      using VecNN = Eigen::Matrix<double, N * N, 1>;
+      VecNN s_flat;
+      s_flat.noalias() = -(block.wrench_basis.template topRows<N * N>() * w.multipliers);
+      for (int k = 0; k < N; ++k) s_flat(k + N * k) += block.cost_weight;
+      for (const ForceInequality& inequality : w.inequalities) {
+        if (inequality.contact != index) continue;
+        const double lambda = 1.0 / (barrier_t * inequality_slack(f, inequality, w.x));
+        const Eigen::Matrix<double, L, 1> coefficients =
+            block.metric_inverse.template topLeftCorner<L, L>() * inequality.coefficients.template head<L>();
+        s_flat.noalias() += lambda * (ConeMap<N, L>(block.A.data()) * coefficients);
+      }
+      const Eigen::Map<const MatN> p(w.P.data() + block.flat_offset);
+      MatN s_matrix = Eigen::Map<const MatN>(s_flat.data());
+      const int sc = block.structure_count;
+      if (sc > 0) {
+        // BHM: S lies in span(A), P^-1 does not. The structure multipliers that bring S closest
+        // to P^-1 in the metric of P: Tr(S_i P S_j P) sigma = Tr(S_i P (S - P^-1) P).
+        Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Identity();
+        Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+        Eigen::Matrix<double, N * N, 6> psp = Eigen::Matrix<double, N * N, 6>::Zero();
+        for (int j = 0; j < sc; ++j) {
+          Eigen::Map<MatN> out(psp.col(j).data());
+          out.noalias() = p * Eigen::Map<const MatN>(block.structure.col(j).data()) * p;
+        }
+        const MatN psp_s = p * s_matrix * p - p;  // P (S - P^-1) P
+        for (int i = 0; i < sc; ++i) {
+          const Eigen::Map<const VecNN> s_i(block.structure.col(i).data());
+          for (int j = 0; j < sc; ++j) normal(i, j) = s_i.dot(psp.col(j));
+          rhs(i) = s_i.dot(Eigen::Map<const VecNN>(psp_s.data()));
+        }
+        const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(normal);
+        if (llt.info() != Eigen::Success) return false;
+        const Eigen::Matrix<double, 6, 1> sigma = llt.solve(rhs);
+        for (int j = 0; j < sc; ++j) {
+          s_matrix -= sigma(j) * Eigen::Map<const MatN>(block.structure.col(j).data());
+        }
+      }
+      const Eigen::LLT<MatN> p_llt(p);
+      if (p_llt.info() != Eigen::Success) return false;
+      const MatN lower = p_llt.matrixL();
+      MatN k = lower.transpose() * s_matrix * lower;
+      k = 0.5 * (k + k.transpose()).eval();
+      Eigen::SelfAdjointEigenSolver<MatN> solver;
+      if constexpr (N <= 3) {
+        solver.computeDirect(k, Eigen::EigenvaluesOnly);
+      } else {
+        solver.compute(k, Eigen::EigenvaluesOnly);
+      }
+      double block_gap = 0.0;
+      for (int e = 0; e < N; ++e) {
+        const double mu = solver.eigenvalues()(e);
+        if (!(mu > 0.0)) return false;
+        block_gap += (mu - 1.0) - std::log1p(mu - 1.0);
+      }
+      gap += block.weight * block_gap;
+      return true;
+    });
+    if (!feasible) return kInfinity;
+    ++index;
+  }
+  gap += std::abs(w.multipliers.dot(primal_residual(f, w.x)));
+  if (!w.inequalities.empty()) gap += w.ineq_count() / barrier_t;  // sum lambda_r slack_r
+  return std::isfinite(gap) ? gap : kInfinity;
+}
+
+bool gap_certifies(const SolverSettings& s, double gap, double phi) {
+  const double tolerance = s.stopping == StoppingRule::Paper ? s.paper_gap_tolerance : s.gap_tolerance;
+  return gap <= tolerance * std::max(1.0, std::abs(phi));
 }
 
 namespace {
@@ -326,18 +452,31 @@ namespace {
 SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace::Data& w) {
   SolveResult result;
   result.algorithm = s.algorithm;
-  if (!compute_newton_direction(f, w)) {
+  auto fail = [&](SolveReason reason, int iterations) {
     result.status = SolveStatus::NumericalFailure;
+    result.reason = reason;
+    result.iterations = iterations;
     return result;
-  }
+  };
+  // `optimal` only with a proof: a small d2 is the stopping test, the duality gap the verdict.
+  auto certified = [&]() {
+    result.duality_gap = duality_gap(f, w, 0.0);
+    return gap_certifies(s, result.duality_gap, w.phi);
+  };
+  if (!compute_newton_direction(f, w)) return fail(SolveReason::SingularSystem, 0);
   Eigen::VectorXd& delta = w.x_scratch;
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
+  int uncertified = 0;
   for (int k = 0; k < s.max_iterations; ++k) {
-    // Under either rule a solve that has converged tightly is done.
+    // Under either rule a solve that has converged tightly is done, once certified. A small d2
+    // that the dual point does not confirm is rounding in d2 itself: one more step, then give up.
     if (w.decrement < s.tolerance) {
-      result.status = SolveStatus::Optimal;
-      result.iterations = k;
-      return result;
+      if (certified()) {
+        result.status = SolveStatus::Optimal;
+        result.iterations = k;
+        return result;
+      }
+      if (++uncertified >= 2) return fail(SolveReason::NotCertified, k);
     }
     double alpha = 0.0;
     if (s.algorithm == Algorithm::DikinEuclidean) {
@@ -359,9 +498,13 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
         norm = w.eig_values.head(f.eigen_count()).cwiseAbs().maxCoeff();
       }
       if (!(norm > 0.0)) {
-        result.status = SolveStatus::Optimal;
-        result.iterations = k;
-        return result;
+        // The direction vanished: optimal only if the dual point proves it.
+        if (certified()) {
+          result.status = SolveStatus::Optimal;
+          result.iterations = k;
+          return result;
+        }
+        return fail(SolveReason::NotCertified, k);
       }
       delta /= norm;
       w.eig_values /= norm;
@@ -404,21 +547,23 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
       accepted = evaluate_all(f, w, w.x_trial, true);
       if (!accepted) alpha *= 0.5;
     }
-    if (!accepted || !compute_newton_direction(f, w)) {
-      result.status = SolveStatus::NumericalFailure;
-      result.iterations = k;
-      return result;
+    if (!accepted) {
+      // Leave w.x evaluated at the last accepted iterate (the failed trials overwrote it).
+      (void)evaluate_all(f, w, w.x, true);
+      return fail(SolveReason::LineSearchFailed, k);
     }
+    if (!compute_newton_direction(f, w)) return fail(SolveReason::SingularSystem, k);
     std::swap(w.x, w.x_trial);
     const double delta_p2 = alpha * alpha * matrix_norm2(f, delta);
     w.push_history({phi_before, alpha, delta_p2, d2_before});
-    if (s.stopping == StoppingRule::Paper && delta_p2 < 1.0) {
+    if (s.stopping == StoppingRule::Paper && delta_p2 < 1.0 && certified()) {
       result.status = SolveStatus::Optimal;
       result.iterations = k + 1;
       return result;
     }
   }
   result.status = SolveStatus::MaxIterations;
+  result.reason = SolveReason::IterationLimit;
   result.iterations = s.max_iterations;
   return result;
 }
@@ -435,6 +580,10 @@ SolveResult finish(const Formulation& f, Workspace::Data& w, SolveResult result)
     result.objective = w.phi;
     result.d2 = w.decrement;
     result.residual = residual_norm(f, w.x);
+    // The last iterate of a solve that ran out of iterations: how far it is, certified.
+    if (result.status == SolveStatus::MaxIterations && w.inequalities.empty()) {
+      result.duality_gap = duality_gap(f, w, 0.0);
+    }
   }
   return result;
 }
@@ -449,12 +598,12 @@ SolveResult begin(const Formulation& f, const SolverSettings& s, Workspace::Data
   w.record = s.record_history;
   if (!inequalities.empty() && s.algorithm != Algorithm::InteriorPoint) {
     result.status = SolveStatus::InvalidInput;
-    result.reason = InfeasibleReason::UnsupportedConstraint;
+    result.reason = SolveReason::UnsupportedConstraint;
     return result;
   }
   if (static_cast<int>(inequalities.size()) > w.max_inequalities) {
     result.status = SolveStatus::InvalidInput;
-    result.reason = InfeasibleReason::UnsupportedConstraint;
+    result.reason = SolveReason::UnsupportedConstraint;
     return result;
   }
   w.inequalities.clear();
@@ -462,14 +611,14 @@ SolveResult begin(const Formulation& f, const SolverSettings& s, Workspace::Data
     if (inequality.contact < 0 || inequality.contact >= f.contact_count() ||
         !inequality.coefficients.allFinite() || !std::isfinite(inequality.bound)) {
       result.status = SolveStatus::InvalidInput;
-      result.reason = InfeasibleReason::UnsupportedConstraint;
+      result.reason = SolveReason::UnsupportedConstraint;
       return result;
     }
     w.inequalities.push_back(inequality);
   }
   if (!f.wrench_in_range()) {
     result.status = SolveStatus::Infeasible;
-    result.reason = InfeasibleReason::WrenchOutsideGraspRange;
+    result.reason = SolveReason::WrenchOutsideGraspRange;
     result.certificate = f.range_certificate();
     result.has_certificate = true;
     return result;
@@ -494,13 +643,15 @@ SolveResult solve(const Formulation& f, const SolverSettings& s, Workspace& work
     result.initial_point_method = initial.method;
     result.initial_point_iterations = initial.iterations;
     result.status = initial.certified_infeasible ? SolveStatus::Infeasible : SolveStatus::MaxIterations;
-    result.reason = initial.certified_infeasible ? InfeasibleReason::NoAdmissibleForce
-                                                 : InfeasibleReason::None;
+    result.reason = initial.certified_infeasible ? SolveReason::NoAdmissibleForce
+                                                 : SolveReason::InitialPointNotFound;
     return result;
   }
   if (!evaluate_all(f, w, w.x, true)) {
     SolveResult result;
+    result.algorithm = s.algorithm;
     result.status = SolveStatus::NumericalFailure;
+    result.reason = SolveReason::SingularSystem;
     return result;
   }
   SolveResult result = run_from_initial_point(f, s, w);

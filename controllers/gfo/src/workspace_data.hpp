@@ -264,7 +264,19 @@ double inequality_slack(const Formulation& f, const ForceInequality& inequality,
                         const Eigen::VectorXd& x);
 bool strictly_inside_inequalities(const Formulation& f, const Workspace::Data& w,
                                   const Eigen::VectorXd& x);
-bool compute_newton_direction(const Formulation& f, Workspace::Data& w);
+/// The Newton direction d at w.x (evaluated with its Hessian) into w.newton_dir, its g-length
+/// into w.decrement and the multipliers of the wrench constraints into w.multipliers; the step
+/// is -d. With `primal_residual` (G~ x - w~), -d also moves x onto G x = w (infeasible start).
+bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
+                              const Eigen::Matrix<double, 6, 1>* primal_residual = nullptr);
+/// G~ x - w~ in the orthonormalized rows (zero beyond the rank).
+Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::VectorXd& x);
+/// A certified bound on Phi(w.x) - Phi* from the dual point built from w.multipliers (and, with
+/// extra inequalities, their multipliers 1 / (t slack) at barrier weight t): +infinity when that
+/// point is not dual feasible. Needs w.x evaluated and compute_newton_direction done there.
+double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t);
+/// Whether `gap` certifies the objective phi under the settings' rule.
+bool gap_certifies(const SolverSettings& s, double gap, double phi);
 void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
                               const Eigen::VectorXd& delta);
 void compute_reduced_basis(const Formulation& f, Workspace::Data& w);

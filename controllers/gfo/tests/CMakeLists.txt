@@ -21,3 +21,7 @@ add_test(NAME gfo_reference_selftest
 set_tests_properties(gfo_reference_selftest PROPERTIES LABELS reference)
 handrig_add_gtest(gfo_certificate_test SOURCES certificate_test.cpp LIBS handrig::gfo handrig_gfo_json)
 target_compile_definitions(gfo_certificate_test PRIVATE GFO_TEST_DATA="${GFO_TEST_DATA}")
+# No false optimum: the inputs of ../shared/repro/gfo (copied to data/repro) and a seeded random
+# sample, every answer checked from the forces alone.
+handrig_add_gtest(gfo_robustness_test SOURCES robustness_test.cpp LIBS handrig::gfo handrig_gfo_json)
+target_compile_definitions(gfo_robustness_test PRIVATE GFO_TEST_DATA="${GFO_TEST_DATA}")

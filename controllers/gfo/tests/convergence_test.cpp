@@ -114,6 +114,8 @@ TEST(StoppingRules, PaperTolerance_StopsNoLaterThanTight) {
     Workspace ws(f);
     SolverSettings tight;
     tight.algorithm = algorithm;
+    // From the paper's initial point (the centre ray already holds this grasp's optimum).
+    tight.initial_point = InitialPointMethod::Gradient;
     SolverSettings paper = tight;
     paper.stopping = StoppingRule::Paper;
     const SolveResult a = solve(f, tight, ws);
@@ -140,6 +142,7 @@ TEST(StepRecursion, FirstStepOfThePaperProblem_IncreasesToTheLineMinimum) {
     SolverSettings settings;
     settings.algorithm = Algorithm::NewtonRecursive;
     settings.record_history = true;
+    settings.initial_point = InitialPointMethod::Gradient;  // the paper's, as in its Fig. 12
     const SolveResult result = solve(f, settings, workspace);
     ASSERT_EQ(result.status, SolveStatus::Optimal);
     std::vector<StepRecursionRecord> first;

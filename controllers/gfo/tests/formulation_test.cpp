@@ -215,4 +215,54 @@ TEST(RankDeficientGrasp, TorqueAboutTheLineThroughTwoPointContacts_IsOutsideTheR
   EXPECT_GT(y.dot(w), 0.0);
 }
 
+// Limits and magnitudes (issue: overflow gave false verdicts, size had no limit).
+TEST(Update, NormalOfLength1e300_GivesTheFrameOfTheUnitNormal) {
+  Contact unit;
+  unit.position_m = Eigen::Vector3d(0.11, 0.0, 0.0);
+  unit.normal = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  Contact huge = unit;
+  huge.normal = Eigen::Vector3d(-1e300, 0.0, 0.0);
+  Contact tiny = unit;
+  tiny.normal = Eigen::Vector3d(-1e-300, 0.0, 0.0);
+  ASSERT_EQ(check_contact(huge), InputError::None);
+  ASSERT_EQ(check_contact(tiny), InputError::None);
+  EXPECT_TRUE(contact_frame(huge).isApprox(contact_frame(unit), 1e-15));
+  EXPECT_TRUE(contact_frame(tiny).isApprox(contact_frame(unit), 1e-15));
+  Contact zero = unit;
+  zero.normal.setZero();
+  EXPECT_EQ(check_contact(zero), InputError::ZeroNormal);
+}
+
+TEST(Update, ValuesBeyondTheLimits_AreRefusedWithTheLimitNamed) {
+  Contact c;
+  c.position_m = Eigen::Vector3d(1.5e3, 0.0, 0.0);
+  c.normal = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  EXPECT_EQ(check_contact(c), InputError::PositionOutOfRange);
+  EXPECT_NE(describe(InputError::PositionOutOfRange).find("1e3 m"), std::string_view::npos);
+  c.position_m = Eigen::Vector3d(0.1, 0.0, 0.0);
+  c.mu = 2e3;
+  EXPECT_EQ(check_contact(c), InputError::FrictionOutOfRange);
+  c.mu = 0.5;
+  c.cost_weight = 1e-9;
+  EXPECT_EQ(check_contact(c), InputError::CostWeightOutOfRange);
+  c.cost_weight = 1.0;
+  const std::vector<ContactModel> models(1, ContactModel::PointWithFriction);
+  Formulation f(models, Representation::HHM);
+  Wrench w = Wrench::Zero();
+  w(2) = 2e9;
+  const InputCheck check = f.update(std::vector<Contact>{c}, w);
+  EXPECT_EQ(check.error, InputError::WrenchOutOfRange);
+  EXPECT_NE(describe(check.error).find("1e9"), std::string_view::npos);
+}
+
+TEST(Formulation, MoreContactsThanTheLimit_ThrowsNamingIt) {
+  const std::vector<ContactModel> models(static_cast<std::size_t>(kMaxContacts) + 1, ContactModel::PointWithFriction);
+  try {
+    Formulation f(models, Representation::HHM);
+    FAIL() << "501 contacts accepted";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("kMaxContacts"), std::string::npos) << error.what();
+  }
+}
+
 }  // namespace

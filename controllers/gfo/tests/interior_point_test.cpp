@@ -69,7 +69,7 @@ TEST(InteriorPoint, LimitBelowWhatFrictionNeeds_IsInfeasible) {
                                     normal_force_limit(2, 10.0)};
   const SolveResult result = solve(f, interior_point(), ws, limits);
   EXPECT_EQ(result.status, SolveStatus::Infeasible);
-  EXPECT_EQ(result.reason, InfeasibleReason::NoAdmissibleForce);
+  EXPECT_EQ(result.reason, SolveReason::NoAdmissibleForce);
 }
 
 TEST(InteriorPoint, LimitsWithAnotherAlgorithm_AreRejected) {
@@ -80,7 +80,7 @@ TEST(InteriorPoint, LimitsWithAnotherAlgorithm_AreRejected) {
   s.algorithm = Algorithm::NewtonRecursive;
   const SolveResult result = solve(pair.formulation, s, ws, std::span(&limit, 1));
   EXPECT_EQ(result.status, SolveStatus::InvalidInput);
-  EXPECT_EQ(result.reason, InfeasibleReason::UnsupportedConstraint);
+  EXPECT_EQ(result.reason, SolveReason::UnsupportedConstraint);
 }
 
 }  // namespace

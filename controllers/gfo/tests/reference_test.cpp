@@ -56,7 +56,7 @@ TEST_P(ReferenceCases, Solve_MatchesReferenceOptimumOrInfeasibility) {
     if (expected["status"] == "infeasible") {
       ++infeasible_cases;
       EXPECT_EQ(result.status, gfo::SolveStatus::Infeasible);
-      EXPECT_NE(result.reason, gfo::InfeasibleReason::None);
+      EXPECT_NE(result.reason, gfo::SolveReason::None);
       continue;
     }
     ++optimal_cases;

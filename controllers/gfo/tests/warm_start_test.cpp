@@ -18,6 +18,9 @@ TEST_P(WarmStart, AfterOneMillimetreMove_MatchesColdSolveWithNoMoreIterations) {
   SolverSettings settings;
   settings.algorithm = algorithm;
   settings.max_iterations = 5000;
+  // The paper's initial point: the default centre ray lies on the symmetric squeeze that holds
+  // this grasp's optimum, so a cold solve from it needs no iteration that a warm one could save.
+  settings.initial_point = InitialPointMethod::Gradient;
   Workspace ws(f);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
   ASSERT_EQ(solve(f, settings, ws).status, SolveStatus::Optimal);

@@ -25,12 +25,28 @@ constexpr int force_components(ContactModel model) {
 
 std::string_view to_string(ContactModel model);
 
+/// Input limits. Beyond them a value is refused as invalid input, with the limit named
+/// (describe()), rather than solved into a false verdict by overflow or into memory exhaustion.
+/// A grasp's workspace holds the dense reduced coordinates of the paper's initial-point methods,
+/// (3k)^2 numbers several times over: 500 contacts take about 100 MB.
+inline constexpr int kMaxContacts = 500;
+/// |position| per component [m]: no hand grasps an object a kilometre from its origin.
+inline constexpr double kMaxPositionM = 1e3;
+/// |wrench| per component [N, N m].
+inline constexpr double kMaxWrenchMagnitude = 1e9;
+/// mu (dimensionless) and mu_t [m].
+inline constexpr double kMaxFrictionCoefficient = 1e3;
+/// cost_weight range (dimensionless, C_i = c I).
+inline constexpr double kMinCostWeight = 1e-6;
+inline constexpr double kMaxCostWeight = 1e6;
+
 /// One contact between a fingertip and the object.
 struct Contact {
   /// Contact point in the object frame [m].
   Eigen::Vector3d position_m{Eigen::Vector3d::Zero()};
   /// Contact normal in the object frame, pointing INTO the object (the direction in which the
-  /// normal force acts on the object). Need not be unit length; must not be zero.
+  /// normal force acts on the object). Any finite non-zero length: only its direction is used
+  /// (normalized without overflow, so [-1e300, 0, 0] is the same normal as [-1, 0, 0]).
   Eigen::Vector3d normal{Eigen::Vector3d::UnitZ()};
   ContactModel model{ContactModel::PointWithFriction};
   /// Coulomb friction coefficient (dimensionless, > 0): |tangential| < mu * normal.
@@ -64,6 +80,11 @@ enum class InputError : std::uint8_t {
   NonPositiveTorsionalMu,
   NonPositiveCostWeight,
   NonFiniteWrench,
+  TooManyContacts,
+  PositionOutOfRange,
+  WrenchOutOfRange,
+  FrictionOutOfRange,
+  CostWeightOutOfRange,
 };
 
 struct InputCheck {

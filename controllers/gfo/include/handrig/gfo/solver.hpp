@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -45,11 +46,22 @@ enum class StoppingRule : std::uint8_t {
   Paper,
 };
 
-/// How Algorithms 1-5 find a strictly admissible initial force (Section V).
+/// How Algorithms 1-5 find a strictly admissible initial force.
 enum class InitialPointMethod : std::uint8_t {
-  Auto,      ///< the gradient method for a few steps, then Han's phase I if it has not succeeded
-  Han,       ///< Han et al.'s phase I (43)-(45), solved by a barrier method
-  Gradient,  ///< the gradient flow of the minimal eigenvalue (Theorem 1, Algorithm 6)
+  /// The centre ray, and Han's phase I where it fails (Han also decides, with a proof, that a
+  /// grasp has no admissible force). The default: the fastest cold start we know.
+  Auto,
+  /// Han et al.'s phase I (43)-(45), solved by a barrier method in the dense reduced
+  /// coordinates of Section IV-C (O(k^3) per iteration): the paper's method.
+  Han,
+  /// The gradient flow of the minimal eigenvalue (Theorem 1, Algorithm 6), also in the reduced
+  /// coordinates: the paper's other method.
+  Gradient,
+  /// The minimizer of Phi on the ray x0 + tau z: x0 the smallest solution of G x = w, z the
+  /// per-contact cone centres made an internal force (projected onto the null space of G).
+  /// O(k): per-contact eigenvalues and a scalar root. Fails (InitialPointNotFound) where that
+  /// squeeze leaves some cone.
+  CentreRay,
 };
 std::string_view to_string(InitialPointMethod method);
 
@@ -68,6 +80,11 @@ struct SolverSettings {
   StoppingRule stopping{StoppingRule::Tight};
   /// Tight rule: stop when d2 < tolerance.
   double tolerance{1e-10};
+  /// No answer is `optimal` unless a dual point proves it: Phi(x) - Phi* <= duality gap, and the
+  /// gap must be below gap_tolerance * max(1, |Phi(x)|). Under the paper's loose rule the bound
+  /// is paper_gap_tolerance instead (its answers are a few digits from the optimum by design).
+  double gap_tolerance{1e-9};
+  double paper_gap_tolerance{1e-2};
   int max_iterations{200};
   DikinNorm dikin_norm{DikinNorm::Riemannian};
   InitialPointMethod initial_point{InitialPointMethod::Auto};
@@ -88,15 +105,27 @@ enum class SolveStatus : std::uint8_t {
 };
 std::string_view to_string(SolveStatus status);
 
-/// Why a solve ended infeasible (or invalid).
-enum class InfeasibleReason : std::uint8_t {
+/// Why a solve ended as it did, when it is not plainly optimal. Every status other than
+/// `optimal` carries one (describe() gives the sentence `gfo solve` prints).
+enum class SolveReason : std::uint8_t {
   None,
-  WrenchOutsideGraspRange,   ///< w is not in the range of G (for example a torque about the
-                             ///< line through two point contacts)
-  NoAdmissibleForce,         ///< G x = w has solutions, but none strictly inside every cone
-  UnsupportedConstraint,     ///< extra inequalities with an algorithm other than interior-point
+  WrenchOutsideGraspRange,   ///< infeasible: w is not in the range of G (for example a torque
+                             ///< about the line through two point contacts)
+  NoAdmissibleForce,         ///< infeasible: G x = w has solutions, none strictly inside the cones
+  UnsupportedConstraint,     ///< invalid: extra inequalities with an algorithm other than
+                             ///< interior-point, or more than the workspace was sized for
+  IterationLimit,            ///< max_iterations: the solver's iteration limit was reached
+  InitialPointNotFound,      ///< max_iterations: the initial-point method ran out of iterations
+                             ///< without finding a point or proving there is none
+  NotCertified,              ///< numerical_failure: the iterates stopped moving at a point whose
+                             ///< duality gap is above the tolerance (no optimality proof)
+  LineSearchFailed,          ///< numerical_failure: no step along the direction stays inside
+                             ///< the cones or improves the objective
+  SingularSystem,            ///< numerical_failure: the Newton system lost positive definiteness
+  DualDiverged,              ///< numerical_failure: the dual iterates diverged, neither to an
+                             ///< optimum nor to a certificate of infeasibility
 };
-std::string_view describe(InfeasibleReason reason);
+std::string_view describe(SolveReason reason);
 
 struct IterationRecord {
   double phi{0.0};         ///< Phi(P(k)) (dual-newton: the dual function, which rises to Phi*)
@@ -117,7 +146,7 @@ struct StepRecursionRecord {
 
 struct SolveResult {
   SolveStatus status{SolveStatus::NumericalFailure};
-  InfeasibleReason reason{InfeasibleReason::None};
+  SolveReason reason{SolveReason::None};
   Algorithm algorithm{Algorithm::NewtonRecursive};
   int iterations{0};
   /// Which initial point was used: Han, Gradient, or none (warm start / dual-newton).
@@ -127,6 +156,9 @@ struct SolveResult {
   double objective{0.0};   ///< Phi at the solution
   double d2{0.0};          ///< d2 at the solution
   double residual{0.0};    ///< ||G x - w|| [N, N m]
+  /// Certified bound on Phi(x) - Phi* from a dual point (multipliers of (46) with
+  /// C - sum a_i B_i > 0); +infinity when no dual point could be built. Dimensionless, like Phi.
+  double duality_gap{std::numeric_limits<double>::infinity()};
   /// For infeasible: a wrench-space functional y (6) with y.(G x) <= 0 for every admissible x
   /// and y.w > 0, when one was found (dual-newton); zero otherwise.
   Wrench certificate{Wrench::Zero()};
