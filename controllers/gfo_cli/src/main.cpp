@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -42,6 +43,11 @@ int run_solve(const SolveOptions& options) {
     buffer << std::cin.rdbuf();
     text = buffer.str();
   } else {
+    std::error_code error;
+    if (std::filesystem::is_directory(options.problem_path, error)) {
+      std::cerr << "gfo: " << options.problem_path << " is a directory, not a problem file\n";
+      return 1;
+    }
     std::ifstream file(options.problem_path);
     if (!file) {
       std::cerr << "gfo: cannot read " << options.problem_path << "\n";
@@ -63,6 +69,7 @@ int run_solve(const SolveOptions& options) {
   settings.stopping = options.tolerance == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
   settings.initial_point = options.initial == "han"        ? gfo::InitialPointMethod::Han
                            : options.initial == "gradient" ? gfo::InitialPointMethod::Gradient
+                           : options.initial == "centre-ray" ? gfo::InitialPointMethod::CentreRay
                                                            : gfo::InitialPointMethod::Auto;
   settings.dikin_norm = options.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
   settings.record_history = options.history;
@@ -90,6 +97,10 @@ int run_solve(const SolveOptions& options) {
   const double micros = std::chrono::duration<double, std::micro>(stop - start).count();
   std::cout << gfo_json::result_to_json(problem, formulation, workspace, result, micros, options.history).dump(2)
             << "\n";
+  // A verdict other than optimal or infeasible says on stderr, too, what went wrong.
+  if (result.status == gfo::SolveStatus::NumericalFailure || result.status == gfo::SolveStatus::MaxIterations) {
+    std::cerr << "gfo: " << gfo::to_string(result.status) << ": " << gfo::describe(result.reason) << "\n";
+  }
   return exit_code(result.status);
 }
 
@@ -110,7 +121,7 @@ int main(int argc, char** argv) {
   solve->add_option("--tolerance", solve_options.tolerance, "stopping rule: tight (d2 < 1e-10) or paper (Table II)")
       ->check(CLI::IsMember({"tight", "paper"}));
   solve->add_option("--initial", solve_options.initial, "initial-point method")
-      ->check(CLI::IsMember({"auto", "han", "gradient"}));
+      ->check(CLI::IsMember({"auto", "centre-ray", "han", "gradient"}));
   solve->add_option("--dikin-norm", solve_options.dikin_norm, "Dikin step normalization (Remark 1)")
       ->check(CLI::IsMember({"g", "spectral"}));
   solve->add_flag("--history", solve_options.history, "include the per-iteration history");

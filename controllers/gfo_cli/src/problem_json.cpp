@@ -1,6 +1,8 @@
 #include "problem_json.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 namespace handrig::gfo_json {
 
@@ -35,10 +37,24 @@ const json& required(const json& object, const char* key, const std::string& whe
   return *it;
 }
 
+// Every key of `object` must be one of `known`: a misspelt "max_normal_force" would otherwise
+// drop a force limit without a word.
+void reject_unknown_keys(const json& object, std::initializer_list<std::string_view> known,
+                         const std::string& where) {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
+      std::string list;
+      for (const std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+      fail(where.empty() ? it.key() : where + "." + it.key(), "unknown key (known: " + list + ")");
+    }
+  }
+}
+
 }  // namespace
 
 ProblemSpec parse_problem(const json& document) {
   if (!document.is_object()) fail("problem", "must be a JSON object");
+  reject_unknown_keys(document, {"contacts", "wrench"}, "");
   ProblemSpec problem;
   const json& contacts = required(document, "contacts", "");
   if (!contacts.is_array() || contacts.empty()) fail("contacts", "must be a non-empty array");
@@ -46,10 +62,14 @@ ProblemSpec parse_problem(const json& document) {
     const std::string where = "contacts[" + std::to_string(i) + "]";
     const json& c = contacts[i];
     if (!c.is_object()) fail(where, "must be an object");
+    reject_unknown_keys(c, {"position", "normal", "model", "mu", "mu_t", "tangent", "cost_weight", "max_normal_force"},
+                        where);
     gfo::Contact contact;
     contact.position_m = finite_vector<3>(required(c, "position", where), where + ".position");
     contact.normal = finite_vector<3>(required(c, "normal", where), where + ".normal");
-    if (contact.normal.norm() < 1e-12) fail(where + ".normal", "must not be zero");
+    if (gfo::check_contact(gfo::Contact{.normal = contact.normal}) == gfo::InputError::ZeroNormal) {
+      fail(where + ".normal", "must not be zero");
+    }
     const json& model = required(c, "model", where);
     if (model == "pcwf") {
       contact.model = gfo::ContactModel::PointWithFriction;
@@ -83,16 +103,41 @@ ProblemSpec parse_problem(const json& document) {
     problem.contacts.push_back(contact);
   }
   problem.wrench = finite_vector<6>(required(document, "wrench", ""), "wrench");
+  if (problem.wrench.cwiseAbs().maxCoeff() > gfo::kMaxWrenchMagnitude) {
+    fail("wrench", gfo::describe(gfo::InputError::WrenchOutOfRange));
+  }
+  if (problem.contacts.size() > static_cast<std::size_t>(gfo::kMaxContacts)) {
+    fail("contacts", std::to_string(problem.contacts.size()) + " contacts: " +
+                         std::string(gfo::describe(gfo::InputError::TooManyContacts)));
+  }
   return problem;
 }
 
 ProblemSpec parse_problem_text(std::string_view text) {
   json document;
+  // JSON allows duplicate keys and nlohmann keeps the last: a problem that says "mu" twice is
+  // refused instead, as the YAML files of the rig are.
+  std::vector<std::vector<std::string>> open_objects;
+  std::string duplicate;
+  const json::parser_callback_t track_keys = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) {
+      open_objects.emplace_back();
+    } else if (event == json::parse_event_t::object_end) {
+      if (!open_objects.empty()) open_objects.pop_back();
+    } else if (event == json::parse_event_t::key && !open_objects.empty()) {
+      const std::string key = parsed.get<std::string>();
+      std::vector<std::string>& keys = open_objects.back();
+      if (std::find(keys.begin(), keys.end(), key) != keys.end() && duplicate.empty()) duplicate = key;
+      keys.push_back(key);
+    }
+    return true;
+  };
   try {
-    document = json::parse(text);
+    document = json::parse(text, track_keys);
   } catch (const json::exception& error) {  // syntax errors and out-of-range numbers alike
     throw ProblemError(std::string("malformed JSON: ") + error.what());
   }
+  if (!duplicate.empty()) fail(duplicate, "duplicate key (each key may appear once per object)");
   return parse_problem(document);
 }
 
@@ -125,7 +170,8 @@ nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation
   } else {
     out["initial_point"] = {{"method", result.warm_started ? "warm" : "none"}, {"iterations", 0}};
   }
-  if (result.reason != gfo::InfeasibleReason::None) out["reason"] = gfo::describe(result.reason);
+  if (result.reason != gfo::SolveReason::None) out["reason"] = gfo::describe(result.reason);
+  if (std::isfinite(result.duality_gap)) out["duality_gap"] = result.duality_gap;
   if (result.has_certificate) {
     out["certificate"] = std::vector<double>(result.certificate.data(), result.certificate.data() + 6);
   }

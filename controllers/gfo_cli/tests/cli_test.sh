@@ -4,6 +4,7 @@
 set -u
 gfo=$1
 problems=$2
+repro=$3  # the optimizer's regression inputs (controllers/gfo/tests/data/repro)
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 failures=0
@@ -41,7 +42,7 @@ expect example-dual 2 "" -- solve "$problems/cli-only/issue-example.json" --algo
 expect infeasible-range 2 "" -- solve "$problems/infeasible-torque-about-line.json"
 expect infeasible-cones 2 "" -- solve "$problems/infeasible-pulled-away.json" --algorithm dual-newton
 expect infeasible-cones-primal 2 "" -- solve "$problems/infeasible-pulled-away.json" --algorithm newton-estimated
-expect max-iterations 3 "" -- solve "$problems/paper.json" --algorithm dikin-euclidean --max-iterations 2
+expect max-iterations 3 "" -- solve "$problems/paper.json" --algorithm dikin-euclidean --initial gradient --max-iterations 1
 grep -q '"status": "max_iterations"' "$scratch/out" || { echo "FAIL max-iterations: status field"; failures=$((failures + 1)); }
 
 contact='{"position": [0.1, 0, 0], "normal": [-1, 0, 0], "model": "pcwf", "mu": 0.5}'
@@ -60,6 +61,15 @@ bad malformed 'malformed JSON' '{"contacts": [ '
 bad not-object 'problem: must be a JSON object' '[1, 2]'
 bad missing-position 'contacts\[0\].position: is missing' '{"contacts": [{"normal": [-1,0,0], "model": "pcwf", "mu": 0.5}], "wrench": [0,0,0,0,0,0]}'
 expect unreadable 1 "cannot read" -- solve "$scratch/does-not-exist.json"
+expect directory 1 "is a directory, not a problem file" -- solve "$scratch"
+bad unknown-key 'contacts\[0\].max_normal_forse: unknown key' '{"contacts": [{"position": [0.1,0,0], "normal": [-1,0,0], "model": "pcwf", "mu": 0.5, "max_normal_forse": 3}], "wrench": [0,0,0,0,0,0]}'
+bad unknown-top-key 'wrenchh: unknown key' "{\"contacts\": [$contact], \"wrench\": [0,0,0,0,0,0], \"wrenchh\": 1}"
+bad duplicate-key 'mu: duplicate key' '{"contacts": [{"position": [0.1,0,0], "normal": [-1,0,0], "model": "pcwf", "mu": 0.5, "mu": 0.9}], "wrench": [0,0,0,0,0,0]}'
+bad too-many-contacts 'contacts: 501 contacts: more than 500 contacts' "{\"contacts\": [$(for i in $(seq 501); do printf '%s,' "$contact"; done | sed 's/,$//')], \"wrench\": [0,0,0,0,0,0]}"
+bad wrench-too-large 'wrench: wrench component beyond 1e9' "{\"contacts\": [$contact], \"wrench\": [0,0,2e9,0,0,0]}"
+# A solve that cannot certify its answer says so, with the reason on stderr (exit 4).
+expect numerical-failure 4 "gfo: numerical_failure: " -- solve "$repro/newton-recursive-false-optimal-163x.json" --algorithm newton-recursive
+grep -q '"reason": ' "$scratch/out" || { echo "FAIL numerical-failure: no reason in the JSON"; failures=$((failures + 1)); }
 
 echo "gfo_cli_test: $pass passed, $failures failed"
 [ "$failures" -eq 0 ]
