@@ -12,12 +12,16 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/tools/install-deps.sh"
 jobs=$(nproc)
+# ccache (Debian's): a rebuild of unchanged sources costs a cache look-up. The base directory
+# makes its keys relative to this checkout, so a fresh clone elsewhere hits the same cache.
+export CCACHE_BASEDIR="$root"
+launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 
-cmake -S "$root" -B "$root/build/release" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHANDRIG_WERROR=ON
+cmake -S "$root" -B "$root/build/release" -G Ninja -DCMAKE_BUILD_TYPE=Release -DHANDRIG_WERROR=ON "${launcher[@]}"
 cmake --build "$root/build/release" -j "$jobs"
 ctest --test-dir "$root/build/release" -j "$jobs" --output-on-failure
 
-cmake -S "$root" -B "$root/build/sanitize" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+cmake -S "$root" -B "$root/build/sanitize" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DHANDRIG_WERROR=ON -DHANDRIG_SANITIZE=ON \
   -DHANDRIG_CANOPEN_FUZZ=OFF -DHANDRIG_WITH_VCAN_TESTS=OFF -DHANDRIG_WITH_BENCHMARKS=OFF
 cmake --build "$root/build/sanitize" -j "$jobs"
