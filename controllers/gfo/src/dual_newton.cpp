@@ -279,8 +279,9 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
       });
       ++index;
     }
-    line.slope_linear = -w.dual_da.dot(f.wrench_rhs());
-    if (!std::isfinite(line.max_step()) && line.slope_linear < 0.0) {
+    const double slope_linear = -w.dual_da.dot(f.wrench_rhs());
+    line.slope0 = slope_linear - w.eig_weights.head(f.eigen_count()).dot(w.eig_values.head(f.eigen_count()));
+    if (!std::isfinite(line.max_step()) && slope_linear < 0.0) {
       // S + t dS > 0 for every t >= 0 and D grows without bound along the ray.
       report_certificate(f, w.dual_da, k, result);
       return result;
@@ -328,8 +329,11 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     }
   }
   result.iterations = k;
-  // The forces of P(a): P lies in the span of the A_j at the optimum.
+  // The forces of P(a): P lies in the span of the A_j at the optimum. They meet G x = w only as
+  // closely as the dual has converged (loosely under the paper's rule): moved onto it, the
+  // forces exert the wrench asked for, and their certificate is about this problem.
   f.forces_of_matrix(w.P, w.x);
+  project_onto_constraints(f, w.x);
   if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w)) {
     result.status = SolveStatus::NumericalFailure;
     result.reason = SolveReason::SingularSystem;
@@ -337,8 +341,8 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   }
   // The primal point of the dual's optimum, certified like every primal answer: a dual that
   // converged in its own decrement but left forces off G x = w or outside the cones is no answer.
-  result.duality_gap = duality_gap(f, w, 0.0);
-  if (converged && !gap_certifies(s, result.duality_gap, w.phi)) {
+  const bool certified = certify(f, s, w, 0.0, result.duality_gap);
+  if (converged && !certified) {
     result.status = SolveStatus::NumericalFailure;
     result.reason = SolveReason::NotCertified;
     result.iterations = k;

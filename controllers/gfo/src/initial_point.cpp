@@ -392,10 +392,79 @@ bool centre_ray(const Formulation& f, Workspace::Data& w) {
   return evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
 }
 
+// Follows the central path of the cost weight, x*(t) = argmin t Tr(C P) - log det P on
+// G x = w, from the t at which the initial point is about central (in one dimension
+// x*(t) = n / (t c), so t = n / Tr(C P)) up to t = 1 by tenfold steps, centring each to a Newton
+// decrement below 1/2. An initial point whose forces are far above the optimum's (Han's phase I
+// lets them grow inside its trust region; the centre ray can overshoot) otherwise costs Newton's
+// damped phase about one unit of Phi per step, hundreds of steps where Phi is in the
+// thousands; along the path every step is in Newton's fast region. Each step is a Newton step
+// of the block-diagonal problem through the 6x6 Schur complement: O(k). The iterate stays
+// strictly admissible and on G x = w. Returns the Newton steps taken.
+int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
+  if (!w.inequalities.empty()) return 0;  // the interior point method keeps its own barrier
+  double linear = 0.0;
+  for (const ContactBlock& block : f.blocks()) {
+    linear += block.linear_cost.head(block.force_dim).dot(w.x.segment(block.x_offset, block.force_dim));
+  }
+  if (!(linear > 0.0)) return 0;
+  double t = f.weighted_dim() / linear;
+  if (!(t < 0.5)) return 0;  // close enough to central for the algorithm itself
+  t = std::max(t, 1e-12);
+  Eigen::VectorXd& delta = w.x_scratch;
+  LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
+  int steps = 0;
+  while (t < 1.0 && steps < budget) {
+    for (int inner = 0; inner < 20 && steps < budget; ++inner) {
+      if (!evaluate_all(f, w, w.x, true)) return steps;
+      for (const ContactBlock& block : f.blocks()) {  // the gradient of t Tr(C P) - log det P
+        w.gradient.segment(block.x_offset, block.force_dim) +=
+            (t - 1.0) * block.linear_cost.head(block.force_dim);
+      }
+      if (!compute_newton_direction(f, w)) return steps;
+      if (w.decrement < 0.5) break;
+      delta = -w.newton_dir;
+      project_onto_null_space(f, delta);
+      compute_step_eigenvalues(f, w, delta);
+      line.slope0 = w.gradient.dot(delta);
+      double alpha = line.minimize(std::numeric_limits<double>::infinity());
+      bool accepted = false;
+      for (int halving = 0; halving < 30 && !accepted && alpha > 0.0; ++halving) {
+        w.x_trial = w.x + alpha * delta;
+        project_onto_constraints(f, w.x_trial);
+        accepted = evaluate_all(f, w, w.x_trial, false);
+        if (!accepted) alpha *= 0.5;
+      }
+      if (!accepted) return steps;
+      std::swap(w.x, w.x_trial);
+      ++steps;
+    }
+    t *= 10.0;
+  }
+  return steps;
+}
+
+}  // namespace
+
+namespace {
+InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSettings& s, Workspace::Data& w);
 }  // namespace
 
 InitialPointOutcome find_initial_point(const Formulation& f, const SolverSettings& s,
                                        Workspace::Data& w) {
+  InitialPointOutcome outcome = find_admissible_point(f, s, w);
+  if (outcome.found && s.initial_point == InitialPointMethod::Auto) {
+    outcome.iterations += follow_cost_path(f, w, std::max(0, s.max_initial_iterations));
+    // The path's last iterate: admissible by construction, checked as every initial point is.
+    outcome.found = evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
+  }
+  return outcome;
+}
+
+namespace {
+
+InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSettings& s,
+                                          Workspace::Data& w) {
   InitialPointOutcome outcome;
   int iterations = 0;
   if (s.initial_point == InitialPointMethod::CentreRay || s.initial_point == InitialPointMethod::Auto) {
@@ -428,5 +497,7 @@ InitialPointOutcome find_initial_point(const Formulation& f, const SolverSetting
   outcome.iterations = iterations + han_iterations;
   return outcome;
 }
+
+}  // namespace
 
 }  // namespace handrig::gfo

@@ -132,8 +132,7 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
       // The centre is optimal only if the dual point built from it proves it (with the
       // inequalities' multipliers 1 / (t slack)); a centre that stopped moving unproven twice is
       // stuck at the numerical floor.
-      result.duality_gap = duality_gap(f, w, t);
-      if (gap_certifies(s, result.duality_gap, w.phi)) {
+      if (certify(f, s, w, t, result.duality_gap)) {
         result.status = SolveStatus::Optimal;
         result.iterations = outer + 1;
         return result;

@@ -266,6 +266,10 @@ Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::V
 //   Phi(x) - Phi* <= Phi(x) - D(S) = sum_b w_b sum (mu - 1 - log mu) + beta.(G~ x - w~) + lambda.slack,
 // mu the eigenvalues of P^1/2 S P^1/2: a bound that needs no trust in how x was found, and that
 // is dimensionless and so blind to the scale of the forces (Boyd and Vandenberghe, Sec. 11.7).
+// The term beta.(G~ x - w~) is left out: it is the rounding of G x = w, of the order of the
+// machine epsilon times the forces, and would put a floor under the gap that grows with them.
+// What is certified is that x is optimal for the wrench G x, which certify() requires to be
+// within 1e-10 (relative) of w.
 double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   if (!w.inequalities.empty()) {
@@ -349,14 +353,16 @@ double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
     if (!feasible) return kInfinity;
     ++index;
   }
-  gap += std::abs(w.multipliers.dot(primal_residual(f, w.x)));
   if (!w.inequalities.empty()) gap += w.ineq_count() / barrier_t;  // sum lambda_r slack_r
   return std::isfinite(gap) ? gap : kInfinity;
 }
 
-bool gap_certifies(const SolverSettings& s, double gap, double phi) {
+bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double barrier_t,
+             double& gap) {
+  gap = duality_gap(f, w, barrier_t);
   const double tolerance = s.stopping == StoppingRule::Paper ? s.paper_gap_tolerance : s.gap_tolerance;
-  return gap <= tolerance * std::max(1.0, std::abs(phi));
+  const double scale = std::max(f.wrench().lpNorm<Eigen::Infinity>(), w.x.lpNorm<Eigen::Infinity>());
+  return gap <= tolerance && residual_norm(f, w.x) <= 1e-10 * std::max(1.0, scale);
 }
 
 namespace {
@@ -413,14 +419,6 @@ void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
 
 namespace {
 
-double linear_slope(const Formulation& f, const Eigen::VectorXd& delta) {
-  double c = 0.0;
-  for (const ContactBlock& block : f.blocks()) {
-    c += block.linear_cost.head(block.force_dim).dot(delta.segment(block.x_offset, block.force_dim));
-  }
-  return c;
-}
-
 // Tr(D^2) of D = A delta in the weighted trace inner product: delta^T M delta per block.
 double matrix_norm2(const Formulation& f, const Eigen::VectorXd& delta) {
   double sum = 0.0;
@@ -460,13 +458,13 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
   };
   // `optimal` only with a proof: a small d2 is the stopping test, the duality gap the verdict.
   auto certified = [&]() {
-    result.duality_gap = duality_gap(f, w, 0.0);
-    return gap_certifies(s, result.duality_gap, w.phi);
+    return certify(f, s, w, 0.0, result.duality_gap);
   };
   if (!compute_newton_direction(f, w)) return fail(SolveReason::SingularSystem, 0);
   Eigen::VectorXd& delta = w.x_scratch;
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
   int uncertified = 0;
+  int stalled = 0;
   for (int k = 0; k < s.max_iterations; ++k) {
     // Under either rule a solve that has converged tightly is done, once certified. A small d2
     // that the dual point does not confirm is rounding in d2 itself: one more step, then give up.
@@ -487,7 +485,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     }
     project_onto_null_space(f, delta);
     compute_step_eigenvalues(f, w, delta);
-    line.slope_linear = linear_slope(f, delta);
+    line.slope0 = w.gradient.dot(delta);
     if (s.algorithm == Algorithm::DikinEuclidean || s.algorithm == Algorithm::DikinRiemannian) {
       // Normalize so that alpha in [0, 1] keeps P > 0 (Lemmas 1 and 2), then search exactly.
       double norm = 0.0;
@@ -508,7 +506,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
       }
       delta /= norm;
       w.eig_values /= norm;
-      line.slope_linear /= norm;
+      line.slope0 /= norm;
       alpha = line.minimize(1.0);
     } else if (s.algorithm == Algorithm::NewtonEstimated) {
       alpha = estimated_step(w.decrement);
@@ -538,6 +536,16 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
         w.push_step_recursion({k, inner, alpha, d2 > 0.0 ? -d1 / std::sqrt(d2) : std::nan("")});
       }
     }
+    if (!(alpha > 0.0)) {
+      // No descent along the direction: the slope is at the rounding floor. The dual point says
+      // whether this is the optimum.
+      if (certified()) {
+        result.status = SolveStatus::Optimal;
+        result.iterations = k;
+        return result;
+      }
+      return fail(SolveReason::NotCertified, k);
+    }
     const double phi_before = w.phi;
     const double d2_before = w.decrement;
     bool accepted = false;
@@ -556,6 +564,19 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     std::swap(w.x, w.x_trial);
     const double delta_p2 = alpha * alpha * matrix_norm2(f, delta);
     w.push_history({phi_before, alpha, delta_p2, d2_before});
+    // Neither Phi nor d2 falls any more (Theorem 3 says Phi must, in exact arithmetic): with
+    // large forces d2 has a rounding floor above the tight tolerance, and there the certificate
+    // decides. (Phi alone stalls in its last digit while a linearly converging method still
+    // gains in d2.)
+    stalled = (w.phi < phi_before || w.decrement < d2_before) ? 0 : stalled + 1;
+    if (stalled >= 2) {
+      if (certified()) {
+        result.status = SolveStatus::Optimal;
+        result.iterations = k + 1;
+        return result;
+      }
+      return fail(SolveReason::NotCertified, k + 1);
+    }
     if (s.stopping == StoppingRule::Paper && delta_p2 < 1.0 && certified()) {
       result.status = SolveStatus::Optimal;
       result.iterations = k + 1;

@@ -210,12 +210,17 @@ double lowest_eigen(const ContactBlock& block, const double* x, double* vector) 
 }
 
 /// The one-dimensional function phi(alpha) - phi(0) = alpha c - sum w log(1 + alpha nu) along
-/// a direction with generalized eigenvalues nu: exact, cheap line searches (Section IV).
+/// a direction with generalized eigenvalues nu: exact, cheap line searches (Section IV). It is
+/// written around its slope at 0, phi'(0) = c - sum w nu, given accurately by the caller (the
+/// gradient times the direction): with large forces c and sum w nu are both large and their
+/// difference, formed from eigenvalues, would lose every digit of the slope.
+///   phi(alpha) - phi(0) = alpha phi'(0) + sum w (alpha nu - log(1 + alpha nu)),
+///   phi'(alpha) = phi'(0) + sum w alpha nu^2 / (1 + alpha nu).
 struct LineFunction {
   const Eigen::VectorXd* nu{nullptr};
   const Eigen::VectorXd* weights{nullptr};
   int count{0};
-  double slope_linear{0.0};  // c = <C, D>
+  double slope0{0.0};  // phi'(0)
 
   double max_step() const {
     double most_negative = 0.0;
@@ -223,13 +228,19 @@ struct LineFunction {
     return most_negative < 0.0 ? -1.0 / most_negative : std::numeric_limits<double>::infinity();
   }
   double value(double alpha) const {
-    double v = alpha * slope_linear;
-    for (int e = 0; e < count; ++e) v -= (*weights)(e) * std::log1p(alpha * (*nu)(e));
+    double v = alpha * slope0;
+    for (int e = 0; e < count; ++e) {
+      const double z = alpha * (*nu)(e);
+      v += (*weights)(e) * (z - std::log1p(z));
+    }
     return v;
   }
   double first(double alpha) const {
-    double v = slope_linear;
-    for (int e = 0; e < count; ++e) v -= (*weights)(e) * (*nu)(e) / (1.0 + alpha * (*nu)(e));
+    double v = slope0;
+    for (int e = 0; e < count; ++e) {
+      const double n = (*nu)(e);
+      v += (*weights)(e) * alpha * n * n / (1.0 + alpha * n);
+    }
     return v;
   }
   double second(double alpha) const {
@@ -271,12 +282,14 @@ bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
                               const Eigen::Matrix<double, 6, 1>* primal_residual = nullptr);
 /// G~ x - w~ in the orthonormalized rows (zero beyond the rank).
 Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::VectorXd& x);
-/// A certified bound on Phi(w.x) - Phi* from the dual point built from w.multipliers (and, with
+/// A certified bound on Phi(w.x) - Phi* (for the wrench G x) from the dual point built from w.multipliers (and, with
 /// extra inequalities, their multipliers 1 / (t slack) at barrier weight t): +infinity when that
 /// point is not dual feasible. Needs w.x evaluated and compute_newton_direction done there.
 double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t);
-/// Whether `gap` certifies the objective phi under the settings' rule.
-bool gap_certifies(const SolverSettings& s, double gap, double phi);
+/// Whether w.x is certified optimal under the settings' rule: its duality gap (into `gap`) within
+/// the tolerance, and G x = w to 1e-10 relative.
+bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double barrier_t,
+             double& gap);
 void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
                               const Eigen::VectorXd& delta);
 void compute_reduced_basis(const Formulation& f, Workspace::Data& w);

@@ -4,11 +4,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 namespace {
 
@@ -34,6 +36,7 @@ struct SolveOptions {
   std::string dikin_norm{"g"};
   bool history{false};
   int max_iterations{0};
+  int repeat{1};
 };
 
 int run_solve(const SolveOptions& options) {
@@ -91,12 +94,31 @@ int run_solve(const SolveOptions& options) {
   }
   gfo::Workspace workspace(formulation, settings.record_history ? settings.max_iterations + 1 : 0,
                            static_cast<int>(problem.limits.size()));
+  // The first solve of a process pays for cold caches and page faults; --repeat N adds the
+  // median and p99 of N further in-process cold solves, the figure a controller would see.
   const auto start = std::chrono::steady_clock::now();
   const gfo::SolveResult result = gfo::solve(formulation, settings, workspace, problem.limits);
   const auto stop = std::chrono::steady_clock::now();
   const double micros = std::chrono::duration<double, std::micro>(stop - start).count();
-  std::cout << gfo_json::result_to_json(problem, formulation, workspace, result, micros, options.history).dump(2)
-            << "\n";
+  nlohmann::json out = gfo_json::result_to_json(problem, formulation, workspace, result, micros, options.history);
+  if (options.repeat > 1) {
+    std::vector<double> samples;
+    samples.reserve(static_cast<std::size_t>(options.repeat));
+    gfo::Workspace timing_workspace(formulation, 0, static_cast<int>(problem.limits.size()));
+    gfo::SolverSettings timed = settings;
+    timed.record_history = false;
+    for (int k = 0; k < options.repeat; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      (void)gfo::solve(formulation, timed, timing_workspace, problem.limits);
+      samples.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(samples.begin(), samples.end());
+    const auto at = [&](double p) {
+      return samples[std::min(samples.size() - 1, static_cast<std::size_t>(p * static_cast<double>(samples.size())))];
+    };
+    out["repeated_solves"] = {{"count", options.repeat}, {"median_us", at(0.5)}, {"p99_us", at(0.99)}};
+  }
+  std::cout << out.dump(2) << "\n";
   // A verdict other than optimal or infeasible says on stderr, too, what went wrong.
   if (result.status == gfo::SolveStatus::NumericalFailure || result.status == gfo::SolveStatus::MaxIterations) {
     std::cerr << "gfo: " << gfo::to_string(result.status) << ": " << gfo::describe(result.reason) << "\n";
@@ -125,6 +147,9 @@ int main(int argc, char** argv) {
   solve->add_option("--dikin-norm", solve_options.dikin_norm, "Dikin step normalization (Remark 1)")
       ->check(CLI::IsMember({"g", "spectral"}));
   solve->add_flag("--history", solve_options.history, "include the per-iteration history");
+  solve->add_option("--repeat", solve_options.repeat,
+                    "also time N further cold solves in this process (median and p99 in repeated_solves)")
+      ->check(CLI::Range(1, 1000000));
   solve->add_option("--max-iterations", solve_options.max_iterations, "iteration limit (default 200; 5000 for dikin-euclidean)")
       ->check(CLI::PositiveNumber);
 

@@ -80,9 +80,11 @@ struct SolverSettings {
   StoppingRule stopping{StoppingRule::Tight};
   /// Tight rule: stop when d2 < tolerance.
   double tolerance{1e-10};
-  /// No answer is `optimal` unless a dual point proves it: Phi(x) - Phi* <= duality gap, and the
-  /// gap must be below gap_tolerance * max(1, |Phi(x)|). Under the paper's loose rule the bound
-  /// is paper_gap_tolerance instead (its answers are a few digits from the optimum by design).
+  /// No answer is `optimal` unless a dual point proves it: Phi(x) - Phi* <= duality gap <=
+  /// gap_tolerance. The gap is dimensionless (Phi(x) - Phi* ~ |P*^-1/2 (P - P*) P*^-1/2|^2 / 2),
+  /// so one absolute bound serves every force scale: 1e-9 puts P within 5e-5 of P* in its own
+  /// metric. It is also the verdict where d2 stalls at its rounding floor above `tolerance`
+  /// (large forces). Under the paper's loose rule the bound is paper_gap_tolerance.
   double gap_tolerance{1e-9};
   double paper_gap_tolerance{1e-2};
   int max_iterations{200};
