@@ -185,6 +185,120 @@ json problem_json(const std::vector<gfo::Contact>& contacts, const gfo::Wrench& 
   return p;
 }
 
+// The grasps a controller meets when contacts move: k contacts anywhere on a sphere of 30 to
+// 100 mm (inward normals tilted up to 0.2 rad), mu 0.3-1.0, point, soft (mu_t 5-20 mm) or mixed
+// by grasp, a force of 1-50 N in a random direction and a torque up to half the force times the
+// radius. Kept when the interior-point or the dual method certifies an optimum (so the grasp has
+// one, whatever the algorithm under test does with it).
+std::vector<gfo::Contact> random_user_grasp(int k, int index, gfo::Wrench& wrench, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto direction = [&] { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized(); };
+  for (;;) {
+    const double radius = 0.03 + 0.07 * unit(rng);
+    std::vector<gfo::Contact> contacts;
+    for (int i = 0; i < k; ++i) {
+      gfo::Contact c;
+      const Eigen::Vector3d d = direction();
+      c.position_m = radius * d;
+      const Eigen::Vector3d tilt = direction().cross(d);
+      c.normal = Eigen::AngleAxisd(0.2 * unit(rng), tilt.normalized()) * (-d);
+      const int mix = index % 3;
+      c.model = (mix == 1 || (mix == 2 && i % 2 == 1)) ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+      c.mu = 0.3 + 0.7 * unit(rng);
+      c.mu_torsion_m = 0.005 + 0.015 * unit(rng);
+      contacts.push_back(c);
+    }
+    wrench.head<3>() = (1.0 + 49.0 * unit(rng)) * direction();
+    wrench.tail<3>() = 0.5 * radius * wrench.head<3>().norm() * unit(rng) * direction();
+    std::vector<gfo::ContactModel> models;
+    for (const gfo::Contact& c : contacts) models.push_back(c.model);
+    gfo::Formulation f(models, gfo::Representation::HHM);
+    if (!f.update(contacts, wrench)) continue;
+    gfo::Workspace ws(f);
+    for (const gfo::Algorithm judge : {gfo::Algorithm::InteriorPoint, gfo::Algorithm::DualNewton}) {
+      gfo::SolverSettings s;
+      s.algorithm = judge;
+      if (gfo::solve(f, s, ws).status == gfo::SolveStatus::Optimal) return contacts;
+    }
+  }
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+// Cold solves on random grasps: per grasp the median of `reps` repeated cold solves in this
+// process (the workspace made once); over the grasps p50 and p99 of those medians, the share
+// that ended optimal, and the mean iterations. With the default settings, also the initial point
+// alone (a solve with max_iterations = 0: the initial point and the first evaluation).
+json random_cold_table(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  json table = json::array();
+  for (const int k : {3, 5, 10, 20, 50, 100}) {
+    const int grasps = k <= 10 ? 200 : (k <= 20 ? 50 : 20);
+    const int reps = k <= 20 ? 10 : 3;
+    std::vector<std::vector<gfo::Contact>> sample;
+    std::vector<gfo::Wrench> wrenches;
+    for (int g = 0; g < grasps; ++g) {
+      gfo::Wrench w;
+      sample.push_back(random_user_grasp(k, g, w, rng));
+      wrenches.push_back(w);
+    }
+    json entry = {{"contacts", k}, {"grasps", grasps}, {"repeats_per_grasp", reps}};
+    auto time_cold = [&](const gfo::SolverSettings& s, std::vector<double>& medians, int& optimal, double& iterations,
+                         double& initial_iterations) {
+      for (int g = 0; g < grasps; ++g) {
+        std::vector<gfo::ContactModel> models;
+        for (const gfo::Contact& c : sample[static_cast<std::size_t>(g)]) models.push_back(c.model);
+        gfo::Formulation f(models, gfo::Representation::HHM);
+        (void)f.update(sample[static_cast<std::size_t>(g)], wrenches[static_cast<std::size_t>(g)]);
+        gfo::Workspace ws(f);
+        std::vector<double> times;
+        gfo::SolveResult r;
+        for (int rep = 0; rep < reps; ++rep) {
+          const auto start = Clock::now();
+          r = gfo::solve(f, s, ws);
+          times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+        }
+        medians.push_back(percentile(times, 0.5));
+        optimal += r.status == gfo::SolveStatus::Optimal ? 1 : 0;
+        iterations += r.iterations;
+        initial_iterations += r.initial_point_iterations;
+      }
+      iterations /= grasps;
+      initial_iterations /= grasps;
+    };
+    for (const gfo::Algorithm algorithm : gfo::kAllAlgorithms) {
+      const gfo::SolverSettings s = settings_for(algorithm, gfo::StoppingRule::Tight);
+      std::vector<double> medians;
+      int optimal = 0;
+      double iterations = 0.0, initial_iterations = 0.0;
+      time_cold(s, medians, optimal, iterations, initial_iterations);
+      entry[std::string(gfo::to_string(algorithm))] = {
+          {"p50_us", percentile(medians, 0.5)}, {"p99_us", percentile(medians, 0.99)},
+          {"optimal_share", static_cast<double>(optimal) / grasps}, {"mean_iterations", iterations},
+          {"mean_initial_iterations", initial_iterations}};
+    }
+    for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::Auto, gfo::InitialPointMethod::Han}) {
+      gfo::SolverSettings s;
+      s.initial_point = method;
+      s.max_iterations = 0;
+      std::vector<double> medians;
+      int optimal = 0;
+      double iterations = 0.0, initial_iterations = 0.0;
+      time_cold(s, medians, optimal, iterations, initial_iterations);
+      entry["initial_point_" + std::string(gfo::to_string(method))] = {
+          {"p50_us", percentile(medians, 0.5)}, {"p99_us", percentile(medians, 0.99)},
+          {"mean_iterations", initial_iterations}};
+    }
+    table.push_back(entry);
+  }
+  return table;
+}
+
 std::string cpu_model() {
   std::ifstream cpuinfo("/proc/cpuinfo");
   std::string line;
@@ -272,6 +386,7 @@ int run_bench(const BenchOptions& options) {
     scaling.push_back(entry);
   }
   out["scaling"] = scaling;
+  out["random_cold"] = random_cold_table(options.seed);
   out["problems"] = problems;
   if (options.compare_cvxopt) out["cvxopt"] = run_cvxopt(options, {{"problems", problems}});
 
@@ -336,6 +451,25 @@ int run_bench(const BenchOptions& options) {
     for (const gfo::Algorithm a : gfo::kAllAlgorithms) {
       const json& v = e[std::string(gfo::to_string(a))];
       std::printf(" %10.2f / %9.2f", v["cold"]["median_us"].get<double>(), v["warm"]["median_us"].get<double>());
+    }
+    std::printf("\n");
+  }
+  std::printf("\nCold solves on random grasps (random_user_grasp, seed %llu; HHM, tight, default initial point):\n"
+              "p50 / p99 over the grasps of each grasp's median in-process cold solve [us], share optimal, mean iterations\n",
+              static_cast<unsigned long long>(options.seed));
+  std::printf("%-4s %-7s", "k", "grasps");
+  for (const gfo::Algorithm a : gfo::kAllAlgorithms) std::printf(" %27s", std::string(gfo::to_string(a)).c_str());
+  std::printf(" %20s %20s\n", "init auto (iter)", "init han (iter)");
+  for (const json& e : out["random_cold"]) {
+    std::printf("%-4d %-7d", e["contacts"].get<int>(), e["grasps"].get<int>());
+    for (const gfo::Algorithm a : gfo::kAllAlgorithms) {
+      const json& v = e[std::string(gfo::to_string(a))];
+      std::printf(" %7.1f / %7.1f %3.0f%% %4.0f", v["p50_us"].get<double>(), v["p99_us"].get<double>(),
+                  100.0 * v["optimal_share"].get<double>(), v["mean_iterations"].get<double>());
+    }
+    for (const char* m : {"initial_point_auto", "initial_point_han"}) {
+      const json& v = e[m];
+      std::printf(" %12.1f (%5.1f)", v["p50_us"].get<double>(), v["mean_iterations"].get<double>());
     }
     std::printf("\n");
   }

@@ -67,6 +67,11 @@ bad unknown-top-key 'wrenchh: unknown key' "{\"contacts\": [$contact], \"wrench\
 bad duplicate-key 'mu: duplicate key' '{"contacts": [{"position": [0.1,0,0], "normal": [-1,0,0], "model": "pcwf", "mu": 0.5, "mu": 0.9}], "wrench": [0,0,0,0,0,0]}'
 bad too-many-contacts 'contacts: 501 contacts: more than 500 contacts' "{\"contacts\": [$(for i in $(seq 501); do printf '%s,' "$contact"; done | sed 's/,$//')], \"wrench\": [0,0,0,0,0,0]}"
 bad wrench-too-large 'wrench: wrench component beyond 1e9' "{\"contacts\": [$contact], \"wrench\": [0,0,2e9,0,0,0]}"
+# --repeat N: N more in-process cold solves, their median and p99 beside the first solve's time.
+expect repeat 0 "" -- solve "$problems/paper.json" --repeat 5
+grep -q '"count": 5' "$scratch/out" && grep -q '"first_solve_time_us"' "$scratch/out" ||
+  { echo "FAIL repeat: no repeated_solves.count 5 or first_solve_time_us"; failures=$((failures + 1)); }
+expect repeat-zero 1 "" -- solve "$problems/paper.json" --repeat 0
 # A solve that cannot certify its answer says so, with the reason on stderr (exit 4).
 expect numerical-failure 4 "gfo: numerical_failure: " -- solve "$repro/newton-recursive-false-optimal-163x.json" --algorithm newton-recursive
 grep -q '"reason": ' "$scratch/out" || { echo "FAIL numerical-failure: no reason in the JSON"; failures=$((failures + 1)); }
