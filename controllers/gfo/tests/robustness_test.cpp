@@ -230,10 +230,6 @@ TEST(RandomProblems, EveryOptimalAnswerIsVerifiedAndNoneIsFalse) {
     for (const gfo::Representation rep : {gfo::Representation::HHM, gfo::Representation::BHM}) {
       const auto answers = check_all(p, rep, "trial " + std::to_string(trial) + " " + std::string(gfo::to_string(rep)));
       ++problems;
-      if (std::getenv("DUMP") && answers[3].result.status != gfo::SolveStatus::Optimal && answers[3].result.status != gfo::SolveStatus::Infeasible) {
-        nlohmann::json j; for (const auto& c : p.contacts) { nlohmann::json jc = {{"position", {c.position_m.x(), c.position_m.y(), c.position_m.z()}}, {"normal", {c.normal.x(), c.normal.y(), c.normal.z()}}, {"model", c.model == gfo::ContactModel::PointWithFriction ? "pcwf" : "soft"}, {"mu", c.mu}}; if (c.model != gfo::ContactModel::PointWithFriction) jc["mu_t"] = c.mu_torsion_m; j["contacts"].push_back(jc);} j["wrench"] = std::vector<double>(p.wrench.data(), p.wrench.data()+6);
-        std::ofstream("/tmp/dump/t" + std::to_string(trial) + "-" + std::string(gfo::to_string(rep)) + ".json") << j.dump();
-        std::cerr << "trial " << trial << " " << gfo::to_string(rep) << " nr " << gfo::to_string(answers[3].result.status) << " it " << answers[3].result.iterations << " init " << (answers[3].result.initial_point_method ? gfo::to_string(*answers[3].result.initial_point_method) : "-") << " |w| " << p.wrench.norm() << " k " << p.contacts.size() << " ip " << gfo::to_string(answers[4].result.status) << " dual " << gfo::to_string(answers[5].result.status) << "\n"; }
       for (std::size_t i = 0; i < answers.size(); ++i) {
         ++statuses[std::string(gfo::to_string(gfo::kAllAlgorithms[i])) + ":" +
                    std::string(gfo::to_string(answers[i].result.status))];
