@@ -65,6 +65,10 @@ TEST(ControlConfig, Errors_NameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of("experiment: a\nkind: manipulation\nbogus: 1\n").find("bogus"), std::string::npos);
   EXPECT_EQ(error_of("experiment: a\nkind: manipulation\n"), "");  // every key has a default
+  // A repeated key is an error, not "the first one wins" (yaml-cpp keeps both entries).
+  EXPECT_NE(error_of("experiment: a\nkind: manipulation\nexperiment: b\n").find("experiment (line 3): duplicate key"),
+            std::string::npos)
+      << error_of("experiment: a\nkind: manipulation\nexperiment: b\n");
 }
 
 }  // namespace

@@ -69,6 +69,8 @@ TEST(EmulateConfig, Errors_NameTheKeyThatIsWrong) {
   EXPECT_EQ(error_of("faults: {schedule: [{device: ft1, kind: drop, colour: red}]}").rfind(
                 "test.yaml: faults.schedule[0].colour: unknown key", 0),
             0U);
+  EXPECT_EQ(error_of("object: {radius_m: 0.05, radius_m: 0.06}"),
+            "test.yaml: object.radius_m: duplicate key (each key may appear once)");
   EXPECT_EQ(error_of("nodes: {tactile_period_cycles: 3}"),
             "test.yaml: nodes.tactile_period_cycles: must be at least 5 (a scan's frames)");
   EXPECT_EQ(error_of("grasp: {joint_positions_rad: [[0, 0, 0, 0, 0, 0], [0, 0], [0, 0, 0, 0, 0, 0]]}"),

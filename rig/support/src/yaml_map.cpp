@@ -1,6 +1,8 @@
 #include "handrig/rig/yaml_map.hpp"
 
+#include <algorithm>
 #include <sstream>
+#include <vector>
 #include <stdexcept>
 
 namespace handrig::rig {
@@ -21,8 +23,14 @@ std::string yaml_text(const YAML::Node& node) {
 YamlMap::YamlMap(const YAML::Node& node, std::string where, std::initializer_list<const char*> keys)
     : node_{node}, where_{std::move(where)} {
   if (!node_.IsMap()) yaml_fail(where_.empty() ? "the document" : where_, "expected a mapping");
+  std::vector<std::string> seen;
   for (const auto& item : node_) {
     const std::string key = item.first.as<std::string>();
+    // yaml-cpp keeps both entries of a repeated key and lookups find the first.
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+      yaml_fail(yaml_join(where_, key), "duplicate key (each key may appear once)");
+    }
+    seen.push_back(key);
     bool known = false;
     for (const char* k : keys) known = known || key == k;
     if (!known) {

@@ -22,11 +22,14 @@ void YamlReader::fail(const YAML::Node& node, const std::string& key, const std:
 
 void YamlReader::only_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& allowed) const {
   mapping(map, key.empty() ? "(top level)" : key);
+  std::set<std::string> seen;
   for (const auto& entry : map) {
     const std::string name = entry.first.as<std::string>();
-    if (!allowed.contains(name))
-      fail(entry.first, key.empty() || key == "(top level)" ? name : key + "." + name,
-           "unknown key (allowed: " + listed(allowed) + ")");
+    const std::string path = key.empty() || key == "(top level)" ? name : key + "." + name;
+    if (!allowed.contains(name)) fail(entry.first, path, "unknown key (allowed: " + listed(allowed) + ")");
+    // yaml-cpp keeps both entries of a repeated key and operator[] finds the first: the second
+    // would be ignored without a word.
+    if (!seen.insert(name).second) fail(entry.first, path, "duplicate key (each key may appear once)");
   }
 }
 
