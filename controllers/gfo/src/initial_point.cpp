@@ -410,6 +410,8 @@ int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
   if (!(linear > 0.0)) return 0;
   double t = f.weighted_dim() / linear;
   if (!(t < 0.5)) return 0;  // close enough to central for the algorithm itself
+  // Already in Newton's quadratic region of the problem itself (the centre ray often is).
+  if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w) || w.decrement < 0.5) return 0;
   t = std::max(t, 1e-12);
   Eigen::VectorXd& delta = w.x_scratch;
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
