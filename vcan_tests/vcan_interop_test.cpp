@@ -82,7 +82,8 @@ TEST_F(Interop, CandumpLogs_SameLinesAsOurRecorder) {
     ::execvp(args[0], args.data());
     ::_exit(127);
   }
-  ASSERT_TRUE(wait_for_receivers(iface_, baseline + 1));
+  ASSERT_TRUE(wait_for_receivers(iface_, baseline, dump_stdout));
+  ASSERT_TRUE(wait_for_receivers(iface_, baseline + 1, dump_file));
 
   SocketCanChannel sender{iface_, SocketCanOptions{.fd = true}};
   SocketCanChannel recording{iface_, SocketCanOptions{.fd = true}};

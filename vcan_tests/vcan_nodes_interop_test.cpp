@@ -95,6 +95,18 @@ TEST_F(NodesInterop, CanplayerReplaysARecordedSession_IntoTheProxies) {
   const std::size_t lines = record_session(log_path, iface);
   ASSERT_GT(lines, 100U);
 
+  // The proxies judge heartbeats and freshness by the time they are given. That is the log's
+  // own time (canplayer sends the frames of one interface in the log's order, so the i-th frame
+  // received is the log's i-th line), not the receive time: User-Mode Linux stretches a replay's
+  // wall-clock gaps past the heartbeat timeouts.
+  std::vector<std::chrono::microseconds> log_time;
+  for (const std::string& line : read_lines(log_path)) {
+    const can::CandumpParseResult parsed = can::parse_candump_line(line);
+    ASSERT_TRUE(parsed.ok) << parsed.error;
+    log_time.emplace_back(parsed.record.timestamp_ns / 1000);
+  }
+  ASSERT_EQ(log_time.size(), lines);
+
   SocketCanChannel channel{iface, {.fd = true}};
   ControllerSide controller;  // listen-only: it never begins a cycle, the log's SYNCs do
   const pid_t player = spawn({"canplayer", "-I", log_path});
@@ -105,8 +117,8 @@ TEST_F(NodesInterop, CanplayerReplaysARecordedSession_IntoTheProxies) {
   while (received < lines) {
     ASSERT_FALSE(channel.receive(r, kGuard)) << "only " << received << " of " << lines << " frames replayed";
     if (r.kind != can::Received::Kind::frame) continue;
+    last = log_time[received];
     ++received;
-    last = std::chrono::microseconds{r.timestamp_ns / 1000};
     controller.master->dispatch(r.frame, last);
   }
   controller.master->poll(last);
@@ -153,7 +165,7 @@ TEST_F(NodesInterop, PythonCan_BringsAJointNodeUpAndReadsItsTpdos) {
   const int baseline = registered_receivers(iface);
   const pid_t python = spawn({"/usr/bin/python3", HANDRIG_PYTHON_CAN_NODE_BRINGUP_PY, iface, "0x10"}, out_path);
   ASSERT_GT(python, 0);
-  ASSERT_TRUE(wait_for_receivers(iface, baseline));
+  ASSERT_TRUE(wait_for_receivers(iface, baseline, python));
   node.poll(steady_now(), channel);  // boot-up message, now that python listens
   can::Received r{};
   while (node.nmt_state() != canopen::NmtState::stopped) {

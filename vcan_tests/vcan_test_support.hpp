@@ -96,13 +96,17 @@ using can::registered_receivers;
 
 /// Waits until `iface` has more than `baseline` receivers, i.e. a process we started has bound its
 /// socket and will see the frames we send from now on. Yields between looks: /proc has no poll.
-inline ::testing::AssertionResult wait_for_receivers(const std::string& iface, int baseline) {
-  const auto deadline = std::chrono::steady_clock::now() + kGuard;
+/// Waits until a new receiver shows on `iface`, the readiness signal of child `pid`, for as long
+/// as that child lives: a Python interpreter importing python-can under User-Mode Linux on a busy
+/// machine may take far longer than any wall-clock guard that would be fair on a fast one. Fails
+/// at once when the child has exited without listening (it is left to be reaped by the caller).
+inline ::testing::AssertionResult wait_for_receivers(const std::string& iface, int baseline, pid_t pid) {
   while (registered_receivers(iface) <= baseline) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      return ::testing::AssertionFailure() << "no new CAN receiver appeared on " << iface;
+    siginfo_t info{};
+    if (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) {
+      return ::testing::AssertionFailure() << "process " << pid << " exited before it listened on " << iface;
     }
-    std::this_thread::yield();
+    std::this_thread::sleep_for(std::chrono::milliseconds{1});  // a poll for readiness, not pacing
   }
   return ::testing::AssertionSuccess();
 }
