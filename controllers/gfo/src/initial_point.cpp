@@ -494,7 +494,7 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
   int han_iterations = 0;
   bool certified = false;
   outcome.method = InitialPointMethod::Han;
-  outcome.found = han_method(f, w, std::max(200, s.max_initial_iterations), han_iterations, certified);
+  outcome.found = han_method(f, w, s.max_initial_iterations, han_iterations, certified);
   outcome.certified_infeasible = certified;
   outcome.iterations = iterations + han_iterations;
   return outcome;

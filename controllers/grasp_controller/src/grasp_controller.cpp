@@ -40,6 +40,13 @@ bool usable_force(const FingerReadings& r) noexcept {
 
 }  // namespace
 
+gfo::SolverSettings cycle_solver_settings() {
+  gfo::SolverSettings s;
+  s.max_iterations = 30;
+  s.max_initial_iterations = 30;
+  return s;
+}
+
 manip::ManipulationConfig default_manipulation_config() {
   manip::ManipulationConfig config{};
   config.command_mode = manip::CommandMode::Position;
@@ -178,11 +185,14 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     solve_forces(record_.decision, record_.decision.trajectory_time_s);
     admissible = record_.solve_status == gfo::SolveStatus::Optimal;
     if (!admissible) ++counters_.inadmissible_solves;
+    if (record_.solve_status == gfo::SolveStatus::MaxIterations) ++counters_.budget_exhausted_solves;
   }
   SupervisorInputs sup{};
   sup.time_s = in.time_s;
   for (std::size_t i{0}; i < kFingers; ++i) sup.fingers[i] = in.fingers[i].health;
-  sup.optimizer_admissible = admissible;
+  sup.optimizer = admissible ? OptimizerOutcome::admissible
+                  : record_.solve_status == gfo::SolveStatus::Infeasible ? OptimizerOutcome::infeasible
+                                                                         : OptimizerOutcome::unsolved;
   sup.release_requested = in.release_requested;
   const SupervisorDecision decision{supervisor_.step(sup)};
   record_.decision = decision;

@@ -16,8 +16,8 @@ Supervisor::Supervisor(const SupervisorConfig& config) : config_{config} {
   non_negative(config.motion_duration_s, "motion_duration_s");
   non_negative(config.release_s, "release_s");
   if (!std::isfinite(config.hold_s)) throw std::invalid_argument{"SupervisorConfig: hold_s must be finite"};
-  if (config.max_consecutive_infeasible <= 0)
-    throw std::invalid_argument{"SupervisorConfig: max_consecutive_infeasible must be > 0"};
+  if (config.max_consecutive_inadmissible <= 0)
+    throw std::invalid_argument{"SupervisorConfig: max_consecutive_inadmissible must be > 0"};
 }
 
 void Supervisor::enter(Phase next, double time_s) noexcept {
@@ -52,14 +52,17 @@ SupervisorDecision Supervisor::step(const SupervisorInputs& in) noexcept {
 
   bool hold_forces{phase_ == Phase::fault};
   if (grasp_exists) {
-    if (in.optimizer_admissible) {
-      counters_.consecutive_infeasible = 0;
+    if (in.optimizer == OptimizerOutcome::admissible) {
+      counters_.consecutive_inadmissible = 0;
     } else {
-      ++counters_.infeasible_cycles;
-      ++counters_.consecutive_infeasible;
+      const bool infeasible{in.optimizer == OptimizerOutcome::infeasible};
+      ++(infeasible ? counters_.infeasible_cycles : counters_.unsolved_cycles);
+      ++counters_.consecutive_inadmissible;
       hold_forces = true;
-      if (phase_ != Phase::fault && counters_.consecutive_infeasible >= config_.max_consecutive_infeasible) {
-        cause_ = FaultCause::optimizer_infeasible;
+      if (phase_ != Phase::fault && counters_.consecutive_inadmissible >= config_.max_consecutive_inadmissible) {
+        // The verdict of the cycle that tipped it: a grasp the optimizer proved infeasible is
+        // another matter than a budget that ran out on a heavy object.
+        cause_ = infeasible ? FaultCause::optimizer_infeasible : FaultCause::optimizer_unsolved;
         fault_finger_ = -1;
         enter(Phase::fault, in.time_s);
       }

@@ -23,7 +23,7 @@ SupervisorConfig short_run() {
   c.motion_duration_s = 0.2;
   c.hold_s = 0.05;
   c.release_s = 0.04;
-  c.max_consecutive_infeasible = 5;
+  c.max_consecutive_inadmissible = 5;
   return c;
 }
 
@@ -138,7 +138,7 @@ TEST(Supervisor, InfeasibleCycles_HoldForcesAndFaultOnlyAfterNConsecutive) {
   double t{0.0};
   ASSERT_GT(run_until(s, Phase::manipulating, t, 1.0), 0.0);
   SupervisorInputs in{healthy(0.06)};
-  in.optimizer_admissible = false;
+  in.optimizer = OptimizerOutcome::infeasible;
   for (int i{0}; i < 4; ++i) {
     in.time_s += kPeriod;
     const SupervisorDecision d{s.step(in)};
@@ -146,10 +146,10 @@ TEST(Supervisor, InfeasibleCycles_HoldForcesAndFaultOnlyAfterNConsecutive) {
     EXPECT_TRUE(d.hold_last_admissible_forces);
   }
   // One admissible cycle resets the run of infeasible ones.
-  in.optimizer_admissible = true;
+  in.optimizer = OptimizerOutcome::admissible;
   in.time_s += kPeriod;
   EXPECT_FALSE(s.step(in).hold_last_admissible_forces);
-  in.optimizer_admissible = false;
+  in.optimizer = OptimizerOutcome::infeasible;
   SupervisorDecision d{};
   for (int i{0}; i < 5; ++i) {
     in.time_s += kPeriod;
@@ -158,6 +158,27 @@ TEST(Supervisor, InfeasibleCycles_HoldForcesAndFaultOnlyAfterNConsecutive) {
   EXPECT_EQ(d.phase, Phase::fault);
   EXPECT_EQ(d.cause, FaultCause::optimizer_infeasible);
   EXPECT_EQ(s.counters().infeasible_cycles, 9U);
+}
+
+// A budget that runs out (or any unsolved verdict) is named as such, never as infeasibility:
+// the 1000 kg object ended "optimizer_infeasible" with infeasible_cycles at 0.
+TEST(Supervisor, UnsolvedCycles_FaultNamesThemAndCountsThemApart) {
+  Supervisor s{short_run()};  // N = 5
+  double t{0.0};
+  ASSERT_GT(run_until(s, Phase::manipulating, t, 1.0), 0.0);
+  SupervisorInputs in{healthy(0.06)};
+  in.optimizer = OptimizerOutcome::unsolved;
+  SupervisorDecision d{};
+  for (int i{0}; i < 5; ++i) {
+    in.time_s += kPeriod;
+    d = s.step(in);
+    EXPECT_TRUE(d.hold_last_admissible_forces);
+  }
+  EXPECT_EQ(d.phase, Phase::fault);
+  EXPECT_EQ(d.cause, FaultCause::optimizer_unsolved);
+  EXPECT_STREQ(to_string(d.cause), "optimizer_unsolved");
+  EXPECT_EQ(s.counters().unsolved_cycles, 5U);
+  EXPECT_EQ(s.counters().infeasible_cycles, 0U);
 }
 
 TEST(Supervisor, NegativeHold_HoldsUntilReleaseIsRequested) {
@@ -182,7 +203,7 @@ TEST(Supervisor, BadConfiguration_NamesTheField) {
     EXPECT_NE(std::string{e.what()}.find("grasp_settle_s"), std::string::npos);
   }
   c = SupervisorConfig{};
-  c.max_consecutive_infeasible = 0;
+  c.max_consecutive_inadmissible = 0;
   EXPECT_THROW(Supervisor{c}, std::invalid_argument);
 }
 

@@ -148,6 +148,8 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   const control::SupervisorCounters& sup = loop.controller().supervisor().counters();
   const control::ControllerCounters& ctl = loop.controller().counters();
   done["controller"] = {{"infeasible_cycles", sup.infeasible_cycles},
+                        {"unsolved_cycles", sup.unsolved_cycles},
+                        {"budget_exhausted_solves", ctl.budget_exhausted_solves},
                         {"unused_force_readings", ctl.unused_force_readings},
                         {"stale_joint_cycles", ctl.stale_joint_cycles},
                         {"velocity_clamps", ctl.velocity_clamps},

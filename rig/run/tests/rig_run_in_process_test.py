@@ -149,6 +149,30 @@ try:
                 .replace("motion_duration_s: 10.0", "motion_duration_s: 0.2"))
     r = rig("run", tolerant, "--in-process", "--out", os.path.join(tmp, "tolerant"))
 
+    # --- a 1000 kg ball: more than the fingers can hold ----------------------------------------
+    # The optimizer's work per cycle is bounded (30 + 30 iterations, cycle_solver_settings), and
+    # the fault names the verdict that caused it, counted under that verdict: the run
+    # ended "optimizer_infeasible" with infeasible_cycles at 0 after 4 s of 194-iteration solves.
+    heavy = os.path.join(tmp, "heavy.yaml")
+    with open(heavy, "w", encoding="utf-8") as f:
+        f.write(text.replace("mass_kg: 0.6}", "mass_kg: 1000}").replace("motion_duration_s: 10.0", "motion_duration_s: 1.0"))
+    heavy_out = os.path.join(tmp, "heavy")
+    rig("run", heavy, "--in-process", "--out", heavy_out)
+    made = os.listdir(heavy_out) if os.path.isdir(heavy_out) else []
+    check(len(made) == 1, f"heavy: run directories {made}")
+    if len(made) == 1:
+        hs = summary_of(os.path.join(heavy_out, made[0]))
+        cause = hs["end"].get("cause")
+        check(hs["status"] == "aborted" and hs["end"]["phase"] == "fault", f"heavy: {hs['status']} in {hs['end']['phase']}")
+        check(cause in ("optimizer_infeasible", "optimizer_unsolved"), f"heavy: cause {cause}")
+        # The weight alone (9810 N) exceeds what the grasp can take within 50 cycles of the start.
+        check(hs["end"].get("fault_at_s", 1e9) < 0.5, f"heavy: fault at {hs['end'].get('fault_at_s')} s")
+        counted = hs["controller"]["infeasible_cycles" if cause == "optimizer_infeasible" else "unsolved_cycles"]
+        check(counted >= 1, f"heavy: cause {cause} but its counter is {counted}: {hs['controller']}")
+        check(hs["gfo"]["infeasible_cycles"] == hs["controller"]["infeasible_cycles"],
+              f"heavy: gfo infeasible_cycles {hs['gfo']['infeasible_cycles']} vs controller {hs['controller']}")
+        check(hs["gfo"]["iterations"]["max"] <= 30, f"heavy: {hs['gfo']['iterations']['max']} iterations in one cycle")
+
     # --- paper-lift ------------------------------------------------------------------------
     lift = run_in_process("paper-lift", out)
     s = summary_of(lift)

@@ -90,7 +90,9 @@ struct SolverSettings {
   int max_iterations{200};
   DikinNorm dikin_norm{DikinNorm::Riemannian};
   InitialPointMethod initial_point{InitialPointMethod::Auto};
-  int max_initial_iterations{100};
+  /// Iterations of the initial-point method, Han's phase I included (the controller's cycle
+  /// sets fewer: cycle_solver_settings()).
+  int max_initial_iterations{200};
   /// Record the per-iteration history (needs history_capacity > 0 in the Workspace).
   bool record_history{false};
   /// Interior point: initial barrier weight t0 and its growth factor.

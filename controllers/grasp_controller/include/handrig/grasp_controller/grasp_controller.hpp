@@ -58,12 +58,18 @@ struct MotionPlan {
 /// positions hold it (docs/controller.md).
 manip::ManipulationConfig default_manipulation_config();
 
+/// The optimizer's settings in the cycle: the defaults, with an iteration budget that fits the
+/// 1 ms period (docs/gfo.md: about 2.5 us per Newton step at k = 3, so 30 + 30 steps stay far
+/// below it; a warm solve needs 1 or 2). A solve that spends it ends max_iterations, and the
+/// cycle keeps the last admissible forces.
+gfo::SolverSettings cycle_solver_settings();
+
 struct GraspControllerConfig {
   hand::HandGeometry geometry{};
   manip::ManipulationConfig manipulation{default_manipulation_config()};
   SupervisorConfig supervisor{};
   MotionPlan motion{};
-  gfo::SolverSettings solver{};
+  gfo::SolverSettings solver{cycle_solver_settings()};
   gfo::Representation representation{gfo::Representation::HHM};
   double object_mass_kg{0.6};
   double gravity_m_s2{9.81};   ///< along -z_W
@@ -125,7 +131,8 @@ struct ControllerCounters {
   std::uint64_t stale_joint_cycles{0};       ///< finger-cycles skipped: joint feedback not fresh
   std::uint64_t unused_force_readings{0};    ///< finger-cycles whose F/T reading was not used
   std::uint64_t solves{0};
-  std::uint64_t inadmissible_solves{0};
+  std::uint64_t inadmissible_solves{0};       ///< solves without certified optimal forces
+  std::uint64_t budget_exhausted_solves{0};   ///< of which the per-cycle iteration budget ran out
   std::uint64_t velocity_clamps{0};
   std::uint64_t position_clamps{0};
 };

@@ -49,7 +49,10 @@ enum class FaultCause : std::uint8_t {
   none,
   device_lost,           ///< a device's heartbeat timed out
   device_fault,          ///< a device reported a fault (EMCY / drive fault)
-  optimizer_infeasible,  ///< too many consecutive cycles without an admissible force
+  optimizer_infeasible,  ///< too many consecutive cycles without an admissible force, the last
+                         ///< of them proven infeasible by the optimizer
+  optimizer_unsolved,    ///< as above, the last of them unsolved: the per-cycle iteration budget
+                         ///< ran out, or the optimizer failed to certify an answer
   bring_up_timeout,      ///< not every device became operational in time
 };
 
@@ -59,6 +62,7 @@ enum class FaultCause : std::uint8_t {
     case FaultCause::device_lost: return "device_lost";
     case FaultCause::device_fault: return "device_fault";
     case FaultCause::optimizer_infeasible: return "optimizer_infeasible";
+    case FaultCause::optimizer_unsolved: return "optimizer_unsolved";
     case FaultCause::bring_up_timeout: return "bring_up_timeout";
   }
   return "invalid";
@@ -74,7 +78,14 @@ struct SupervisorConfig {
   double hold_s{0.5};
   double release_s{0.5};
   /// Consecutive cycles without an admissible optimal force before fault.
-  int max_consecutive_infeasible{50};
+  int max_consecutive_inadmissible{50};
+};
+
+/// What the optimizer said this cycle, as the supervisor needs it.
+enum class OptimizerOutcome : std::uint8_t {
+  admissible,  ///< certified optimal forces
+  infeasible,  ///< proven: no admissible force exerts the wrench
+  unsolved,    ///< no certified answer: iteration budget spent, numerical failure, bad input
 };
 
 /// What one finger's devices (joint controller, F/T sensor, tactile array) are doing.
@@ -87,8 +98,8 @@ struct FingerHealth {
 struct SupervisorInputs {
   double time_s{0.0};  ///< the controller's time [s] (monotonic; lockstep: cycles x period)
   std::array<FingerHealth, kSupervisedFingers> fingers{};
-  /// This cycle's optimizer result is admissible (Optimal, or a usable MaxIterations).
-  bool optimizer_admissible{true};
+  /// This cycle's optimizer verdict.
+  OptimizerOutcome optimizer{OptimizerOutcome::admissible};
   /// The operator asks for a release (ends holding when hold_s < 0).
   bool release_requested{false};
 };
@@ -112,8 +123,9 @@ struct SupervisorDecision {
 };
 
 struct SupervisorCounters {
-  std::uint64_t infeasible_cycles{0};  ///< all cycles whose optimizer result was not admissible
-  int consecutive_infeasible{0};
+  std::uint64_t infeasible_cycles{0};  ///< cycles whose optimizer proved the grasp infeasible
+  std::uint64_t unsolved_cycles{0};    ///< cycles whose optimizer gave no certified answer
+  int consecutive_inadmissible{0};
 };
 
 class Supervisor {
