@@ -62,6 +62,40 @@ TEST_P(NoAllocation, ColdSolve_AllocatesNothing) {
   EXPECT_EQ(count, 0);
 }
 
+// A grasp that is not symmetric, where the default initial point takes every branch: the centre
+// ray fails (the squeeze leaves a cone), Han's phase I finds a point far above the optimum, and
+// the cost-weight path brings it down (../shared/repro/gfo/gravity-3contacts-...json).
+TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
+  const auto [algorithm, representation] = GetParam();
+  std::vector<Contact> contacts(3);
+  const double data[3][7] = {
+      {0.020291065568611894, 0.0055128673876569615, -0.0008533660753914775, -0.9642238339600753, -0.26196939291659394, 0.04055163619688224, 0.6953589255219852},
+      {-0.018979909229221246, 0.0032325238100232288, 0.008494770030458926, 0.9019181759248479, -0.15360832041710523, -0.4036682893602509, 0.1415092897995005},
+      {-0.016545516442235616, 0.011832167058772923, -0.005393791871700991, 0.7862367427100709, -0.5622601458207506, 0.2563109690089088, 0.5908164724302701}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    contacts[i].position_m = Eigen::Vector3d(data[i][0], data[i][1], data[i][2]);
+    contacts[i].normal = Eigen::Vector3d(data[i][3], data[i][4], data[i][5]);
+    contacts[i].mu = data[i][6];
+  }
+  Wrench wrench = Wrench::Zero();
+  wrench(2) = -38.52575089355499;
+  Formulation f(std::vector<ContactModel>(3, ContactModel::PointWithFriction), representation);
+  ASSERT_TRUE(f.update(contacts, wrench));
+  SolverSettings settings;
+  settings.algorithm = algorithm;
+  settings.max_iterations = 5000;
+  Workspace ws(f);
+  const SolveResult first = solve(f, settings, ws);
+  SolveResult cold;
+  const long count = allocations_during([&] { cold = solve(f, settings, ws); });
+  EXPECT_EQ(cold.status, first.status);
+  if (algorithm != Algorithm::DualNewton) {
+    EXPECT_EQ(cold.initial_point_method, InitialPointMethod::Han);  // the ray failed, as meant
+    EXPECT_GT(cold.initial_point_iterations, 0);
+  }
+  EXPECT_EQ(count, 0);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     AllAlgorithms, NoAllocation,
     ::testing::Combine(::testing::ValuesIn(kAllAlgorithms),
