@@ -456,6 +456,13 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
   auto certified = [&]() {
     return certify(f, s, w, 0.0, result.duality_gap);
   };
+  // Where the iterates can go no further: optimal if the dual point proves it, else no answer.
+  auto settle = [&](int iterations) {
+    if (!certified()) return fail(SolveReason::NotCertified, iterations);
+    result.status = SolveStatus::Optimal;
+    result.iterations = iterations;
+    return result;
+  };
   if (!compute_newton_direction(f, w)) return fail(SolveReason::SingularSystem, 0);
   Eigen::VectorXd& delta = w.x_scratch;
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
@@ -491,15 +498,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
       } else {
         norm = w.eig_values.head(f.eigen_count()).cwiseAbs().maxCoeff();
       }
-      if (!(norm > 0.0)) {
-        // The direction vanished: optimal only if the dual point proves it.
-        if (certified()) {
-          result.status = SolveStatus::Optimal;
-          result.iterations = k;
-          return result;
-        }
-        return fail(SolveReason::NotCertified, k);
-      }
+      if (!(norm > 0.0)) return settle(k);  // the direction vanished
       delta /= norm;
       w.eig_values /= norm;
       line.slope0 /= norm;
@@ -532,16 +531,8 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
         w.push_step_recursion({k, inner, alpha, d2 > 0.0 ? -d1 / std::sqrt(d2) : std::nan("")});
       }
     }
-    if (!(alpha > 0.0)) {
-      // No descent along the direction: the slope is at the rounding floor. The dual point says
-      // whether this is the optimum.
-      if (certified()) {
-        result.status = SolveStatus::Optimal;
-        result.iterations = k;
-        return result;
-      }
-      return fail(SolveReason::NotCertified, k);
-    }
+    // No descent along the direction: the slope is at the rounding floor.
+    if (!(alpha > 0.0)) return settle(k);
     const double phi_before = w.phi;
     const double d2_before = w.decrement;
     bool accepted = false;
@@ -565,14 +556,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     // decides. (Phi alone stalls in its last digit while a linearly converging method still
     // gains in d2.)
     stalled = (w.phi < phi_before || w.decrement < d2_before) ? 0 : stalled + 1;
-    if (stalled >= 2) {
-      if (certified()) {
-        result.status = SolveStatus::Optimal;
-        result.iterations = k + 1;
-        return result;
-      }
-      return fail(SolveReason::NotCertified, k + 1);
-    }
+    if (stalled >= 2) return settle(k + 1);
     if (s.stopping == StoppingRule::Paper && delta_p2 < 1.0 && certified()) {
       result.status = SolveStatus::Optimal;
       result.iterations = k + 1;
