@@ -39,13 +39,8 @@ bool evaluate_dual(const Formulation& f, Workspace::Data& w, double& dual_value)
       constexpr int N = decltype(n_const)::value;
       using MatN = Eigen::Matrix<double, N, N>;
       const Eigen::LLT<MatN> llt(Eigen::Map<const MatN>(S.data()));
-      if (llt.info() != Eigen::Success) return false;
       double log_det = 0.0;
-      for (int k = 0; k < N; ++k) {
-        const double diagonal = llt.matrixLLT()(k, k);
-        if (!(diagonal > 0.0)) return false;
-        log_det += 2.0 * std::log(diagonal);
-      }
+      if (!cholesky_log_det<N>(llt, log_det)) return false;
       value += block.weight * log_det;
       Eigen::Map<MatN> linv(w.chol_inverse.data() + block.flat_offset);
       linv = lower_inverse<N>(llt);

@@ -333,14 +333,8 @@ double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
       // sum (mu - 1 - log mu) over the eigenvalues mu of P^1/2 S P^1/2, as
       // Tr(S P) - n - log det S - log det P: its rounding (1e-16 of a few units) is far below any
       // tolerance, and it costs a Cholesky factor of S, no eigenvalues.
-      const Eigen::LLT<MatN> s_llt(s_matrix);
-      if (s_llt.info() != Eigen::Success) return false;
       double log_det_s = 0.0;
-      for (int e = 0; e < N; ++e) {
-        const double diagonal = s_llt.matrixLLT()(e, e);
-        if (!(diagonal > 0.0)) return false;
-        log_det_s += 2.0 * std::log(diagonal);
-      }
+      if (!cholesky_log_det<N>(Eigen::LLT<MatN>(s_matrix), log_det_s)) return false;
       const double trace_sp = Eigen::Map<const VecNN>(s_matrix.data()).dot(Eigen::Map<const VecNN>(p.data()));
       const double block_gap = std::max(0.0, trace_sp - N - log_det_s - w.log_det(index));
       gap += block.weight * block_gap;

@@ -92,6 +92,21 @@ decltype(auto) with_block_shape(const ContactBlock& block, F&& f) {
 template <int N, int L>
 using ConeMap = Eigen::Map<const Eigen::Matrix<double, N * N, L>, 0, Eigen::OuterStride<16>>;
 
+/// log det of a matrix from its Cholesky factor, into `log_det`; false when the factorization
+/// failed or a pivot is not positive (the matrix is not positive definite to working precision).
+template <int N>
+bool cholesky_log_det(const Eigen::LLT<Eigen::Matrix<double, N, N>>& llt, double& log_det) {
+  if (llt.info() != Eigen::Success) return false;
+  double sum = 0.0;
+  for (int k = 0; k < N; ++k) {
+    const double diagonal = llt.matrixLLT()(k, k);
+    if (!(diagonal > 0.0)) return false;
+    sum += 2.0 * std::log(diagonal);
+  }
+  log_det = sum;
+  return true;
+}
+
 /// Solves L X = I column by column (Eigen's triangular solve with a matrix right-hand side takes
 /// its general blocked path even at fixed size, several times slower than vector solves).
 template <int N>
@@ -122,14 +137,7 @@ bool evaluate_contact(const ContactBlock& block, const double* x, double* P, dou
   for (int k = 0; k < N; ++k) P[k + N * k] += shift;
   const Eigen::Map<const MatN> p(P);
   const Eigen::LLT<MatN> llt(p);
-  if (llt.info() != Eigen::Success) return false;
-  double ld = 0.0;
-  for (int k = 0; k < N; ++k) {
-    const double diagonal = llt.matrixLLT()(k, k);
-    if (!(diagonal > 0.0)) return false;
-    ld += 2.0 * std::log(diagonal);
-  }
-  log_det = ld;
+  if (!cholesky_log_det<N>(llt, log_det)) return false;
   Eigen::Map<MatN> linv(chol_inverse);
   linv = lower_inverse<N>(llt);
   Eigen::Map<MatN> p_inv(P_inv);
