@@ -4,6 +4,7 @@
 #include "handrig/rig/yaml_reader.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <set>
 
@@ -112,7 +113,8 @@ void parse_faults(const Reader& r, const YAML::Node& node, ManipulationExperimen
       if (!f["fraction"]) r.fail(f, key + ".fraction", "missing (the probability that a frame is lost)");
       fault.fraction = r.positive(f["fraction"], key + ".fraction");
       if (fault.fraction > 1.0) r.fail(f["fraction"], key + ".fraction", "must be at most 1");
-      if (f["duration_s"]) fault.duration_s = r.positive(f["duration_s"], key + ".duration_s");
+      // 0: to the end of the run (docs/experiments.md), as when duration_s is not given.
+      if (f["duration_s"]) fault.duration_s = r.non_negative(f["duration_s"], key + ".duration_s");
     } else if (f["fraction"] || f["duration_s"]) {
       r.fail(f["fraction"] ? f["fraction"] : f["duration_s"], key, "fraction and duration_s are frame_loss's");
     }
@@ -141,6 +143,12 @@ void parse_run(const Reader& r, const YAML::Node& node, ManipulationExperiment& 
     e.run_on_after_fault_s = r.non_negative(node["run_on_after_fault_s"], "run.run_on_after_fault_s");
 }
 
+std::string seconds_text(double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", seconds);
+  return text;
+}
+
 }  // namespace
 
 ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::string& file) {
@@ -161,6 +169,13 @@ ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::str
   if (root["bus"]) parse_bus(r, root["bus"], e);
   if (e.max_duration_s == 0.0) {
     e.max_duration_s = e.bring_up_timeout_s + e.grasp_settle_s + e.motion_duration_s + e.hold_s + e.release_s + 1.0;
+    if (!(e.max_duration_s <= kMaxRunDurationS))
+      r.fail(root["controller"]["phases"], "controller.phases",
+             "the phases add up to a run of " + seconds_text(e.max_duration_s) + ", more than the limit of " +
+                 seconds_text(kMaxRunDurationS) + " (a day)");
+  } else if (!(e.max_duration_s <= kMaxRunDurationS)) {
+    r.fail(root["run"]["max_duration_s"], "run.max_duration_s",
+           "must be at most " + seconds_text(kMaxRunDurationS) + " (a day)");
   }
   for (std::size_t i = 0; i < e.faults.size(); ++i) {
     if (e.faults[i].at_s >= e.max_duration_s)

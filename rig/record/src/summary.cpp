@@ -55,7 +55,7 @@ double PercentileBuffer::percentile(double p) {
 double PercentileBuffer::max() const noexcept { return any_ ? max_ : kNaN; }
 
 ManipulationSummary::ManipulationSummary(std::size_t expected_cycles, double force_settle_s)
-    : force_settle_s_(force_settle_s), solve_time_us_(expected_cycles) {}
+    : force_settle_s_(force_settle_s), solve_time_us_(std::min(expected_cycles, kMaxPercentileSamples)) {}
 
 void ManipulationSummary::add(const ManipulationSample& s) noexcept {
   ++cycles_;

@@ -21,6 +21,11 @@
 
 namespace handrig::rig_experiment {
 
+/// The longest run an experiment may plan [s], from run.max_duration_s or the phases: a day of
+/// simulated time (8.64e7 cycles at 1 kHz). Longer is refused at set-up, before a run directory
+/// exists, instead of failing to size the run's buffers.
+inline constexpr double kMaxRunDurationS{86400.0};
+
 /// A fault the experiment injects at a simulated time.
 struct ScheduledFault {
   /// `ft_lost`: the finger's F/T sensor stops answering (on the bus: the emulator's `silent`

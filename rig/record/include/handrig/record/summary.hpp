@@ -53,9 +53,14 @@ class PercentileBuffer {
   bool sorted_{true};
 };
 
+/// At most this many solve times are kept for percentiles (32 MB; 70 min at 1 kHz); the rest count
+/// towards the max and "beyond_buffer".
+inline constexpr std::size_t kMaxPercentileSamples{std::size_t{1} << 22};
+
 class ManipulationSummary {
  public:
-  /// `expected_cycles`: the run's planned cycles (sizes the solve-time buffer).
+  /// `expected_cycles`: the run's planned cycles (sizes the solve-time buffer, at most
+  /// kMaxPercentileSamples).
   /// `force_settle_s`: force-tracking errors count from this time on [s] (issue 6: 0.5 s, the
   /// transient from the initial-point force to the optimum is not a tracking error).
   explicit ManipulationSummary(std::size_t expected_cycles, double force_settle_s = 0.5);
