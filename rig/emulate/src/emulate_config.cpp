@@ -81,9 +81,14 @@ FaultSpec parse_fault(const YAML::Node& node, const std::string& where, double p
   return spec;
 }
 
+std::size_t wanted_interfaces(const emulator::EmulatorConfig& c) {
+  return c.layout == emulator::ChannelLayout::one_bus ? 1 : 3;
+}
+
 }  // namespace
 
-EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::string& source) {
+EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::string& source,
+                                   const std::vector<std::string>& interfaces_override) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -121,10 +126,19 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
         fail(m.path("layout"), "expected one_bus or bus_per_finger, got '" + layout + "'");
       }
       out.interfaces = m.read<std::vector<std::string>>("interfaces", {});
-      const std::size_t wanted = c.layout == emulator::ChannelLayout::one_bus ? 1 : 3;
-      if (!out.interfaces.empty() && out.interfaces.size() != wanted) {
-        fail(m.path("interfaces"), "layout " + layout + " needs " + std::to_string(wanted) + " interface(s)");
+      // The file's list is checked only where it is used: --iface replaces it, however many it has.
+      if (interfaces_override.empty() && !out.interfaces.empty() && out.interfaces.size() != wanted_interfaces(c)) {
+        fail(m.path("interfaces"),
+             "layout " + layout + " needs " + std::to_string(wanted_interfaces(c)) + " interface(s)");
       }
+    }
+    if (!interfaces_override.empty()) {
+      if (interfaces_override.size() != wanted_interfaces(c)) {
+        fail("--iface", "given " + std::to_string(interfaces_override.size()) + " time(s); layout " +
+                            (c.layout == emulator::ChannelLayout::one_bus ? "one_bus" : "bus_per_finger") +
+                            " needs " + std::to_string(wanted_interfaces(c)) + " interface(s)");
+      }
+      out.interfaces = interfaces_override;
     }
 
     if (top.has("object")) {
@@ -228,12 +242,13 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
   }
 }
 
-EmulateConfig load_emulate_config(const std::filesystem::path& path) {
+EmulateConfig load_emulate_config(const std::filesystem::path& path,
+                                  const std::vector<std::string>& interfaces_override) {
   std::ifstream in{path};
   if (!in) throw std::invalid_argument{path.string() + ": cannot be read"};
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_emulate_config(text.str(), path.string());
+  return parse_emulate_config(text.str(), path.string(), interfaces_override);
 }
 
 }  // namespace handrig::rig

@@ -121,14 +121,10 @@ void print_summary(const emulator::HandEmulator& emulator) {
 }  // namespace
 
 int run_emulate(const EmulateOptions& options) {
-  EmulateConfig config = load_emulate_config(options.config);
-  if (!options.interfaces.empty()) config.interfaces = options.interfaces;
+  EmulateConfig config = load_emulate_config(options.config, options.interfaces);
   if (options.time_mode) config.emulator.time_mode = *options.time_mode;
-  const std::size_t wanted = config.emulator.layout == emulator::ChannelLayout::one_bus ? 1 : 3;
-  if (config.interfaces.size() != wanted) {
-    throw std::invalid_argument{"the layout needs " + std::to_string(wanted) +
-                                " interface(s) (bus.interfaces or --iface), got " +
-                                std::to_string(config.interfaces.size())};
+  if (config.interfaces.empty()) {
+    throw std::invalid_argument{options.config.string() + ": no interface: give bus.interfaces or --iface"};
   }
   const bool lockstep = config.emulator.time_mode == emulator::TimeMode::lockstep;
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "handrig/rig/emulate_config.hpp"
 
@@ -39,6 +40,23 @@ TEST(EmulateConfig, EmptyDocument_IsTheDefaults) {
   const EmulateConfig c = parse_emulate_config("");
   EXPECT_EQ(c.emulator.time_mode, emulator::TimeMode::lockstep);
   EXPECT_TRUE(c.emulator.faults.empty());
+}
+
+// docs/emulator.md: --iface overrides bus.interfaces. The file's own list is then not checked
+// (the issue: a file's one interface refused three --iface for bus_per_finger); the override is.
+TEST(EmulateConfig, InterfaceOverride_ReplacesTheFilesListAndIsCheckedAgainstTheLayout) {
+  const std::string file{"bus: {layout: bus_per_finger, interfaces: [vcan0]}"};
+  const EmulateConfig three = parse_emulate_config(file, "test.yaml", {"can0", "can1", "can2"});
+  EXPECT_EQ(three.interfaces, (std::vector<std::string>{"can0", "can1", "can2"}));
+  EXPECT_EQ(three.emulator.layout, emulator::ChannelLayout::bus_per_finger);
+  const EmulateConfig one = parse_emulate_config("bus: {interfaces: [vcan0]}", "test.yaml", {"can7"});
+  EXPECT_EQ(one.interfaces, (std::vector<std::string>{"can7"}));
+  try {
+    (void)parse_emulate_config(file, "test.yaml", {"can0"});
+    ADD_FAILURE() << "one --iface for bus_per_finger was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "test.yaml: --iface: given 1 time(s); layout bus_per_finger needs 3 interface(s)");
+  }
 }
 
 std::string error_of(const std::string& yaml) {

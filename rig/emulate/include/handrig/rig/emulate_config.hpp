@@ -18,9 +18,12 @@ struct EmulateConfig {
 };
 
 /// Parses a configuration document. Throws std::invalid_argument naming the key at fault;
-/// `source` (a file name) prefixes the message.
-EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::string& source = "config");
+/// `source` (a file name) prefixes the message. A non-empty `interfaces_override` (`--iface`)
+/// replaces bus.interfaces, whose own count is then not checked; the override's is.
+EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::string& source = "config",
+                                   const std::vector<std::string>& interfaces_override = {});
 /// Reads and parses a file; throws std::invalid_argument (also if it cannot be read).
-EmulateConfig load_emulate_config(const std::filesystem::path& path);
+EmulateConfig load_emulate_config(const std::filesystem::path& path,
+                                  const std::vector<std::string>& interfaces_override = {});
 
 }  // namespace handrig::rig
