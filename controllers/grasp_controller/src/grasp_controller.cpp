@@ -30,6 +30,10 @@ const GraspControllerConfig& validated(const GraspControllerConfig& c) {
   require(c.torsion_mu_m > 0.0 && std::isfinite(c.torsion_mu_m), "torsion_mu_m must be > 0");
   require(c.cost_weight > 0.0 && std::isfinite(c.cost_weight), "cost_weight must be > 0");
   require(c.supervisor.motion_duration_s > 0.0, "supervisor.motion_duration_s must be > 0");
+  require(c.grasp_loss.min_normal_force_share >= 0.0 && c.grasp_loss.min_normal_force_share < 1.0,
+          "grasp_loss.min_normal_force_share must be in [0, 1)");
+  require(c.grasp_loss.min_checked_normal_force_n > 0.0 && std::isfinite(c.grasp_loss.min_checked_normal_force_n),
+          "grasp_loss.min_checked_normal_force_n must be > 0");
   require(c.motion.unit_twist_w.allFinite() && std::isfinite(c.motion.amount), "motion must be finite");
   return c;
 }
@@ -189,7 +193,10 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
   }
   SupervisorInputs sup{};
   sup.time_s = in.time_s;
-  for (std::size_t i{0}; i < kFingers; ++i) sup.fingers[i] = in.fingers[i].health;
+  for (std::size_t i{0}; i < kFingers; ++i) {
+    sup.fingers[i] = in.fingers[i].health;
+    sup.contacts[i] = record_.contact_evidence[i];  // measured by the last cycle's law
+  }
   sup.optimizer = admissible ? OptimizerOutcome::admissible
                   : record_.solve_status == gfo::SolveStatus::Infeasible ? OptimizerOutcome::infeasible
                                                                          : OptimizerOutcome::unsolved;
@@ -244,6 +251,16 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     cmd.mode = model_.config.command_mode;
     cmd.position_rad = out.command.position_rad;
     cmd.velocity_rad_s = out.command.velocity_rad_s;
+
+    ContactEvidence& evidence{record_.contact_evidence[i]};
+    evidence = ContactEvidence{};
+    if (record_.law_status == manip::StepStatus::InvalidInput) continue;  // nothing was measured
+    evidence.tactile_empty = in.fingers[i].tactile_valid && out.source == manip::ContactSource::Geometry;
+    const double desired_normal_n{record_.x_desired[i](2)};
+    evidence.force_low = record_.force_reading_used[i] &&
+                         desired_normal_n >= config_.grasp_loss.min_checked_normal_force_n &&
+                         out.x_measured(2) < config_.grasp_loss.min_normal_force_share * desired_normal_n;
+    evidence.gap_open = !out.touching;
   }
   return record_;
 }

@@ -16,6 +16,8 @@ Supervisor::Supervisor(const SupervisorConfig& config) : config_{config} {
   non_negative(config.motion_duration_s, "motion_duration_s");
   non_negative(config.release_s, "release_s");
   if (!std::isfinite(config.hold_s)) throw std::invalid_argument{"SupervisorConfig: hold_s must be finite"};
+  if (!(config.grasp_lost_after_s > 0.0) || !std::isfinite(config.grasp_lost_after_s))
+    throw std::invalid_argument{"SupervisorConfig: grasp_lost_after_s must be finite and > 0"};
   if (config.max_consecutive_inadmissible <= 0)
     throw std::invalid_argument{"SupervisorConfig: max_consecutive_inadmissible must be > 0"};
 }
@@ -47,6 +49,29 @@ SupervisorDecision Supervisor::step(const SupervisorInputs& in) noexcept {
         fault_finger_ = static_cast<int>(f);
         enter(Phase::fault, in.time_s);
       }
+    }
+  }
+
+  // A grasp that is lost shows in what the fingers measure before the optimizer can tell (it
+  // sees only the contacts the law estimates); checked wherever a squeeze is meant to be held:
+  // from the first grasp (the fingers start on the object) to the release.
+  const bool grasp_held{phase_ == Phase::grasping || phase_ == Phase::manipulating || phase_ == Phase::holding};
+  for (std::size_t f{0}; f < kSupervisedFingers; ++f) {
+    const ContactEvidence& evidence{in.contacts[f]};
+    if (!grasp_held || !finger_usable_[f] || !evidence.any()) {
+      contact_doubted_since_s_[f] = -1.0;
+      continue;
+    }
+    ++counters_.contact_doubt_cycles;
+    if (contact_doubted_since_s_[f] < 0.0) contact_doubted_since_s_[f] = in.time_s;
+    // Cycle times are sums of periods: a nanosecond absorbs their rounding.
+    constexpr double kTimeRoundingS{1e-9};
+    if (phase_ != Phase::fault &&
+        in.time_s - contact_doubted_since_s_[f] >= config_.grasp_lost_after_s - kTimeRoundingS) {
+      cause_ = FaultCause::grasp_lost;
+      fault_finger_ = static_cast<int>(f);
+      lost_evidence_ = evidence;
+      enter(Phase::fault, in.time_s);
     }
   }
 
@@ -104,6 +129,7 @@ SupervisorDecision Supervisor::step(const SupervisorInputs& in) noexcept {
   out.phase = phase_;
   out.cause = cause_;
   out.fault_finger = fault_finger_;
+  out.lost_evidence = lost_evidence_;
   out.trajectory_time_s = trajectory_time_s_;
   out.hold_last_admissible_forces = hold_forces && phase_ != Phase::bring_up && phase_ != Phase::done;
   const bool commanding{phase_ != Phase::bring_up && phase_ != Phase::done};

@@ -193,6 +193,59 @@ TEST(Supervisor, NegativeHold_HoldsUntilReleaseIsRequested) {
   EXPECT_EQ(s.step(in).phase, Phase::releasing);
 }
 
+// grasp_lost_after_s = 0.02 (the default): a finger's evidence must hold 20 ms without a break.
+// Times by hand: evidence from t = 0.100 on (manipulating since 0.05); fault in the first cycle
+// with t - 0.100 >= 0.02, i.e. at 0.120.
+TEST(Supervisor, ContactLostForTheConfiguredTime_FaultsGraspLostNamingFingerAndEvidence) {
+  Supervisor s{short_run()};
+  double t{0.0};
+  ASSERT_GT(run_until(s, Phase::manipulating, t, 1.0), 0.0);
+  SupervisorDecision d{};
+  double fault_at{-1.0};
+  for (t = 0.1; t < 0.2 && fault_at < 0.0; t += kPeriod) {
+    SupervisorInputs in{healthy(t)};
+    in.contacts[1].tactile_empty = true;
+    in.contacts[1].force_low = t > 0.11;
+    d = s.step(in);
+    if (d.phase == Phase::fault) fault_at = t;
+  }
+  EXPECT_NEAR(fault_at, 0.120, kPeriod / 2);
+  EXPECT_EQ(d.cause, FaultCause::grasp_lost);
+  EXPECT_STREQ(to_string(d.cause), "grasp_lost");
+  EXPECT_EQ(d.fault_finger, 1);
+  EXPECT_TRUE(d.lost_evidence.tactile_empty);
+  EXPECT_TRUE(d.lost_evidence.force_low);
+  EXPECT_FALSE(d.lost_evidence.gap_open);
+  // The motion stops; the other fingers keep their last admissible forces.
+  EXPECT_TRUE(d.hold_last_admissible_forces);
+  EXPECT_EQ(s.counters().contact_doubt_cycles, 21U);
+}
+
+TEST(Supervisor, ContactEvidenceThatBreaksOff_OrOutsideTheHeldPhases_IsNoFault) {
+  Supervisor s{short_run()};
+  double t{0.0};
+  // Bring-up: no grasp yet (a device not operational), pads empty for 50 ms.
+  for (; t < 0.05; t += kPeriod) {
+    SupervisorInputs in{healthy(t)};
+    in.fingers[2].operational = false;
+    in.contacts[0].gap_open = true;
+    EXPECT_EQ(s.step(in).phase, Phase::bring_up) << "at " << t;
+  }
+  // Grasping and manipulating: 19 ms of evidence, one clean cycle, 19 ms again: never 20 ms in a row.
+  for (int k{0}; k < 300; ++k, t += kPeriod) {
+    SupervisorInputs in{healthy(t)};
+    in.contacts[2].force_low = k % 20 != 19;
+    EXPECT_NE(s.step(in).phase, Phase::fault) << "at " << t;
+  }
+  // Releasing and done: let go on purpose.
+  for (; t < 1.0; t += kPeriod) {
+    SupervisorInputs in{healthy(t)};
+    if (s.phase() == Phase::releasing || s.phase() == Phase::done) in.contacts[0].tactile_empty = true;
+    EXPECT_NE(s.step(in).phase, Phase::fault) << "at " << t;
+  }
+  EXPECT_EQ(s.phase(), Phase::done);
+}
+
 TEST(Supervisor, BadConfiguration_NamesTheField) {
   SupervisorConfig c{};
   c.grasp_settle_s = -1.0;
@@ -204,6 +257,9 @@ TEST(Supervisor, BadConfiguration_NamesTheField) {
   }
   c = SupervisorConfig{};
   c.max_consecutive_inadmissible = 0;
+  EXPECT_THROW(Supervisor{c}, std::invalid_argument);
+  c = SupervisorConfig{};
+  c.grasp_lost_after_s = 0.0;
   EXPECT_THROW(Supervisor{c}, std::invalid_argument);
 }
 

@@ -73,8 +73,12 @@ class EventWatch {
       std::snprintf(text.data(), text.size(), "%s -> %s", control::to_string(phase_), control::to_string(phase));
       push(recorder, record::make_event(t, record::EventKind::StateChange, "controller", text.data()));
       if (phase == control::Phase::fault) {
-        std::snprintf(text.data(), text.size(), "fault: %s, finger %d", control::to_string(rec.decision.cause),
-                      rec.decision.fault_finger);
+        std::snprintf(text.data(), text.size(), "fault: %s, finger %d%s%s", control::to_string(rec.decision.cause),
+                      rec.decision.fault_finger,
+                      rec.decision.cause == control::FaultCause::grasp_lost ? ", evidence " : "",
+                      rec.decision.cause == control::FaultCause::grasp_lost
+                          ? control::to_string(rec.decision.lost_evidence)
+                          : "");
         push(recorder, record::make_event(t, record::EventKind::Fault, "controller", text.data()));
       }
       phase_ = phase;
@@ -252,6 +256,7 @@ int run_control(const ControlOptions& options) {
     done["controller"] = {{"phase", control::to_string(last.decision.phase)},
                           {"cause", control::to_string(last.decision.cause)},
                           {"fault_finger", last.decision.fault_finger},
+                          {"lost_evidence", control::to_string(last.decision.lost_evidence)},
                           {"cycles", k.cycles},
                           {"incomplete_cycles", k.incomplete_cycles},
                           {"receive_errors", k.receive_errors},

@@ -90,8 +90,12 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
                     control::to_string(rec.decision.phase));
       push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::StateChange, "controller", text.data()));
       if (rec.decision.phase == control::Phase::fault) {
-        std::snprintf(text.data(), text.size(), "cause %s, finger %d: motion stopped, other fingers hold",
-                      control::to_string(rec.decision.cause), rec.decision.fault_finger + 1);
+        std::snprintf(text.data(), text.size(), "cause %s, finger %d%s%s: motion stopped, other fingers hold",
+                      control::to_string(rec.decision.cause), rec.decision.fault_finger + 1,
+                      rec.decision.cause == control::FaultCause::grasp_lost ? ", evidence " : "",
+                      rec.decision.cause == control::FaultCause::grasp_lost
+                          ? control::to_string(rec.decision.lost_evidence)
+                          : "");
         push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::Fault, "controller", text.data()));
         z_at_fault = s.plant->object.position_m.z();
         fault_time_s = rec.time_s;
@@ -137,6 +141,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
     done["end"] = {{"phase", control::to_string(last->decision.phase)},
                    {"cause", control::to_string(last->decision.cause)},
                    {"fault_finger", last->decision.fault_finger},
+                   {"lost_evidence", control::to_string(last->decision.lost_evidence)},
                    {"time_s", last->time_s},
                    {"object_position_m",
                     {truth.object.position_m.x(), truth.object.position_m.y(), truth.object.position_m.z()}}};
@@ -149,6 +154,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   const control::ControllerCounters& ctl = loop.controller().counters();
   done["controller"] = {{"infeasible_cycles", sup.infeasible_cycles},
                         {"unsolved_cycles", sup.unsolved_cycles},
+                        {"contact_doubt_cycles", sup.contact_doubt_cycles},
                         {"budget_exhausted_solves", ctl.budget_exhausted_solves},
                         {"unused_force_readings", ctl.unused_force_readings},
                         {"stale_joint_cycles", ctl.stale_joint_cycles},

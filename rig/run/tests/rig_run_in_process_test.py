@@ -128,6 +128,11 @@ try:
         (text.replace("controller:\n", "controler:\n"), "controler"),
         (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0, fraction: 0.05}\n", "faults[0]: frame_loss needs the bus"),
         (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0}\n", "faults[0].fraction"),
+        # duration_s 0 is "to the end" (docs/experiments.md): read, then refused only for needing the bus.
+        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0, fraction: 0.05, duration_s: 0}\n",
+         "faults[0]: frame_loss needs the bus"),
+        (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0, fraction: 0.05, duration_s: -1}\n",
+         "faults[0].duration_s"),
         (text + "faults:\n  - {type: frame_loss, finger: 0, at_s: 5.0, fraction: 1.5}\n", "faults[0].fraction"),
         (text + "faults:\n  - {type: melt, finger: 0, at_s: 5.0}\n", "faults[0].type"),
         (text + "bus: {layout: one_bus, interfaces: [a, b]}\n", "bus.interfaces"),
@@ -135,6 +140,9 @@ try:
         (text.replace("controller:\n", "controller:\n  node_id: 1\n"), "controller.node_id"),
         (text.replace("controller:\n", "controller:\n  command_mode: torque\n"), "controller.command_mode"),
         (text.replace("controller:\n", "controller:\n  tactile_period_cycles: 2\n"), "controller.tactile_period_cycles"),
+        # A run longer than a day is refused before anything is sized (it ended in bad_alloc).
+        (text.replace("motion_duration_s: 10.0", "motion_duration_s: 1e9"), "controller.phases"),
+        (text + "run: {max_duration_s: 1e9}\n", "run.max_duration_s"),
     ]
     for i, (content, key) in enumerate(bad):
         path = os.path.join(tmp, f"bad{i}.yaml")
@@ -150,9 +158,12 @@ try:
     r = rig("run", tolerant, "--in-process", "--out", os.path.join(tmp, "tolerant"))
 
     # --- a 1000 kg ball: more than the fingers can hold ----------------------------------------
-    # The optimizer's work per cycle is bounded (30 + 30 iterations, cycle_solver_settings), and
-    # the fault names the verdict that caused it, counted under that verdict: the issue's run
-    # ended "optimizer_infeasible" with infeasible_cycles at 0 after 4 s of 194-iteration solves.
+    # The optimizer's work per cycle is bounded (30 + 30 iterations, cycle_solver_settings), its
+    # verdicts are counted under their names (the issue's run ended "optimizer_infeasible" with
+    # infeasible_cycles at 0 after 4 s of 194-iteration solves), and the fault names what went wrong
+    # first: the optimizer, which knows no actuator limit, certifies ~5900 N of squeeze per finger
+    # (mu 0.5 against 9810 N), the fingers cannot press that, the F/T's normal force stays far below
+    # the desired one, and the ball falls out: grasp_lost, from the force evidence.
     heavy = os.path.join(tmp, "heavy.yaml")
     with open(heavy, "w", encoding="utf-8") as f:
         f.write(text.replace("mass_kg: 0.6}", "mass_kg: 1000}").replace("motion_duration_s: 10.0", "motion_duration_s: 1.0"))
@@ -164,14 +175,53 @@ try:
         hs = summary_of(os.path.join(heavy_out, made[0]))
         cause = hs["end"].get("cause")
         check(hs["status"] == "aborted" and hs["end"]["phase"] == "fault", f"heavy: {hs['status']} in {hs['end']['phase']}")
-        check(cause in ("optimizer_infeasible", "optimizer_unsolved"), f"heavy: cause {cause}")
-        # The weight alone (9810 N) exceeds what the grasp can take within 50 cycles of the start.
+        check(cause == "grasp_lost" and "force" in hs["end"].get("lost_evidence", ""),
+              f"heavy: cause {cause}, evidence {hs['end'].get('lost_evidence')}")
         check(hs["end"].get("fault_at_s", 1e9) < 0.5, f"heavy: fault at {hs['end'].get('fault_at_s')} s")
-        counted = hs["controller"]["infeasible_cycles" if cause == "optimizer_infeasible" else "unsolved_cycles"]
-        check(counted >= 1, f"heavy: cause {cause} but its counter is {counted}: {hs['controller']}")
+        rows = whole_rows(os.path.join(heavy_out, made[0], "signals.csv"))
+        asked = max(r[f"finger{f}_force_desired_z_n"] for r in rows[:50] for f in (1, 2, 3))
+        check(asked > 1000, f"heavy: the optimizer asked for at most {asked} N of normal force")
         check(hs["gfo"]["infeasible_cycles"] == hs["controller"]["infeasible_cycles"],
               f"heavy: gfo infeasible_cycles {hs['gfo']['infeasible_cycles']} vs controller {hs['controller']}")
         check(hs["gfo"]["iterations"]["max"] <= 30, f"heavy: {hs['gfo']['iterations']['max']} iterations in one cycle")
+
+    # --- a ball that slips out: the plant's mu 0.01, the controller assuming 0.5 ----------------
+    # The issue's run kept `manipulating` for 4.4 s and ended optimizer_infeasible 95 m below the
+    # start. The grasp must be declared lost from what the fingers measure (docs/controller.md,
+    # "Grasp lost"): grasp_lost_after_s (20 ms) after a finger's contact is gone, the contact's loss
+    # read here from the recorded F/T: the normal force under 25 % of the desired one.
+    slip = os.path.join(tmp, "slip.yaml")
+    plant_part, rest = text.split("grasp:", 1)
+    with open(slip, "w", encoding="utf-8") as f:
+        f.write(plant_part.replace("mu: 0.5", "mu: 0.01") + "grasp:" + rest)
+    slip_out = os.path.join(tmp, "slip")
+    rig("run", slip, "--in-process", "--out", slip_out)
+    made = os.listdir(slip_out) if os.path.isdir(slip_out) else []
+    check(len(made) == 1, f"slip: run directories {made}")
+    if len(made) == 1:
+        slip_dir = os.path.join(slip_out, made[0])
+        ss = summary_of(slip_dir)
+        end = ss["end"]
+        check(ss["status"] == "aborted" and end["phase"] == "fault" and end.get("cause") == "grasp_lost",
+              f"slip: {ss['status']}, {end}")
+        finger = end.get("fault_finger", -1) + 1
+        check(finger in (1, 2, 3) and end.get("lost_evidence", "none") != "none", f"slip: {end}")
+        if finger in (1, 2, 3):
+            rows = whole_rows(os.path.join(slip_dir, "signals.csv"))
+            gone = [r["time_s"] for r in rows
+                    if r[f"finger{finger}_force_z_n"] < 0.25 * r[f"finger{finger}_force_desired_z_n"]
+                    and r["time_s"] > 0.0]
+            t_fault = end.get("fault_at_s", 1e9)
+            print(f"slip: finger {finger}'s normal force gone at {gone[0] if gone else None} s, "
+                  f"grasp_lost at {t_fault} s ({end.get('lost_evidence')})")
+            check(gone and gone[0] <= t_fault <= gone[0] + 0.020 + 0.002,
+                  f"slip: contact gone at {gone[:1]} s, fault at {t_fault} s")
+            check(t_fault < 0.1, f"slip: grasp_lost at {t_fault} s, not within tens of ms")
+            # Caught while the ball is still near the fingers, not metres below (it started at z = 0.40 m).
+            check(end.get("object_z_at_fault_m", 0) > 0.40 - 0.03, f"slip: object z at the fault {end.get('object_z_at_fault_m')}")
+            faults = [e for e in events_of(slip_dir) if e["kind"] == "fault"]
+            check(len(faults) == 1 and "grasp_lost" in faults[0]["text"] and f"finger {finger}" in faults[0]["text"],
+                  f"slip: fault events {faults}")
 
     # --- paper-lift ------------------------------------------------------------------------
     lift = run_in_process("paper-lift", out)

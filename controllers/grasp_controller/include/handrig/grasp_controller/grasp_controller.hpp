@@ -10,6 +10,9 @@
 //      A solve that is not admissible keeps the last admissible x^d (counted by the supervisor).
 //   3. The law (53) and the joint mapping (handrig::manipulation): eta_i from the tactile image
 //      and the kinematics, x_i from the F/T reading, the fingertip twists, the joint commands.
+//   4. The contact evidence for the next cycle's supervisor: per finger, whether the tactile pad
+//      is empty, the F/T normal force far below the desired one, the fingertip off the object's
+//      surface (GraspLossConfig); measured lost for grasp_lost_after_s, the grasp is lost.
 //
 // Readings that are not fresh are not used as if they were: a finger whose joint feedback is
 // not fresh gets no command this cycle (its drive holds the last set-point); an F/T reading that
@@ -64,10 +67,21 @@ manip::ManipulationConfig default_manipulation_config();
 /// cycle keeps the last admissible forces.
 gfo::SolverSettings cycle_solver_settings();
 
+/// When a finger's measured contact counts as lost this cycle (ContactEvidence); how long that must
+/// last is SupervisorConfig::grasp_lost_after_s, the gap is ManipulationConfig::max_gap_m.
+struct GraspLossConfig {
+  /// force_low: the F/T's normal force below this share of the desired normal force ...
+  double min_normal_force_share{0.25};
+  /// ... where the desired normal force is at least this [N] (below it a reading's noise and
+  /// bias decide, and a release ramps it down on purpose).
+  double min_checked_normal_force_n{0.5};
+};
+
 struct GraspControllerConfig {
   hand::HandGeometry geometry{};
   manip::ManipulationConfig manipulation{default_manipulation_config()};
   SupervisorConfig supervisor{};
+  GraspLossConfig grasp_loss{};
   MotionPlan motion{};
   gfo::SolverSettings solver{cycle_solver_settings()};
   gfo::Representation representation{gfo::Representation::HHM};
@@ -124,6 +138,8 @@ struct CycleRecord {
   kin::Se3 object_desired_w{};
   kin::Se3 object_estimated_w{};
   manip::StepStatus law_status{manip::StepStatus::Ok};
+  /// What each finger measured of its contact this cycle (the supervisor sees it next cycle).
+  std::array<ContactEvidence, kFingers> contact_evidence{};
 };
 
 struct ControllerCounters {

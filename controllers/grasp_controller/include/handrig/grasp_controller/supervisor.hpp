@@ -4,7 +4,8 @@
 //   bring_up ──all devices operational──▶ grasping ──squeeze settled──▶ manipulating
 //      │                                                                    │ motion ends
 //      │ timeout                                                            ▼
-//      └──────────────▶ fault ◀── device lost / in fault, N infeasible ── holding ──release──▶ releasing ──▶ done
+//      └──────────────▶ fault ◀── device lost / in fault, N infeasible,── holding ──release──▶ releasing ──▶ done
+//                                  grasp lost (grasping to holding)
 //
 // In fault the motion stops where it is (the trajectory's clock freezes, the object's desired
 // twist is zero), every finger whose devices are still healthy keeps regulating its last
@@ -54,6 +55,7 @@ enum class FaultCause : std::uint8_t {
   optimizer_unsolved,    ///< as above, the last of them unsolved: the per-cycle iteration budget
                          ///< ran out, or the optimizer failed to certify an answer
   bring_up_timeout,      ///< not every device became operational in time
+  grasp_lost,            ///< a finger's contact measured lost for grasp_lost_after_s (ContactEvidence)
 };
 
 [[nodiscard]] constexpr const char* to_string(FaultCause cause) noexcept {
@@ -64,6 +66,7 @@ enum class FaultCause : std::uint8_t {
     case FaultCause::optimizer_infeasible: return "optimizer_infeasible";
     case FaultCause::optimizer_unsolved: return "optimizer_unsolved";
     case FaultCause::bring_up_timeout: return "bring_up_timeout";
+    case FaultCause::grasp_lost: return "grasp_lost";
   }
   return "invalid";
 }
@@ -79,6 +82,11 @@ struct SupervisorConfig {
   double release_s{0.5};
   /// Consecutive cycles without an admissible optimal force before fault.
   int max_consecutive_inadmissible{50};
+  /// How long a finger's contact must be measured lost, without a break, before the grasp counts
+  /// as lost [s] (in grasping, manipulating and holding: the fingers start on the object, and the
+  /// release lets it go on purpose). Long enough to ride out a tactile scan period (10 ms) and a
+  /// bad reading, short enough to stop the motion within tens of ms of the contact's loss.
+  double grasp_lost_after_s{0.02};
 };
 
 /// What the optimizer said this cycle, as the supervisor needs it.
@@ -95,9 +103,27 @@ struct FingerHealth {
   bool faulted{false};      ///< any of them reports a fault
 };
 
+/// What one finger measures of its contact this cycle (GraspController fills it from the law's
+/// last output; docs/controller.md, "Grasp lost"). Each is evidence on its own: a slipping object
+/// can leave the pad while still pressing on it, or keep the pad covered while the force goes.
+struct ContactEvidence {
+  bool tactile_empty{false};  ///< a valid tactile scan shows no contact on the pad
+  bool force_low{false};      ///< a usable F/T reading's normal force far below the desired one
+  bool gap_open{false};       ///< kinematics: the fingertip farther from the object's surface than max_gap_m
+  [[nodiscard]] constexpr bool any() const noexcept { return tactile_empty || force_low || gap_open; }
+};
+
+/// "tactile+force+gap", the evidence present joined by '+'; "none" when there is none.
+[[nodiscard]] constexpr const char* to_string(ContactEvidence e) noexcept {
+  constexpr const char* kNames[8]{"none",      "tactile",     "force",     "tactile+force",
+                                  "gap",       "tactile+gap", "force+gap", "tactile+force+gap"};
+  return kNames[(e.tactile_empty ? 1 : 0) + (e.force_low ? 2 : 0) + (e.gap_open ? 4 : 0)];
+}
+
 struct SupervisorInputs {
   double time_s{0.0};  ///< the controller's time [s] (monotonic; lockstep: cycles x period)
   std::array<FingerHealth, kSupervisedFingers> fingers{};
+  std::array<ContactEvidence, kSupervisedFingers> contacts{};
   /// This cycle's optimizer verdict.
   OptimizerOutcome optimizer{OptimizerOutcome::admissible};
   /// The operator asks for a release (ends holding when hold_s < 0).
@@ -110,6 +136,8 @@ struct SupervisorDecision {
   FaultCause cause{FaultCause::none};
   /// Index of the finger the fault is about, or -1.
   int fault_finger{-1};
+  /// grasp_lost: what that finger measured in the cycle that tipped it.
+  ContactEvidence lost_evidence{};
   /// The trajectory's clock [s]: 0 before manipulating, frozen in fault, motion_duration_s after.
   double trajectory_time_s{0.0};
   /// Fingers that get commands this cycle.
@@ -125,12 +153,14 @@ struct SupervisorDecision {
 struct SupervisorCounters {
   std::uint64_t infeasible_cycles{0};  ///< cycles whose optimizer proved the grasp infeasible
   std::uint64_t unsolved_cycles{0};    ///< cycles whose optimizer gave no certified answer
+  std::uint64_t contact_doubt_cycles{0};  ///< finger-cycles with some ContactEvidence (checked phases)
   int consecutive_inadmissible{0};
 };
 
 class Supervisor {
  public:
-  /// Throws std::invalid_argument for a negative duration or a non-positive infeasible limit.
+  /// Throws std::invalid_argument for a negative duration, a non-positive infeasible limit or
+  /// grasp_lost_after_s.
   explicit Supervisor(const SupervisorConfig& config);
 
   /// One cycle. Never throws, never allocates.
@@ -150,7 +180,10 @@ class Supervisor {
   double trajectory_time_s_{0.0};
   FaultCause cause_{FaultCause::none};
   int fault_finger_{-1};
+  ContactEvidence lost_evidence_{};
   std::array<bool, kSupervisedFingers> finger_usable_{true, true, true};
+  /// Since when each finger's contact has been measured lost [s]; negative: it is not.
+  std::array<double, kSupervisedFingers> contact_doubted_since_s_{-1.0, -1.0, -1.0};
   SupervisorCounters counters_{};
 };
 
