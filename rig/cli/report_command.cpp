@@ -3,7 +3,6 @@
 // are found at $HANDRIG_REPORT_SCRIPTS if set, else at the source path compiled in by CMake,
 // else at ../share/handrig/report next to the executable (an installed layout).
 #include "commands.hpp"
-#include "handrig/record/run_directory.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -88,7 +87,8 @@ void add_report_commands(CLI::App& app, int& exit_status) {
   report->add_option("--out", options.out, "where to write them (default RUN/report)");
   report->callback([&exit_status] {
     try {
-      (void)record::RunDirectory::open(options.run);  // refuse a directory that is not a run
+      // What is and is not a run directory (a missing or damaged summary, one killed as it
+      // started) is judged in one place, the scripts' runlib.load_summary.
       std::vector<std::string> arguments{options.run};
       if (!options.out.empty()) arguments.insert(arguments.end(), {"--out", options.out});
       exit_status = run_script("report.py", arguments);
@@ -104,8 +104,6 @@ void add_report_commands(CLI::App& app, int& exit_status) {
   compare->add_option("--out", options.compare_out, "also write the table to this file");
   compare->callback([&exit_status] {
     try {
-      (void)record::RunDirectory::open(options.run_a);
-      (void)record::RunDirectory::open(options.run_b);
       std::vector<std::string> arguments{options.run_a, options.run_b};
       if (!options.compare_out.empty()) arguments.insert(arguments.end(), {"--out", options.compare_out});
       exit_status = run_script("compare.py", arguments);

@@ -14,12 +14,8 @@ def main():
     parser.add_argument("run_b")
     parser.add_argument("--out", help="also write the table to this file")
     args = parser.parse_args()
-    try:
-        a = runlib.load_summary(args.run_a)
-        b = runlib.load_summary(args.run_b)
-    except runlib.RunError as e:
-        print(f"rig compare: {e}", file=sys.stderr)
-        return 1
+    a = runlib.load_summary(args.run_a)
+    b = runlib.load_summary(args.run_b)
     metrics_a = runlib.flat_metrics(a)
     metrics_b = dict(runlib.flat_metrics(b))
     names = [n for n, _ in metrics_a] + [n for n in metrics_b if n not in dict(metrics_a)]
@@ -44,4 +40,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    runlib.run_main("rig compare", main)

@@ -9,19 +9,22 @@ the object's trajectory and its error (Fig. 19) and, where the run recorded cont
 each finger's desired and actual contact coordinates (Figs. 16-18).
 """
 import argparse
-import json
 import math
 import os
 import sys
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree, which rig runs from
 
-import matplotlib
-
-matplotlib.use("Agg")  # files only, no display
-import matplotlib.pyplot as plt  # noqa: E402
-
 import runlib  # noqa: E402
+
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
+    import matplotlib.pyplot as plt
+except ImportError as e:  # one line, as every other failure of rig report
+    print(f"rig report: needs matplotlib for {sys.executable} (Debian: python3-matplotlib): {e}", file=sys.stderr)
+    sys.exit(1)
 
 PAPER_FIGURES = {  # algorithm -> (convergence figure, forces figure) in the paper
     "dikin-euclidean": (4, 5),
@@ -39,6 +42,7 @@ PAPER_NAMES = {
     "dual-newton": "dual Newton (not in the paper)",
 }
 DPI = 110
+CASE_LABELS = ("algorithm", "representation", "stopping")  # the word columns of iterations.csv, step_recursion.csv
 
 
 def save(fig, out_dir, name, written):
@@ -47,6 +51,11 @@ def save(fig, out_dir, name, written):
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     written.append(name)
+
+
+def mm(metres):
+    """A length in metres as report.md prints it in mm (null, a length that was not finite: "-")."""
+    return runlib.fmt(None if metres is None else 1000 * metres)
 
 
 def positive_or_none(values):
@@ -151,7 +160,7 @@ def optimizer_markdown(summary, figures, run_dir, recursion_figures=()):
     problem = summary.get("problem", {})
     if problem:
         lines += [f"Problem: {problem.get('contacts')} contacts on a sphere of radius "
-                  f"{runlib.fmt(1000 * problem.get('radius_m', float('nan')))} mm, "
+                  f"{mm(problem.get('radius_m'))} mm, "
                   f"wrench f_o = {problem.get('wrench')} (N, N m).", ""]
     lines += ["## Iterations, cost and time per algorithm", "",
               "| algorithm | representation | stopping | status | iterations | paper Table III | "
@@ -170,7 +179,8 @@ def optimizer_markdown(summary, figures, run_dir, recursion_figures=()):
     for case in summary.get("cases", []):
         cells = []
         for force in case.get("forces", []):
-            cells.append("(" + ", ".join(format(v, ".4f") for v in force["contact_frame_n"]) + ")")
+            components = ("-" if v is None else format(v, ".4f") for v in force["contact_frame_n"])
+            cells.append("(" + ", ".join(components) + ")")
         while len(cells) < 3:
             cells.append("-")
         lines.append(f"| {case['algorithm']} | {case['representation']} | {case['stopping']} | "
@@ -188,31 +198,20 @@ def optimizer_markdown(summary, figures, run_dir, recursion_figures=()):
 # Manipulation runs
 
 
-def load_events(run_dir):
-    """events.jsonl as a list of dicts (empty when missing; a torn line is skipped)."""
-    path = os.path.join(run_dir, "events.jsonl")
-    events = []
-    if os.path.isfile(path):
-        with open(path, encoding="utf-8") as f:
-            for line in f:
-                try:
-                    events.append(json.loads(line))
-                except ValueError:
-                    pass
-    return events
-
-
 def phase_marks(events):
     """(time, label, colour) for the controller's phase changes and the faults injected."""
     marks = []
     for e in events:
-        text = str(e.get("text", "")).strip()
+        text = e.get("text", "").strip()
+        t = e.get("t_s", 0.0)
+        if t is None:  # the recorder's null for a time that was not finite: nowhere to draw it
+            continue
         if e.get("kind") == "state_change" and e.get("source") == "controller" and "->" in text:
             to = text.split("->")[-1].strip()
             if to in ("manipulating", "holding", "fault"):
-                marks.append((e.get("t_s", 0.0), to, "tab:red" if to == "fault" else "0.45"))
+                marks.append((t, to, "tab:red" if to == "fault" else "0.45"))
         elif e.get("kind") == "fault_injected":
-            marks.append((e.get("t_s", 0.0), f"{e.get('source', '')} fault injected", "tab:purple"))
+            marks.append((t, f"{e.get('source', '')} fault injected", "tab:purple"))
     return marks
 
 
@@ -245,7 +244,7 @@ def padded_limits(values, minimum_span):
 def plot_manipulation(summary, table, out_dir, run_dir=None):
     written = []
     t = table["time_s"]
-    marks = phase_marks(load_events(run_dir)) if run_dir else []
+    marks = phase_marks(runlib.load_events(run_dir)) if run_dir else []
     settle = summary.get("force_tracking_error_n", {}).get("from_s", 0.5)
     after = [i for i, ti in enumerate(t) if ti >= settle]
 
@@ -298,13 +297,15 @@ def plot_manipulation(summary, table, out_dir, run_dir=None):
             actual = [1000 * v for v in table[f"object_actual_{axis}_m"]]
             axes[panel].plot(t, actual, "-", color=colours[axis], linewidth=1.0, label=f"{axis} actual")
             axes[panel].plot(t, desired, "--", color="k", linewidth=0.9, label=f"{axis} desired", zorder=3)
-        axes[panel].legend(fontsize=7, ncol=2, loc="best")
+        if group:  # an object moving along all three axes leaves panel (b) empty
+            axes[panel].legend(fontsize=7, ncol=2, loc="best")
     axes[0].set_ylabel(f"(a) {', '.join(moving)} [mm]")
     axes[1].set_ylabel(f"(b) {', '.join(still) or '-'} [mm]")
     errors = []
     for i in range(len(t)):
-        e2 = sum((table[f"object_desired_{a}_m"][i] - table[f"object_actual_{a}_m"][i]) ** 2 for a in "xyz")
-        errors.append(1000 * math.sqrt(e2))
+        # hypot, not a sum of squares: a huge (damaged) value gives inf, not an OverflowError.
+        errors.append(1000 * math.hypot(*(table[f"object_desired_{a}_m"][i] - table[f"object_actual_{a}_m"][i]
+                                          for a in "xyz")))
     axes[2].plot(t, errors, "-", color="tab:red")
     axes[2].set_ylabel("(c) error |p_d - p| [mm]")
     position = summary.get("object_position_error_mm", {})
@@ -375,18 +376,15 @@ def manipulation_markdown(summary, written, run_dir):
         lines += ["", f"Ended in phase `{end.get('phase')}` at t = {runlib.fmt(end.get('time_s'))} s"
                   + (f" (cause `{end.get('cause')}`, finger index {end.get('fault_finger')})"
                      if end.get("cause") not in (None, "none") else "")
-                  + "; object at " + ", ".join(runlib.fmt(1000 * v) for v in end.get("object_position_m", []))
-                  + " mm" + (f"; at the fault its height was {runlib.fmt(1000 * end['object_z_at_fault_m'])} mm"
+                  + "; object at " + ", ".join(mm(v) for v in end.get("object_position_m", []))
+                  + " mm" + (f"; at the fault its height was {mm(end['object_z_at_fault_m'])} mm"
                              if "object_z_at_fault_m" in end else "") + "."]
     faults = summary.get("faults_injected") or []
     if faults:
         lines += ["", "## Faults injected", ""]
         for fault in faults:
-            if isinstance(fault, dict):
-                lines.append(f"- `{fault.get('type')}` at t = {runlib.fmt(fault.get('at_s'))} s, finger index "
-                             f"{fault.get('finger')}: {fault.get('effect', '')}")
-            else:
-                lines.append(f"- {fault}")
+            lines.append(f"- `{fault.get('type')}` at t = {runlib.fmt(fault.get('at_s'))} s, finger index "
+                         f"{fault.get('finger')}: {fault.get('effect', '')}")
     lines += ["", "## Figures", ""]
     for name in written:
         lines += [f"![{name}]({name})", ""]
@@ -426,31 +424,25 @@ def main():
     args = parser.parse_args()
     run_dir = args.run_dir
     out_dir = args.out or os.path.join(run_dir, "report")
-    try:
-        summary = runlib.load_summary(run_dir)
-        kind = summary.get("kind")
-        os.makedirs(out_dir, exist_ok=True)
-        if kind == "optimizer":
-            table = runlib.load_table(os.path.join(run_dir, "iterations.csv"))
-            written, figures = plot_optimizer(summary, table, out_dir)
-            recursion = []
-            recursion_csv = os.path.join(run_dir, "step_recursion.csv")
-            if os.path.exists(recursion_csv):  # newton-recursive was among the algorithms
-                recursion = plot_step_recursion(runlib.load_table(recursion_csv), out_dir)
-                written += recursion
-            lines = optimizer_markdown(summary, figures, run_dir, recursion)
-        elif kind == "manipulation":
-            table = runlib.load_table(os.path.join(run_dir, "signals.csv"))
-            written = plot_manipulation(summary, table, out_dir, run_dir)
-            lines = manipulation_markdown(summary, written, run_dir)
-        else:
-            raise runlib.RunError(f"{run_dir}/summary.json: unknown kind {kind!r}")
-    except runlib.RunError as e:
-        print(f"rig report: {e}", file=sys.stderr)
-        return 1
-    except KeyError as e:
-        print(f"rig report: {run_dir}: a column or field the report needs is missing: {e}", file=sys.stderr)
-        return 1
+    summary = runlib.load_summary(run_dir)
+    kind = summary["kind"]
+    os.makedirs(out_dir, exist_ok=True)
+    if kind == "optimizer":
+        table = runlib.load_table(os.path.join(run_dir, "iterations.csv"), CASE_LABELS)
+        written, figures = plot_optimizer(summary, table, out_dir)
+        recursion = []
+        recursion_csv = os.path.join(run_dir, "step_recursion.csv")
+        if os.path.exists(recursion_csv):  # newton-recursive was among the algorithms
+            recursion = plot_step_recursion(runlib.load_table(recursion_csv, CASE_LABELS), out_dir)
+            written += recursion
+        lines = optimizer_markdown(summary, figures, run_dir, recursion)
+    elif kind == "manipulation":
+        table = runlib.load_table(os.path.join(run_dir, "signals.csv"), ("gfo_status",))
+        written = plot_manipulation(summary, table, out_dir, run_dir)
+        lines = manipulation_markdown(summary, written, run_dir)
+    else:
+        raise runlib.RunError(f'{os.path.join(run_dir, "summary.json")}: "kind" should be optimizer or manipulation, '
+                              f"is {kind!r}")
     with open(os.path.join(out_dir, "report.md"), "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")
     print(f"rig report: {len(written)} figures and report.md in {out_dir}")
@@ -458,4 +450,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    runlib.run_main("rig report", main)

@@ -11,6 +11,7 @@ import hashlib
 import json
 import math
 import os
+import random
 import re
 import shutil
 import subprocess
@@ -31,8 +32,8 @@ def check(condition, message):
         print("FAIL:", message)
 
 
-def run(*args, expect=0):
-    result = subprocess.run([RIG, *args], capture_output=True, text=True, timeout=300)
+def run(*args, expect=0, env=None):
+    result = subprocess.run([RIG, *args], capture_output=True, text=True, timeout=300, env=env)
     check(result.returncode == expect,
           f"rig {' '.join(args)}: exit {result.returncode}, expected {expect}\n{result.stdout}\n{result.stderr}")
     return result
@@ -306,6 +307,136 @@ try:
           "compare shows the algorithm change")
     run("compare", first, os.path.join(tmp, "nothing"), expect=1)
     run("report", os.path.join(tmp, "nothing"), expect=1)
+
+    # --- damaged runs: one line naming the file and what is wrong, never a traceback ----------
+    def damaged(base, name):
+        """A copy of a real run, to damage (its report, derived, left out)."""
+        path = os.path.join(tmp, "damaged", name)
+        shutil.copytree(base, path, ignore=shutil.ignore_patterns("report"))
+        return path
+
+    def edit_summary(run_dir, change):
+        path = os.path.join(run_dir, "summary.json")
+        with open(path) as f:
+            summary = json.load(f)
+        with open(path, "w") as f:
+            json.dump(change(summary), f, indent=2)
+
+    def edit_lines(path, change):
+        with open(path, "rb") as f:
+            lines = f.read().split(b"\n")
+        change(lines)
+        with open(path, "wb") as f:
+            f.write(b"\n".join(lines))
+
+    def refused(args, *names, env=None):
+        """rig ARGS exits 1 with exactly one line on stderr, from the command, naming every one of names."""
+        r = run(*args, expect=1, env=env)
+        label = f"rig {' '.join(args)}"
+        check(len(r.stderr.splitlines()) == 1 and r.stderr.endswith("\n"),
+              f"{label}: not one line on stderr: {r.stderr!r}")
+        check(r.stderr.startswith(f"rig {args[0]}: "), f"{label}: stderr is not the command's: {r.stderr!r}")
+        check("Traceback" not in r.stderr + r.stdout, f"{label}: a traceback: {r.stderr}")
+        for name in names:
+            check(name in r.stderr, f"{label}: stderr should name {name!r}: {r.stderr!r}")
+        return r
+
+    def set_key(keys, value):
+        """A change of summary.json: the value at keys set (None: the key removed)."""
+        def change(summary):
+            inner = summary
+            for key in keys[:-1]:
+                inner = inner[key]
+            if value is None:
+                del inner[keys[-1]]
+            else:
+                inner[keys[-1]] = value
+            return summary
+        return change
+
+    # summary.json of the wrong shape: the key path and what it should be.
+    shapes = [
+        (lift, lambda s: [1, 2], "the top level should be an object, is a list"),
+        (lift, set_key(["gfo"], 5), '"gfo" should be an object, is a number'),
+        (lift, set_key(["force_tracking_error_n"], "x"), '"force_tracking_error_n" should be an object, is a string'),
+        (lift, set_key(["gfo", "solve_time_us"], 5), '"gfo.solve_time_us" should be an object, is a number'),
+        (lift, set_key(["bus", "vcan1", "drops"], "two"), '"bus.vcan1.drops" should be a number, is a string'),
+        (lift, set_key(["faults_injected"], 3), '"faults_injected" should be a list, is a number'),
+        (lift, set_key(["kind"], None), '"kind" is missing'),
+        (first, set_key(["cases", 0, "algorithm"], None), '"cases[0].algorithm" is missing'),
+        (first, set_key(["cases", 2, "forces", 1, "contact_frame_n"], "x"),
+         '"cases[2].forces[1].contact_frame_n" should be a list, is a string'),
+    ]
+    for i, (base, change, problem) in enumerate(shapes):
+        bad = damaged(base, f"shape{i}")
+        edit_summary(bad, change)
+        refused(("report", bad), os.path.join(bad, "summary.json") + ": " + problem)
+    # ... but the nulls the writers write for numbers that do not exist are a valid shape.
+    no_samples = damaged(lift, "no-samples")
+    edit_summary(no_samples, set_key(["object_position_error_mm"], {"max": None, "rms": None, "samples": 0,
+                                                                   "not_measured": 0}))
+    run("report", no_samples)
+    md = open(os.path.join(no_samples, "report", "report.md")).read()
+    check("| object_position_error_mm max [mm] | - |" in md, "report.md of a summary with null metrics")
+
+    # Not UTF-8: the file and the line.
+    bad = damaged(lift, "summary-binary")
+    edit_lines(os.path.join(bad, "summary.json"), lambda lines: lines.__setitem__(2, lines[2] + b"\xff\xfe"))
+    refused(("report", bad), os.path.join(bad, "summary.json") + ": line 3 is not UTF-8 text")
+    bad = damaged(lift, "signals-random")
+    with open(os.path.join(bad, "signals.csv"), "wb") as f:
+        f.write(random.Random(11).randbytes(65536))
+    refused(("report", bad), os.path.join(bad, "signals.csv") + ": line ", "is not UTF-8 text")
+    bad = damaged(lift, "signals-binary-line")
+    edit_lines(os.path.join(bad, "signals.csv"), lambda lines: lines.__setitem__(4, b"\x89PNG\x00\xff" + lines[4]))
+    refused(("report", bad), os.path.join(bad, "signals.csv") + ": line 5 is not UTF-8 text")
+    bad = damaged(lift, "signals-text")
+    edit_lines(os.path.join(bad, "signals.csv"),  # time_s, the first column
+               lambda lines: lines.__setitem__(6, b"soon" + lines[6][lines[6].index(b","):]))
+    refused(("report", bad), os.path.join(bad, "signals.csv") + ': line 7, column "time_s": \'soon\' is not a number')
+
+    # events.jsonl: a line that is not an event is an error, not skipped.
+    bad = damaged(lift, "events-torn")
+    edit_lines(os.path.join(bad, "events.jsonl"), lambda lines: lines.insert(1, b'{"t_s":0.5,"kind":"in'))
+    refused(("report", bad), os.path.join(bad, "events.jsonl") + ": line 2 is not JSON (Unterminated string")
+    bad = damaged(lift, "events-list")
+    edit_lines(os.path.join(bad, "events.jsonl"), lambda lines: lines.insert(1, b"[1, 2]"))
+    refused(("report", bad), os.path.join(bad, "events.jsonl") + ": line 2: the event should be an object, is a list")
+    # Page padding (trailing blanks before the newline) and an empty log are what the recorder writes.
+    padded = damaged(lift, "events-padded")
+    edit_lines(os.path.join(padded, "events.jsonl"), lambda lines: lines.__setitem__(
+        slice(0, -1), [line + b" " * (300 - len(line)) for line in lines[:-1]]))
+    check(os.path.getsize(os.path.join(padded, "events.jsonl")) > 2 * 300, "the padded events.jsonl has its events")
+    run("report", padded)
+    check_png(os.path.join(padded, "report", "fig15-finger-z-forces.png"))
+    empty = damaged(lift, "events-empty")
+    open(os.path.join(empty, "events.jsonl"), "w").close()
+    run("report", empty)
+
+    # Killed in its first milliseconds: only summary.json.tmp (docs/run-directory.md, "Kill-safety").
+    killed_at_start = os.path.join(tmp, "damaged", "paper-lift-20260101T000000Z")
+    os.makedirs(killed_at_start)
+    with open(os.path.join(killed_at_start, "summary.json.tmp"), "w") as f:
+        f.write('{"experiment": "paper-lift", "kind": "manipulation", "status": "incomplete"')
+    for args in (("report", killed_at_start), ("compare", lift, killed_at_start)):
+        r = refused(args, killed_at_start, "killed as it started", "summary.json.tmp")
+        check("not a run directory" not in r.stderr, f"rig {args[0]} of a run killed at its start: {r.stderr}")
+
+    # rig compare reads the same way.
+    bad = damaged(lift, "compare-shape")
+    edit_summary(bad, set_key(["gfo"], 5))
+    refused(("compare", lift, bad), os.path.join(bad, "summary.json") + ': "gfo" should be an object, is a number')
+    refused(("compare", os.path.join(tmp, "damaged", "summary-binary"), lift),
+            os.path.join(tmp, "damaged", "summary-binary", "summary.json") + ": line 3 is not UTF-8 text")
+
+    # The safety net: a bug in the scripts is one line naming the exception, not a traceback.
+    scripts = os.path.join(tmp, "broken-scripts")
+    shutil.copytree(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), scripts,
+                    ignore=shutil.ignore_patterns("tests", "__pycache__"))
+    with open(os.path.join(scripts, "runlib.py"), "a") as f:
+        f.write("\n\ndef flat_metrics(summary):  # rig_cli_test's bug\n    return 1 / 0\n")
+    refused(("compare", lift, regrasp), "internal error: ZeroDivisionError",
+            env=dict(os.environ, HANDRIG_REPORT_SCRIPTS=scripts))
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 
