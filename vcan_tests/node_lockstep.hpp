@@ -1,8 +1,11 @@
 #pragma once
 // The two sides of the hand for tests on a real bus: all 9 device nodes behind one socket
 // (DeviceSide) and all 9 proxies with the BusMaster behind another (ControllerSide), each
-// driven in lockstep by waiting for the frames it needs (never by sleeping). Time is the
-// steady clock: on a real bus the heartbeats run in real time.
+// driven in lockstep by waiting for the frames it needs (never by sleeping). Time is bus time on
+// both sides: the SYNCs sent (controller) or handled (devices) x kCyclePeriod, as in the rig's
+// lockstep mode. On the steady clock a process that User-Mode Linux leaves unscheduled for longer
+// than the 150 ms heartbeat timeout made a device look lost (and its commands unsent) in a run
+// that should be deterministic.
 
 #include <gtest/gtest.h>
 
@@ -30,6 +33,9 @@ inline constexpr std::size_t kFingers = canopen::kFingerCount;
 inline std::chrono::microseconds steady_now() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch());
 }
+
+/// One lockstep cycle of bus time.
+inline constexpr std::chrono::microseconds kCyclePeriod{1000};
 
 /// Joints that reach their set-point by the next SYNC, and a F/T sensor whose Fx grows by 1 mN
 /// a sample (sample n, counted from 0, reads (n + 1) mN): both sides can check values by hand.
@@ -92,15 +98,15 @@ class DeviceSide {
   }
 
   void poll(can::Channel& channel) {
-    const auto now = steady_now();
     for (std::size_t i = 0; i < order.size(); ++i) {
-      if (running[i]) order[i]->poll(now, channel);
+      if (running[i]) order[i]->poll(bus_time, channel);
     }
   }
+  /// A SYNC advances the devices' bus time by one cycle before it is handled.
   void handle(const can::Frame& frame, can::Channel& channel) {
-    const auto now = steady_now();
+    if (frame.id == canopen::kSyncCobId && !frame.extended) bus_time += kCyclePeriod;
     for (std::size_t i = 0; i < order.size(); ++i) {
-      if (running[i]) order[i]->handle(frame, now, channel);
+      if (running[i]) order[i]->handle(frame, bus_time, channel);
     }
     poll(channel);
   }
@@ -123,6 +129,7 @@ class DeviceSide {
   std::array<std::unique_ptr<TactileNode>, kFingers> tactile{};
   std::vector<DeviceNode*> order{};
   std::array<bool, 3 * kFingers> running{true, true, true, true, true, true, true, true, true};
+  std::chrono::microseconds bus_time{0};  ///< SYNCs handled x kCyclePeriod
 };
 
 class CountingSink final : public DiagnosticSink {
@@ -159,11 +166,18 @@ class ControllerSide {
     can::Received r{};
     while (!done()) {
       if (channel.receive(r, kGuard)) return false;
-      if (r.kind == can::Received::Kind::frame) master->dispatch(r.frame, steady_now());
+      if (r.kind == can::Received::Kind::frame) master->dispatch(r.frame, bus_time);
     }
-    master->poll(steady_now());
+    master->poll(bus_time);
     return true;
   }
+
+  /// Sends the next SYNC, one cycle of bus time on.
+  void begin_cycle(can::Channel& channel) {
+    bus_time += kCyclePeriod;
+    master->begin_cycle(bus_time, channel);
+  }
+  void end_cycle(can::Channel& channel) { master->end_cycle(bus_time, channel); }
 
   /// This cycle's joint and F/T readings are all in (those not in `ignore`, index 0..5 =
   /// joints 0..2, F/T 0..2).
@@ -181,6 +195,7 @@ class ControllerSide {
   std::array<std::unique_ptr<TactileProxy>, kFingers> tactile{};
   std::vector<DeviceProxy*> proxies{};
   std::unique_ptr<BusMaster> master{};
+  std::chrono::microseconds bus_time{0};  ///< SYNCs sent x kCyclePeriod
 };
 
 /// The control law of these tests: joint j of finger f goes to 0.001 * (cycle + j) + 0.1 * f rad.

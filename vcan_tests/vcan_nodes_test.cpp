@@ -36,11 +36,11 @@ int bring_up(DeviceSide& devices, can::Channel& device_channel, ControllerSide& 
                                        [&] { return controller.master->all_in(DeviceState::pre_operational); }));
   controller.enable_all();
   for (int cycle = 1; cycle <= 20; ++cycle) {
-    controller.master->begin_cycle(steady_now(), controller_channel);
+    controller.begin_cycle(controller_channel);
     if (!devices.run_until_sync(device_channel)) return -1;
     if (!controller.receive_until(controller_channel, [&] { return controller.cycle_data_complete(); })) return -1;
     for (std::size_t f = 0; f < kFingers; ++f) controller.joints[f]->command_positions(targets_for(cycle, f));
-    controller.master->end_cycle(steady_now(), controller_channel);
+    controller.end_cycle(controller_channel);
     if (controller.master->all_in(DeviceState::operational)) return cycle;
   }
   return -1;
@@ -70,24 +70,25 @@ TEST_F(NodesOnVcan, HeartbeatLoss_DetectedWithinTheTimeout) {
   ASSERT_EQ(bring_up(devices, device_channel, controller, controller_channel), 4);
   // The F/T sensor of finger 1 (index 4 in DeviceSide::order: tactile 0..2, F/T 3..5) dies.
   devices.running[4] = false;
-  const auto died_at = steady_now();
+  const auto died_at = controller.bus_time;
   int cycle = 4;
   while (controller.force_torque[1]->state() != DeviceState::lost) {
     ++cycle;
     ASSERT_LT(cycle, 100'000) << "never lost";
-    controller.master->begin_cycle(steady_now(), controller_channel);
+    controller.begin_cycle(controller_channel);
     ASSERT_TRUE(devices.run_until_sync(device_channel));
     ASSERT_TRUE(controller.receive_until(controller_channel, [&] {
       return controller.cycle_data_complete({false, false, false, false, true, false});
     }));
     for (std::size_t f = 0; f < kFingers; ++f) controller.joints[f]->command_positions(targets_for(cycle, f));
-    controller.master->end_cycle(steady_now(), controller_channel);
+    controller.end_cycle(controller_channel);
   }
-  const auto detected_after = steady_now() - died_at;
-  // Its last heartbeat (or boot-up) came at most 100 ms before it died; the consumer's timeout
-  // is 150 ms: lost no later than 150 ms after that + one cycle, and not before 50 ms.
-  EXPECT_LE(detected_after, 150ms + 50ms) << "cycles " << cycle;
-  EXPECT_GE(detected_after, 50ms);
+  const auto detected_after = controller.bus_time - died_at;
+  // In bus time: its last sign of life is its boot-up at 0 (heartbeats every 100 ms, the first
+  // due at 100 ms); it dies at 4 ms; the consumer's timeout is 150 ms from the boot-up, passed
+  // when more than 150 ms have elapsed (HeartbeatConsumer::poll): lost at the poll of cycle 151,
+  // 151 ms - 4 ms = 147 ms after it died.
+  EXPECT_EQ(detected_after, 147ms) << "cycles " << cycle;
   EXPECT_EQ(controller.force_torque[1]->counters().heartbeat_timeouts, 1U);
   for (std::size_t f = 0; f < kFingers; ++f) {
     EXPECT_EQ(controller.joints[f]->state(), DeviceState::operational);
@@ -140,7 +141,7 @@ TEST_F(NodesOnVcan, TwoProcesses_FullCyclicExchangeInLockstep) {
   int checked_joint_values = 0;
   int checked_wrenches = 0;
   for (int cycle = 1; cycle <= kCycles; ++cycle) {
-    controller.master->begin_cycle(steady_now(), controller_channel);
+    controller.begin_cycle(controller_channel);
     ASSERT_TRUE(controller.receive_until(controller_channel, [&] { return controller.cycle_data_complete(); }))
         << "cycle " << cycle;
     if (operational_from == 0 && controller.master->all_in(DeviceState::operational)) operational_from = cycle;
@@ -162,7 +163,7 @@ TEST_F(NodesOnVcan, TwoProcesses_FullCyclicExchangeInLockstep) {
       ++checked_wrenches;
     }
     for (std::size_t f = 0; f < kFingers; ++f) controller.joints[f]->command_positions(targets_for(cycle, f));
-    controller.master->end_cycle(steady_now(), controller_channel);
+    controller.end_cycle(controller_channel);
   }
   controller.master->send_nmt(canopen::NmtCommand::stop_remote_node, canopen::kNmtAllNodes, controller_channel);
   EXPECT_EQ(wait_exit_status(device_process), 0);
