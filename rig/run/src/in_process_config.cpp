@@ -36,6 +36,8 @@ rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   for (int j = 0; j < 6; ++j) k.motion.unit_twist_w(j) = e.twist[static_cast<std::size_t>(j)];
   k.motion.amount = e.amount;
   k.motion.regrasp = e.regrasp;
+  k.manipulation.command_mode =
+      e.command_mode == "velocity" ? manip::CommandMode::Velocity : manip::CommandMode::Position;
 
   c.max_duration_s = e.max_duration_s;
   c.run_on_after_fault_s = e.run_on_after_fault_s;

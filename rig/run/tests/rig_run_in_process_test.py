@@ -157,6 +157,24 @@ try:
                 .replace("motion_duration_s: 10.0", "motion_duration_s: 0.2"))
     r = rig("run", tolerant, "--in-process", "--out", os.path.join(tmp, "tolerant"))
 
+    # --- command_mode: velocity in process --------------------------------------------------------
+    # It was read and then ignored in process (the drives got positions). In CSV the velocity loops
+    # yield under the squeeze and the grasp is lost within 0.3 s (docs/controller.md, item 5 of the
+    # cycle), where the same lift in CSP completes (below): the key must make that difference.
+    velocity = os.path.join(tmp, "velocity.yaml")
+    with open(velocity, "w", encoding="utf-8") as f:
+        f.write(text.replace("controller:\n", "controller:\n  command_mode: velocity\n")
+                .replace("motion_duration_s: 10.0", "motion_duration_s: 1.0"))
+    velocity_out = os.path.join(tmp, "velocity")
+    rig("run", velocity, "--in-process", "--out", velocity_out)
+    made = os.listdir(velocity_out) if os.path.isdir(velocity_out) else []
+    if check(len(made) == 1, f"velocity: run directories {made}"):
+        vs = summary_of(os.path.join(velocity_out, made[0]))
+        check(vs["end"]["phase"] == "fault" and vs["end"].get("cause") == "grasp_lost"
+              and vs["end"].get("fault_at_s", 1e9) < 0.3, f"velocity: {vs['status']}, {vs['end']}")
+        config_text = open(os.path.join(velocity_out, made[0], "config.yaml"), encoding="utf-8").read()
+        check("command_mode: velocity" in config_text, "velocity: config.yaml does not record command_mode")
+
     # --- a 1000 kg ball: more than the fingers can hold ----------------------------------------
     # The optimizer's work per cycle is bounded (30 + 30 iterations, cycle_solver_settings), its
     # verdicts are counted under their names (the run ended "optimizer_infeasible" with
