@@ -291,11 +291,23 @@ double Formulation::trace_inner(const Eigen::Ref<const Eigen::VectorXd>& a,
   return sum;
 }
 
-void Formulation::constraint_matrices(Eigen::MatrixXd& matrices, Eigen::VectorXd& rhs) const {
+Formulation::~Formulation() = default;
+Formulation::Formulation(const Formulation& other) = default;
+Formulation::Formulation(Formulation&& other) noexcept = default;
+Formulation& Formulation::operator=(const Formulation& other) = default;
+Formulation& Formulation::operator=(Formulation&& other) noexcept = default;
+
+int Formulation::constraint_count() const {
   int count = wrench_rank_;
   for (const ContactBlock& block : blocks_) count += block.structure_count;
-  matrices = Eigen::MatrixXd::Zero(flat_dim_, count);
-  rhs = Eigen::VectorXd::Zero(count);
+  return count;
+}
+
+void Formulation::constraint_matrices(Eigen::Ref<Eigen::MatrixXd> matrices, Eigen::Ref<Eigen::VectorXd> rhs) const {
+  if (matrices.rows() != flat_dim_ || matrices.cols() != constraint_count() || rhs.size() != constraint_count())
+    throw std::invalid_argument{"Formulation::constraint_matrices: size the outputs flat_dim() x constraint_count()"};
+  matrices.setZero();
+  rhs.setZero();
   for (int q = 0; q < wrench_rank_; ++q) rhs(q) = wrench_rhs_(q);
   int column = wrench_rank_;
   for (const ContactBlock& block : blocks_) {

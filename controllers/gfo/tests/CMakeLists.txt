@@ -25,3 +25,14 @@ target_compile_definitions(gfo_certificate_test PRIVATE GFO_TEST_DATA="${GFO_TES
 # sample, every answer checked from the forces alone.
 handrig_add_gtest(gfo_robustness_test SOURCES robustness_test.cpp LIBS handrig::gfo handrig_gfo_json)
 target_compile_definitions(gfo_robustness_test PRIVATE GFO_TEST_DATA="${GFO_TEST_DATA}")
+
+# The installed package as another project uses it: find_package and pkg-config builds of the
+# paper's grasp against the reference fixture (about 1 min: two compilations with Eigen). Not in
+# the sanitizer build, whose library needs the sanitizers' runtime that a user's build lacks.
+if(NOT HANDRIG_SANITIZE)
+  add_test(NAME gfo_install_consumer_test
+           COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/install/install_consumer_test.py
+                   ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+                   ${GFO_TEST_DATA}/gfo_reference_cases.json)
+  set_tests_properties(gfo_install_consumer_test PROPERTIES TIMEOUT 900)
+endif()

@@ -132,8 +132,8 @@ TEST_P(Constraints, OrthonormalAndReproduceTheTransformedWrench) {
   Formulation f(models, GetParam());
   ASSERT_TRUE(f.update(contacts, test_grasps::paper_wrench()));
   EXPECT_EQ(f.wrench_rank(), 6);
-  Eigen::MatrixXd K;
-  Eigen::VectorXd rhs;
+  Eigen::MatrixXd K(f.flat_dim(), f.constraint_count());
+  Eigen::VectorXd rhs(f.constraint_count());
   f.constraint_matrices(K, rhs);
   for (int i = 0; i < K.cols(); ++i) {
     for (int j = 0; j < K.cols(); ++j) {

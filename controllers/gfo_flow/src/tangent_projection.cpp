@@ -18,8 +18,8 @@ void project_onto_tangent(const gfo::Formulation& formulation,
   formulation.matrix_of_forces(coefficients, in_span);
   // Then remove the components along the constraint matrices, which are orthonormal in
   // trace_inner (structure constraints are orthogonal to the span already and drop out).
-  Eigen::MatrixXd constraints;
-  Eigen::VectorXd rhs;
+  Eigen::MatrixXd constraints(formulation.flat_dim(), formulation.constraint_count());
+  Eigen::VectorXd rhs(formulation.constraint_count());
   formulation.constraint_matrices(constraints, rhs);
   for (Eigen::Index k = 0; k < constraints.cols(); ++k) {
     in_span -= formulation.trace_inner(constraints.col(k), in_span) * constraints.col(k);

@@ -238,8 +238,8 @@ TEST_P(FlowTest, FollowsClosedForm) {
 
 // Tr(B_i P(t)) = f_i (and the structure constraints, in BHM) along the way.
 TEST_P(FlowTest, KeepsConstraints) {
-  Eigen::MatrixXd constraints;
-  Eigen::VectorXd rhs;
+  Eigen::MatrixXd constraints(formulation_->flat_dim(), formulation_->constraint_count());
+  Eigen::VectorXd rhs(formulation_->constraint_count());
   formulation_->constraint_matrices(constraints, rhs);
   Eigen::VectorXd p{Eigen::VectorXd::Zero(formulation_->flat_dim())};
   double worst = 0.0;

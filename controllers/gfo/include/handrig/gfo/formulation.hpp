@@ -61,6 +61,14 @@ class Formulation {
   /// Sizes a formulation for contacts of the given models. Throws std::invalid_argument if
   /// `models` is empty.
   Formulation(std::span<const ContactModel> models, Representation representation);
+  // Defined in the library, so that a user's build (other flags, hence another Eigen heap
+  // alignment) never frees or copies the buffers the library allocated (docs/gfo.md, "Using the
+  // optimizer in another project").
+  ~Formulation();
+  Formulation(const Formulation& other);
+  Formulation(Formulation&& other) noexcept;
+  Formulation& operator=(const Formulation& other);
+  Formulation& operator=(Formulation&& other) noexcept;
 
   /// Refills the problem for new contact geometry and wrench (object frame, SI). Allocates
   /// nothing. On bad input returns the error and leaves the previous problem intact.
@@ -106,9 +114,13 @@ class Formulation {
   /// Weighted trace inner product <X, Y> = sum_b w_b Tr(X_b Y_b) of flat block matrices.
   double trace_inner(const Eigen::Ref<const Eigen::VectorXd>& a,
                      const Eigen::Ref<const Eigen::VectorXd>& b) const;
+  /// How many constraint matrices constraint_matrices() gives: wrench_rank() + the structure
+  /// constraints.
+  int constraint_count() const;
   /// The flat B_i (i < wrench_rank()) and the structure constraints: all constraint matrices,
-  /// orthonormal in trace_inner, as columns; rhs in `rhs`.
-  void constraint_matrices(Eigen::MatrixXd& matrices, Eigen::VectorXd& rhs) const;
+  /// orthonormal in trace_inner, as the columns of `matrices` (flat_dim() x constraint_count(),
+  /// sized by the caller); their right-hand sides in `rhs` (constraint_count()).
+  void constraint_matrices(Eigen::Ref<Eigen::MatrixXd> matrices, Eigen::Ref<Eigen::VectorXd> rhs) const;
   /// The weighting matrix C, flat.
   void cost_matrix(Eigen::Ref<Eigen::VectorXd> flat) const;
   /// Phi(P) for a flat P (+infinity when P is not positive definite).
