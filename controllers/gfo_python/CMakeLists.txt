@@ -29,3 +29,5 @@ set_target_properties(handrig_gfo_pic PROPERTIES POSITION_INDEPENDENT_CODE ON CX
 pybind11_add_module(handrig_gfo_python NO_EXTRAS src/gfo_python.cpp)
 set_target_properties(handrig_gfo_python PROPERTIES OUTPUT_NAME handrig_gfo)
 target_link_libraries(handrig_gfo_python PRIVATE handrig_gfo_pic handrig::build_options)
+
+add_subdirectory(tests)
