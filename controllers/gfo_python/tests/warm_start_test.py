@@ -84,6 +84,10 @@ class WarmStartTest(unittest.TestCase):
                 self.assert_paper_optimum(cold, rep)
                 self.assertFalse(cold.warm_started)
                 self.assertEqual(cold.initial_point, "gradient")
+                # Not finite: no error, the library solves cold.
+                cold = solver.solve_warm(grasps.PAPER_WRENCH, previous=np.full(solver.force_dim, np.nan))
+                self.assert_paper_optimum(cold, rep)
+                self.assertFalse(cold.warm_started)
 
     def test_NoPreviousSolve_SolvesCold(self):
         result = gfo.Solver(grasps.paper_contacts()).solve_warm(grasps.PAPER_WRENCH)
