@@ -11,7 +11,9 @@ option(HANDRIG_WITH_RIG "Build rig/ (experiments, recorder, reports)" ON)
 option(HANDRIG_WITH_VCAN_TESTS "Build vcan_tests/ (tests on a real SocketCAN bus)" ON)
 option(HANDRIG_WERROR "Treat compiler warnings as errors" OFF)
 option(HANDRIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(HANDRIG_NATIVE "Optimize for the build machine's CPU (-march=native)" ON)
+# Off by default: -march=native makes Eigen's alignment, part of the optimizer's ABI, depend on the
+# CPU (docs/gfo.md, "Using the optimizer in another project"); measured, it gains at most ~14 %.
+option(HANDRIG_NATIVE "Optimize for the build machine's CPU (-march=native); the installed library then fits only users built with the same -march" OFF)
 option(HANDRIG_WITH_BENCHMARKS "Build the benchmarks with the default target (they stay buildable by name)" ON)
 
 set(CMAKE_CXX_STANDARD 20)

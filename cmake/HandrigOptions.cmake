@@ -9,13 +9,6 @@ target_compile_options(handrig_build_options INTERFACE
 if(HANDRIG_WERROR)
   target_compile_options(handrig_build_options INTERFACE -Werror)
 endif()
-# Eigen's alignment is part of the layout of every type that holds a fixed-size Eigen member
-# (gfo's ContactBlock, SolveResult): -march=native with AVX raises it to 32 bytes, which a user
-# compiled with the default x86-64 flags (16) would not share across the installed library's
-# boundary. Pinning 16, the x86-64 default, keeps -march=native's instructions (unaligned 32-byte
-# packets) without that hazard (docs/gfo.md, "Using the optimizer in another project", also for
-# the heap, which the pin does not cover).
-target_compile_definitions(handrig_build_options INTERFACE EIGEN_MAX_ALIGN_BYTES=16)
 if(HANDRIG_NATIVE AND NOT HANDRIG_SANITIZE)
   # AVX-512 code paths of Eigen trip GCC 12 false -Wmaybe-uninitialized reports inside its own
   # intrinsics headers; AVX2 gains nearly all of the speed for our small fixed-size kernels.
