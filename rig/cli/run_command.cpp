@@ -306,9 +306,7 @@ int run_optimizer(const ExperimentSpec& e, const std::string& source, const std:
 
   const auto started = std::chrono::system_clock::now();
   const auto wall_start = std::chrono::steady_clock::now();
-  const record::RunDirectory run = record::RunDirectory::create(out, e.name, started);
-  record::replace_file_atomically(run.file("summary.json"),
-                                  record::incomplete_summary(e.name, e.kind, started).dump(2) + "\n");
+  const record::RunDirectory run = record::RunDirectory::create(out, e.name, e.kind, started);
   record::write_new_file(run.file("config.yaml"), resolved_yaml(e, source));
   std::printf("rig run: %s -> %s\n", e.name.c_str(), run.path().c_str());
   try {

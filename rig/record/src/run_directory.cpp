@@ -5,8 +5,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -91,8 +93,44 @@ std::string utc_iso8601(std::chrono::system_clock::time_point time) {
   return out;
 }
 
+namespace {
+
+/// A new hidden directory in `out` for building the run in: ".staging-<base>-<random>", a name
+/// that no run's (which starts with the experiment, never with a dot) can equal.
+std::filesystem::path make_staging_directory(const std::filesystem::path& out, const std::string& base) {
+  std::random_device random;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    char suffix[16];
+    std::snprintf(suffix, sizeof suffix, "%08x", random());
+    const std::filesystem::path staging = out / (".staging-" + base + "-" + suffix);
+    if (::mkdir(staging.c_str(), 0755) == 0) return staging;
+    if (errno != EEXIST) throw io_error("cannot create a staging directory", staging);
+  }
+  throw std::runtime_error("--out " + out.string() + ": no free staging name for " + base);
+}
+
+/// Renames the staged directory to `target` unless `target` exists. Returns 0, or the errno
+/// (EEXIST or ENOTEMPTY: the name is taken).
+int rename_into_place(const std::filesystem::path& staged, const std::filesystem::path& target) {
+  if (::renameat2(AT_FDCWD, staged.c_str(), AT_FDCWD, target.c_str(), RENAME_NOREPLACE) == 0) return 0;
+  if (errno != EINVAL && errno != ENOSYS) return errno;
+  // A file system that cannot rename without replacing (NFS): take the name with mkdir(2), which
+  // fails rather than reuse a directory, then replace that empty directory, ours, with the staged
+  // one (rename(2) replaces an empty directory atomically). Only there can a kill between the two
+  // leave an empty run directory.
+  if (::mkdir(target.c_str(), 0755) != 0) return errno;
+  if (::rename(staged.c_str(), target.c_str()) != 0) {
+    const int error = errno;
+    ::rmdir(target.c_str());
+    return error;
+  }
+  return 0;
+}
+
+}  // namespace
+
 RunDirectory RunDirectory::create(const std::filesystem::path& out, std::string_view experiment,
-                                  std::chrono::system_clock::time_point start) {
+                                  std::string_view kind, std::chrono::system_clock::time_point start) {
   if (!plain_name(experiment)) {
     throw std::runtime_error(
         "experiment name '" + std::string(experiment) +
@@ -109,11 +147,31 @@ RunDirectory RunDirectory::create(const std::filesystem::path& out, std::string_
                              "another: give the directory that should hold the runs");
   }
   const std::string base = std::string(experiment) + "-" + utc_stamp(start);
-  for (int n = 1; n <= 1000; ++n) {
-    const std::filesystem::path candidate = out / (n == 1 ? base : base + "-" + std::to_string(n));
-    if (::mkdir(candidate.c_str(), 0755) == 0) return RunDirectory(candidate);
-    if (errno != EEXIST) throw io_error("cannot create run directory", candidate);
+  const std::filesystem::path staging = make_staging_directory(out, base);
+  const auto discard_staging = [&staging] {
+    std::error_code ignored;
+    std::filesystem::remove_all(staging, ignored);
+  };
+  try {
+    write_new_file(staging / "summary.json", incomplete_summary(experiment, kind, start).dump(2) + "\n");
+    sync_directory(staging);
+    for (int n = 1; n <= 1000; ++n) {
+      const std::filesystem::path candidate = out / (n == 1 ? base : base + "-" + std::to_string(n));
+      const int result = rename_into_place(staging, candidate);
+      if (result == 0) {
+        sync_directory(out);
+        return RunDirectory(candidate);
+      }
+      if (result != EEXIST && result != ENOTEMPTY) {
+        errno = result;
+        throw io_error("cannot create run directory", candidate);
+      }
+    }
+  } catch (...) {
+    discard_staging();
+    throw;
   }
+  discard_staging();
   throw std::runtime_error("--out " + out.string() + ": 1000 runs named " + base + " already exist");
 }
 

@@ -14,7 +14,7 @@ namespace {
 
 TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
   testing::ScratchDir dir;
-  const RunDirectory run = RunDirectory::create(dir.path(), "alloc", std::chrono::system_clock::now());
+  const RunDirectory run = RunDirectory::create(dir.path(), "alloc", "manipulation", std::chrono::system_clock::now());
   RunRecorder recorder(run, "signals.csv", manipulation_schema(), RecorderOptions{.row_capacity = 64});
   ManipulationSummary summary(5000);
   ManipulationSample sample;

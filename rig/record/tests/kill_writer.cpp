@@ -21,9 +21,7 @@ int main(int argc, char** argv) {
   }
   const long cycles = argc > 2 ? std::strtol(argv[2], nullptr, 10) : -1;
   const auto start = std::chrono::system_clock::now();
-  const RunDirectory run = RunDirectory::create(argv[1], "kill-test", start);
-  replace_file_atomically(run.file("summary.json"),
-                          incomplete_summary("kill-test", "manipulation", start).dump(2) + "\n");
+  const RunDirectory run = RunDirectory::create(argv[1], "kill-test", "manipulation", start);
   RunRecorder recorder(run, "signals.csv", manipulation_schema(),
                        RecorderOptions{.row_capacity = 4096, .drain_period = std::chrono::milliseconds(2)});
   ManipulationSummary summary(cycles > 0 ? static_cast<std::size_t>(cycles) : 0);

@@ -23,7 +23,7 @@ std::vector<std::string> lines(const std::filesystem::path& path) {
 
 TEST(RunRecorder, PushRowsAndEvents_AllWrittenInOrderAfterFinish) {
   testing::ScratchDir dir;
-  const RunDirectory run = RunDirectory::create(dir.path(), "t", std::chrono::system_clock::now());
+  const RunDirectory run = RunDirectory::create(dir.path(), "t", "manipulation", std::chrono::system_clock::now());
   RunRecorder recorder(run, "signals.csv", two_columns(), RecorderOptions{.row_capacity = 20000});
   Row row;
   for (int i = 0; i < 10000; ++i) {
@@ -49,7 +49,7 @@ TEST(RunRecorder, PushRowsAndEvents_AllWrittenInOrderAfterFinish) {
 
 TEST(RunRecorder, RingFull_PushReturnsFalseCountsDropAndNeverBlocks) {
   testing::ScratchDir dir;
-  const RunDirectory run = RunDirectory::create(dir.path(), "t", std::chrono::system_clock::now());
+  const RunDirectory run = RunDirectory::create(dir.path(), "t", "manipulation", std::chrono::system_clock::now());
   // A writer that sleeps for a second between drains, and room for 8 rows.
   RunRecorder recorder(run, "signals.csv", two_columns(),
                        RecorderOptions{.row_capacity = 8, .drain_period = std::chrono::milliseconds(1000)});
@@ -68,7 +68,7 @@ TEST(RunRecorder, RingFull_PushReturnsFalseCountsDropAndNeverBlocks) {
 
 TEST(RunRecorder, BadOptions_Throw) {
   testing::ScratchDir dir;
-  const RunDirectory run = RunDirectory::create(dir.path(), "t", std::chrono::system_clock::now());
+  const RunDirectory run = RunDirectory::create(dir.path(), "t", "manipulation", std::chrono::system_clock::now());
   EXPECT_THROW(RunRecorder(run, "a.csv", two_columns(), RecorderOptions{.row_capacity = 0}),
                std::invalid_argument);
 }

@@ -25,9 +25,7 @@ int main(int argc, char** argv) {
   const bool regrasp = std::string(argv[2]) == "regrasp";
   const std::string name = regrasp ? "synthetic-regrasp" : "synthetic-lift";
   const auto start = std::chrono::system_clock::now();
-  const RunDirectory run = RunDirectory::create(argv[1], name, start);
-  replace_file_atomically(run.file("summary.json"),
-                          incomplete_summary(name, "manipulation", start).dump(2) + "\n");
+  const RunDirectory run = RunDirectory::create(argv[1], name, "manipulation", start);
   write_new_file(run.file("config.yaml"), "experiment: " + name + "\nkind: manipulation\nsynthetic: true\n");
   constexpr std::size_t kCycles = 2000;
   RunRecorder recorder(run, "signals.csv", manipulation_schema(),

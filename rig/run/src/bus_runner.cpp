@@ -447,9 +447,7 @@ int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
   if (!o.run_directory.empty()) {
     run = record::RunDirectory::open(o.run_directory);
   } else {
-    run = record::RunDirectory::create(o.out, e.name, started);
-    record::replace_file_atomically(run->file("summary.json"),
-                                    record::incomplete_summary(e.name, "manipulation", started).dump(2) + "\n");
+    run = record::RunDirectory::create(o.out, e.name, "manipulation", started);
     std::printf("rig run: %s (on the bus%s) -> %s\n", e.name.c_str(),
                 named.empty() ? ", provided by rig/bus/with_can_bus.sh" : "", run->path().c_str());
     std::fflush(stdout);

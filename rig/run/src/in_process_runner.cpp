@@ -208,9 +208,7 @@ InProcessResult run_in_process(const ManipulationExperiment& e, const std::files
 
   const auto started = std::chrono::system_clock::now();
   const auto wall_start = std::chrono::steady_clock::now();
-  const record::RunDirectory run = record::RunDirectory::create(out, e.name, started);
-  record::replace_file_atomically(run.file("summary.json"),
-                                  record::incomplete_summary(e.name, "manipulation", started).dump(2) + "\n");
+  const record::RunDirectory run = record::RunDirectory::create(out, e.name, "manipulation", started);
   record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "in-process"));
   std::printf("rig run: %s (in process) -> %s\n", e.name.c_str(), run.path().c_str());
   std::fflush(stdout);

@@ -22,12 +22,17 @@ namespace handrig::record {
 class RunDirectory {
  public:
   /// Creates a new run directory under `out` (created if missing) named after the experiment and
-  /// `start` (UTC, to the second); if that name is taken, -2, -3, ... is appended. Each attempt is
-  /// one mkdir(2), which fails rather than reuse a directory, so two runs started in the same
-  /// second (or at once) get different directories. Throws std::runtime_error when `out` is
-  /// itself a run directory (it holds a summary.json: give its parent), `experiment` is not a
-  /// plain name, or the directory cannot be made.
-  static RunDirectory create(const std::filesystem::path& out, std::string_view experiment,
+  /// `start` (UTC, to the second), holding its first summary.json, incomplete_summary(experiment,
+  /// kind, start): the directory is recognizable as a run from the moment its name exists. It is
+  /// built under a hidden staging name in `out` (".staging-<experiment>-..."), the summary written
+  /// and fsynced there, then renamed into place with renameat2(RENAME_NOREPLACE), which fails
+  /// rather than replace anything; if the name is taken, -2, -3, ... is appended (up to 1000), so
+  /// two runs started in the same second (or at once) get different directories. A kill before
+  /// the rename leaves only a hidden staging directory (safe to delete), which no run's name can
+  /// match. Throws std::runtime_error when `out` is itself a run directory (it holds a
+  /// summary.json: give its parent), `experiment` is not a plain name, or the directory cannot be
+  /// made.
+  static RunDirectory create(const std::filesystem::path& out, std::string_view experiment, std::string_view kind,
                              std::chrono::system_clock::time_point start);
 
   /// An existing run directory, for reading (report, compare). Throws std::runtime_error if it
@@ -59,8 +64,9 @@ void replace_file_atomically(const std::filesystem::path& path, std::string_view
 /// Reads a whole file; throws std::runtime_error naming it.
 std::string read_file(const std::filesystem::path& path);
 
-/// The summary written when a run starts: {"experiment", "kind", "status": "incomplete",
-/// "started_utc"}. A run killed before its end keeps this, marked incomplete.
+/// The summary a run starts with (RunDirectory::create writes it): {"experiment", "kind",
+/// "status": "incomplete", "started_utc"}. A run killed before its end keeps this, marked
+/// incomplete.
 nlohmann::json incomplete_summary(std::string_view experiment, std::string_view kind,
                                   std::chrono::system_clock::time_point start);
 
