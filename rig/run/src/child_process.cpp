@@ -36,7 +36,16 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
   pid_ = ::fork();
   if (pid_ == 0) {
     // The child: its own process group (a Ctrl-C on the terminal reaches the runner only); SIGTERM
-    // if the runner dies, so that nothing outlives it; default signal handling; the files.
+    // if the runner dies; default signal handling; the files. The runner's handlers go first: until
+    // exec they would turn the parent-death signal into a flag that nobody reads, and a runner
+    // killed in that moment would leave the child running.
+    struct sigaction default_action{};
+    default_action.sa_handler = SIG_DFL;
+    for (int s = 1; s < NSIG; ++s) {
+      struct sigaction current{};
+      if (::sigaction(s, nullptr, &current) == 0 && current.sa_handler != SIG_IGN && current.sa_handler != SIG_DFL)
+        ::sigaction(s, &default_action, nullptr);
+    }
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);

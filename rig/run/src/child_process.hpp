@@ -2,8 +2,10 @@
 // A process the bus runner starts and supervises (rig emulate, rig control, candump, the bus
 // script): started in its own process group, so that a Ctrl-C on the terminal reaches the
 // runner alone and the runner decides how each child stops, and with SIGTERM as its parent-death
-// signal, so that nothing outlives a runner that is killed; its output goes to a file of the run
-// directory. Set-up errors (no such program included) throw std::system_error naming it.
+// signal, so that a child is told at once when the runner is killed (what the child started in
+// turn is the child's to stop, and the RunWatchdog's once its grace is over); its output goes to a
+// file of the run directory. Set-up errors (no such program included) throw std::system_error
+// naming it.
 
 #include <sys/types.h>
 
