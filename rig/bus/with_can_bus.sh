@@ -15,7 +15,80 @@
 # HANDRIG_VCAN_MODE=native|uml forces one path (native = 1 or 2). If no bus can be had, it says
 # why and exits 2: a test without a bus must fail, never pass by skipping.
 # HANDRIG_VCAN_KEEP=1 keeps the UML run directory (console log) for inspection.
+#
+# Stopping: SIGTERM, SIGINT or SIGHUP ends COMMAND before this script exits, which then removes
+# what it made (the interfaces it created, the UML run directory) and exits 128 + the signal, or
+# natively COMMAND's own status. Natively COMMAND gets SIGTERM and is waited for; User-Mode Linux
+# is killed, as a process group: the UML kernel forks helper processes that outlive a kill of its
+# main process alone. COMMAND and UML have SIGTERM as parent-death signal
+# (setpriv, util-linux), so a SIGKILL of this script still stops them (UML halts on SIGTERM,
+# helpers included). `rig run` starts this script with SIGTERM as its parent-death signal, so a
+# runner killed at any moment takes its bus with it (rig/run/src/run_watchdog.hpp).
 set -u
+
+created_ifaces=()
+run_dir=""
+child=""       # the one process this script waits for: COMMAND (native) or linux.uml
+child_kind=""  # native | uml, set before the child is started
+stop_signal=0
+pdeathsig=()
+command -v setpriv >/dev/null && pdeathsig=(setpriv --pdeathsig TERM --)
+
+cleanup() {
+  local name
+  for name in "${created_ifaces[@]}"; do ip link delete "$name" 2>/dev/null; done
+  if [ -n "$run_dir" ] && [ "${HANDRIG_VCAN_KEEP:-0}" != 1 ]; then rm -rf "$run_dir"; fi
+}
+trap cleanup EXIT
+
+# Starts the child in the background, in a process group of its own whose id is its pid from the
+# fork on (job control, for this one command: bash sets the group in parent and child; linux.uml's
+# own setsid(2) then fails, as it does for a group leader, and UML stays in it): so
+# `kill -- -$child` reaches it and, for UML, its helpers, at any moment, and never a process of
+# someone else's (a group exists only while it has members).
+start_child() {
+  set -m
+  "${pdeathsig[@]}" "$@" <&0 &
+  child=$!
+  set +m
+}
+
+# A request to stop ($1: the signal's number). The child runs in the background and is waited
+# for with `wait`, which a trapped signal interrupts at once (a foreground command would hold the
+# trap until it ended by itself); the main line goes on when the child has ended.
+on_stop() {
+  [ "$stop_signal" = 0 ] || return 0
+  stop_signal=$1
+  local pid="${child:-${!:-}}"  # $!: started, but $child not yet set
+  if [ -z "$child_kind" ] || [ -z "$pid" ]; then exit $((128 + stop_signal)); fi
+  case "$child_kind" in
+    native) kill -TERM -- -"$pid" 2>/dev/null ;;
+    uml) kill -KILL -- -"$pid" 2>/dev/null ;;
+  esac
+}
+trap 'on_stop 15' TERM
+trap 'on_stop 2' INT
+trap 'on_stop 1' HUP
+
+# Whether process $1 is still this shell's child, perhaps a zombie: its parent in /proc is this
+# shell (a pid reused by another process, once ours has been reaped, would not be).
+is_our_child() {
+  local stat
+  { read -r stat <"/proc/$1/stat"; } 2>/dev/null || return 1
+  stat=${stat##*) }  # after the command name, which may hold spaces: state, ppid, ...
+  set -- $stat
+  [ "${2:-}" = "$$" ]
+}
+
+# Waits until $child has ended and sets child_status: a `wait` that a trap interrupted (the child
+# still there) is repeated.
+wait_for_child() {
+  while :; do
+    wait "$child"
+    child_status=$?
+    is_our_child "$child" || return 0
+  done
+}
 
 workdir="$PWD"
 while [ $# -gt 0 ]; do
@@ -33,8 +106,6 @@ fi
 mode="${HANDRIG_VCAN_MODE:-auto}"
 uml_kernel="${HANDRIG_UML_KERNEL:-/usr/bin/linux.uml}"
 script_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-created_ifaces=()
-
 fail_no_bus() {
   echo "with_can_bus.sh: no SocketCAN bus: $*" >&2
   exit 2
@@ -45,8 +116,10 @@ is_can_iface() { [ -e "/sys/class/net/$1" ] && [ "$(cat "/sys/class/net/$1/type"
 run_native() {
   export HANDRIG_VCAN_IFACE="$1" HANDRIG_VCAN_IFACE2="$2" HANDRIG_VCAN_IFACE3="$3" HANDRIG_VCAN_VIA=native
   cd "$workdir" || exit 2
-  "${@:4}"
-  exit $?  # the EXIT trap deletes interfaces that we created
+  child_kind=native
+  start_child "${@:4}"
+  wait_for_child
+  exit "$child_status"  # the EXIT trap deletes interfaces that we created
 }
 
 # Creates three vcan interfaces with per-run names (so that parallel runs never share or delete
@@ -55,15 +128,13 @@ try_create_native() {
   local name
   modprobe vcan 2>/dev/null
   for name in "hrv${$}a" "hrv${$}b" "hrv${$}c"; do
+    created_ifaces+=("$name")  # before it exists: a stop in between must not leave it behind
     if ! { ip link add dev "$name" type vcan && ip link set up "$name"; } 2>/dev/null; then
-      ip link delete "$name" 2>/dev/null
       for name in "${created_ifaces[@]}"; do ip link delete "$name" 2>/dev/null; done
       created_ifaces=()
       return 1
     fi
-    created_ifaces+=("$name")
   done
-  trap 'for i in "${created_ifaces[@]}"; do ip link delete "$i" 2>/dev/null; done' EXIT
 }
 
 if [ "$mode" != uml ]; then
@@ -85,8 +156,6 @@ fi
 
 # A run directory without dots: the kernel command line swallows words containing a dot.
 run_dir="$(mktemp -d /tmp/handrig_vcan_XXXXXXXX)" || fail_no_bus "cannot create a run directory in /tmp"
-cleanup() { [ "${HANDRIG_VCAN_KEEP:-0}" = 1 ] || rm -rf "$run_dir"; }
-trap cleanup EXIT
 
 # The command travels in a file: the kernel command line would mangle arguments.
 {
@@ -108,15 +177,36 @@ trap cleanup EXIT
   echo
 } >"$run_dir/command.sh"
 
-TMPDIR="$run_dir" timeout --kill-after=10 "${HANDRIG_UML_TIMEOUT:-900}" \
+# linux.uml is this script's own child, not GNU timeout's (which would sit between, in a process
+# group of its own, and on its timeout kill the kernel's main process only, leaving the helpers):
+# its process group is then $child's, which its helpers and the host processes of the guest's
+# programs join. The hang guard (HANDRIG_UML_TIMEOUT, 900 s) is a sleep that signals this script;
+# guard and sleep die with this script (setpriv).
+child_kind=uml
+start_child env TMPDIR="$run_dir" \
   "$uml_kernel" mem=384M root=/dev/root rootfstype=hostfs rootflags=/ rw quiet \
   uml_dir="$run_dir" con=null con0=fd:0,fd:1 init="$script_dir/uml_init.sh" \
   HANDRIG_UML_RUN_DIR="$run_dir" </dev/null >"$run_dir/console" 2>&1
-uml_status=$?
+uml_timeout="${HANDRIG_UML_TIMEOUT:-900}"
+timed_out=0
+trap 'timed_out=1; kill -KILL -- -"$child" 2>/dev/null' USR1
+"${pdeathsig[@]}" /bin/sh -c '"$@" && kill -USR1 "$0"' "$$" "${pdeathsig[@]}" sleep "$uml_timeout" </dev/null >/dev/null 2>&1 &
+guard=$!
+wait_for_child
+uml_status=$child_status
+kill "$guard" 2>/dev/null
+# Helpers that a kernel which crashed (or was OOM-killed) leaves behind; after a halt there are
+# none, and the group is then gone too. Not the pid alone: it may be someone else's by now.
+kill -KILL -- -"$child" 2>/dev/null
+if [ "$stop_signal" != 0 ]; then
+  echo "with_can_bus.sh: stopped by signal $stop_signal: User-Mode Linux killed" >&2
+  exit $((128 + stop_signal))
+fi
+[ "$timed_out" = 1 ] && echo "with_can_bus.sh: User-Mode Linux still ran after $uml_timeout s (HANDRIG_UML_TIMEOUT): killed" >&2
 
 [ -f "$run_dir/stdout" ] && cat "$run_dir/stdout"
 [ -f "$run_dir/stderr" ] && cat "$run_dir/stderr" >&2
-if [ ! -f "$run_dir/status" ]; then
+if [ ! -s "$run_dir/status" ]; then
   echo "with_can_bus.sh: User-Mode Linux ended (status $uml_status) without reporting the command's status; console:" >&2
   tail -n 30 "$run_dir/console" >&2
   exit 2
