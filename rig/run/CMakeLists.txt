@@ -4,7 +4,7 @@
 # through rig/record).
 find_package(yaml-cpp REQUIRED)
 add_library(handrig_rig_run src/in_process_config.cpp src/in_process_runner.cpp src/bus_runner.cpp
-  src/child_process.cpp src/run_progress.cpp)
+  src/child_process.cpp src/run_progress.cpp src/run_watchdog.cpp)
 add_library(handrig::rig_run ALIAS handrig_rig_run)
 target_include_directories(handrig_rig_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_run
@@ -27,3 +27,4 @@ add_test(NAME rig_run_bus_test
          COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_bus_test.py
                  $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
 set_tests_properties(rig_run_bus_test PROPERTIES LABELS vcan TIMEOUT 900 RESOURCE_LOCK handrig_vcan_bus)
+

@@ -20,6 +20,7 @@
 #include "handrig/record/run_directory.hpp"
 #include "handrig/rig/stop_signals.hpp"
 #include "run_progress.hpp"
+#include "run_watchdog.hpp"
 
 namespace handrig::rig_run {
 
@@ -353,7 +354,9 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
       relayed_at = std::chrono::steady_clock::now();
       record::replace_file_atomically(run.file(kStopRequest), "stop\n");
     }
-    if (relayed_signal != 0 && std::chrono::steady_clock::now() - relayed_at > 30s) bus.stop(SIGKILL, 1s);
+    // SIGTERM first: with_can_bus.sh then kills User-Mode Linux's process group and removes what
+    // it made; a SIGKILL would leave that to the parent-death signals and the watchdog.
+    if (relayed_signal != 0 && std::chrono::steady_clock::now() - relayed_at > 30s) bus.stop(SIGTERM, 5s);
     if (progress) show_progress(stdout, e.name, watch.poll());
     std::this_thread::sleep_for(100ms);
   }
@@ -452,6 +455,8 @@ int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
                 named.empty() ? ", provided by rig/bus/with_can_bus.sh" : "", run->path().c_str());
     std::fflush(stdout);
   }
+  // Before the first child: whatever way this process ends, the run's processes end with it.
+  const RunWatchdog watchdog;
   if (named.empty()) return run_with_provided_bus(e, o, *run, started);
   BusRunOptions on_named = o;
   on_named.interfaces = named;
