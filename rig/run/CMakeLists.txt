@@ -28,3 +28,17 @@ add_test(NAME rig_run_bus_test
                  $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
 set_tests_properties(rig_run_bus_test PROPERTIES LABELS vcan TIMEOUT 900 RESOURCE_LOCK handrig_vcan_bus)
 
+# SIGKILL of `rig run` on the bus leaves no process of the run and a summary that never turns
+# `completed` (rig/run/src/run_watchdog.hpp). rig_run_kill_test: the bus with_can_bus.sh provides
+# (User-Mode Linux here), killed at the run directory's appearance and while manipulating.
+# rig_run_kill_native_test: inside a bus (under with_can_bus.sh), the runner on named interfaces
+# and the runner in with_can_bus.sh's native path. Each boots User-Mode Linux twice or once.
+add_test(NAME rig_run_kill_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_kill_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
+add_test(NAME rig_run_kill_native_test
+         COMMAND bash ${CMAKE_SOURCE_DIR}/rig/bus/with_can_bus.sh
+                 ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_kill_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments --native)
+set_tests_properties(rig_run_kill_test rig_run_kill_native_test PROPERTIES
+                     LABELS vcan TIMEOUT 900 RESOURCE_LOCK handrig_vcan_bus)
