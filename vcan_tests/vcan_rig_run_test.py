@@ -118,10 +118,12 @@ def wait_for_rows(run_dir, rows, guard_s=300):
 
 
 def new_run_dir(out, guard_s=60):
+    """The run directory once it has its name; a hidden .staging-* entry is one being made."""
     deadline = time.monotonic() + guard_s
     while time.monotonic() < deadline:
-        if os.path.isdir(out) and os.listdir(out):
-            return os.path.join(out, os.listdir(out)[0])
+        runs = [r for r in os.listdir(out) if not r.startswith(".")] if os.path.isdir(out) else []
+        if runs:
+            return os.path.join(out, runs[0])
         time.sleep(0.02)
     return None
 

@@ -91,7 +91,7 @@ def interrupted(tmp):
     rows = 0
     while time.monotonic() < deadline and rows <= 300 and runner.poll() is None:
         time.sleep(0.1)  # the run goes at its own pace; look at the record again
-        runs = os.listdir(out) if os.path.isdir(out) else []
+        runs = [r for r in os.listdir(out) if not r.startswith(".")] if os.path.isdir(out) else []  # .staging-*: being made
         signals = os.path.join(out, runs[0], "signals.csv") if runs else ""
         if signals and os.path.exists(signals):
             with open(signals, encoding="utf-8") as f:
