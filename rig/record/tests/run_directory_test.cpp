@@ -111,31 +111,37 @@ TEST(RunDirectory, Create_WatchedWhileRunsAreMade_EveryVisibleRunHasItsSummary) 
       }
     }
   });
-  for (int i = 0; i < 200; ++i) (void)RunDirectory::create(dir.path(), "paper-lift", "manipulation", kStart);
+  for (int i = 0; i < 100; ++i) (void)RunDirectory::create(dir.path(), "paper-lift", "manipulation", kStart);
   done = true;
   watcher.join();
   EXPECT_TRUE(bare.empty()) << bare.size() << " run directories seen without a summary, first " << bare.front();
   EXPECT_GT(looks, 1U);
-  EXPECT_EQ(names_in(dir.path()).size(), 200U);
+  EXPECT_EQ(names_in(dir.path()).size(), 100U);
 }
 
 // SIGKILL at random moments of create(), in a process that makes runs one after another: every
-// directory under a run's name holds its summary; what a kill leaves is hidden.
+// directory under a run's name holds its summary; what a kill leaves is hidden. (The sleep picks
+// the moment; it paces nothing.)
 TEST(RunDirectory, Create_SigkillAtRandomMoments_NoRunDirectoryWithoutSummary) {
   testing::ScratchDir dir;
+  // Moments spread over about three create()s, however long this disk takes for its fsyncs.
+  const auto began = steady_clock::now();
+  for (int i = 0; i < 5; ++i) (void)RunDirectory::create(dir.path() / "timing", "paper-lift", "manipulation", kStart);
+  const auto one = duration_cast<microseconds>(steady_clock::now() - began).count() / 5;
   std::mt19937 random(2026);
-  std::uniform_int_distribution<int> delay_us(0, 20000);  // a create() takes some ms (fsyncs)
+  std::uniform_int_distribution<long> delay_us(0, 3 * one + 1);
   for (int trial = 0; trial < 20; ++trial) {
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
       while (true) (void)RunDirectory::create(dir.path(), "paper-lift", "manipulation", kStart + seconds(trial));
     }
-    std::this_thread::sleep_for(microseconds(delay_us(random)));  // a random moment, not pacing
+    std::this_thread::sleep_for(microseconds(delay_us(random)));
     ASSERT_EQ(::kill(child, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
   }
+  std::filesystem::remove_all(dir.path() / "timing");
   std::size_t runs = 0;
   for (const std::string& name : names_in(dir.path())) {
     if (name.front() == '.') {

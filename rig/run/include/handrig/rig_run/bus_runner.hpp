@@ -18,7 +18,7 @@
 // the bus counters per interface, the faults injected, how each process ended and the run's
 // status - `completed`, or `aborted` with the reason (the controller's fault, a process that died
 // and how, or a stop on Ctrl-C). A SIGKILL of this process takes every process of the run with it
-// within seconds and leaves the summary `incomplete` (src/run_watchdog.hpp).
+// within seconds, and the summary never turns `completed` afterwards (src/run_watchdog.hpp).
 
 #include "handrig/rig_run/manipulation_experiment.hpp"
 
