@@ -4,7 +4,7 @@
 # through rig/record).
 find_package(yaml-cpp REQUIRED)
 add_library(handrig_rig_run src/in_process_config.cpp src/in_process_runner.cpp src/bus_runner.cpp
-  src/child_process.cpp src/run_progress.cpp)
+  src/child_process.cpp src/run_progress.cpp src/run_watchdog.cpp)
 add_library(handrig::rig_run ALIAS handrig_rig_run)
 target_include_directories(handrig_rig_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_run
@@ -27,3 +27,18 @@ add_test(NAME rig_run_bus_test
          COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_bus_test.py
                  $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
 set_tests_properties(rig_run_bus_test PROPERTIES LABELS vcan TIMEOUT 900 RESOURCE_LOCK handrig_vcan_bus)
+
+# SIGKILL of `rig run` on the bus leaves no process of the run and a summary that never turns
+# `completed` (rig/run/src/run_watchdog.hpp). rig_run_kill_test: the bus with_can_bus.sh provides
+# (User-Mode Linux here), killed at the run directory's appearance and while manipulating.
+# rig_run_kill_native_test: inside a bus (under with_can_bus.sh), the runner on named interfaces
+# and the runner in with_can_bus.sh's native path. Each boots User-Mode Linux twice or once.
+add_test(NAME rig_run_kill_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_kill_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments)
+add_test(NAME rig_run_kill_native_test
+         COMMAND bash ${CMAKE_SOURCE_DIR}/rig/bus/with_can_bus.sh
+                 ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/rig_run_kill_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_SOURCE_DIR}/rig/experiments --native)
+set_tests_properties(rig_run_kill_test rig_run_kill_native_test PROPERTIES
+                     LABELS vcan TIMEOUT 900 RESOURCE_LOCK handrig_vcan_bus)
