@@ -229,7 +229,19 @@ bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
     ++index;
   }
   for (int q = r; q < 6; ++q) w.gamma(q, q) = 1.0;
-  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(w.gamma);
+  Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(w.gamma);
+  // Where the forces are huge (1e10 N after Han's phase I in the gravity repro, whose admissible
+  // forces are unbounded) Gamma's condition number reaches 1e17 and its rounding can leave it
+  // indefinite. A shift at the rounding level of its largest entries makes the direction a
+  // descent direction again (the callers project it onto the null space and search along it
+  // exactly); the certificate, not this system, decides optimality.
+  const double rounding_level = 1e-14 * w.gamma.diagonal().maxCoeff();
+  for (double shift = rounding_level; llt.info() != Eigen::Success && shift <= 1e4 * rounding_level;
+       shift *= 100.0) {
+    Eigen::Matrix<double, 6, 6> shifted = w.gamma;
+    shifted.diagonal().array() += shift;
+    llt.compute(shifted);
+  }
   if (llt.info() != Eigen::Success) return false;
   w.multipliers = llt.solve(rhs);
   index = 0;
