@@ -107,6 +107,28 @@ void fill_structure_basis(ContactBlock& block) {
   }
 }
 
+// det H = h00 h11 - |h01|^2 of an HHM block as the quadratic form x^T J x: h00, h11, Re h01 and
+// (embedded blocks) Im h01 = entry (2, 1) of [[Re, -Im], [Im, Re]] are rows of A.
+void fill_determinant_form(ContactBlock& block) {
+  const int n = block.block_dim;
+  const int l = block.force_dim;
+  Eigen::Matrix4d form = Eigen::Matrix4d::Zero();
+  for (int r = 0; r < l; ++r) {
+    for (int c = 0; c < l; ++c) {
+      const auto& A = block.A;
+      double value = 0.5 * (A(0, r) * A(1 + n, c) + A(1 + n, r) * A(0, c)) - A(n, r) * A(n, c);
+      if (n == 4) value -= A(2 + n, r) * A(2 + n, c);
+      form(r, c) = value;
+    }
+  }
+  block.determinant_form = form;
+  // J is invertible (the cone has interior); identity in the unused corner keeps the fixed 4x4
+  // inverse exact for l = 3.
+  form.bottomRightCorner(4 - l, 4 - l).setIdentity();
+  block.determinant_form_inverse = form.inverse();
+  block.determinant_form_inverse.bottomRightCorner(4 - l, 4 - l).setZero();
+}
+
 }  // namespace
 
 Formulation::Formulation(std::span<const ContactModel> models, Representation representation)
@@ -127,6 +149,7 @@ Formulation::Formulation(std::span<const ContactModel> models, Representation re
                     models[i] == ContactModel::SoftFinger)
                        ? 0.5
                        : 1.0;
+    block.hermitian_2x2 = representation == Representation::HHM;
     block.x_offset = force_dim_;
     block.flat_offset = flat_dim_;
     block.eig_offset = eigen_count_;
@@ -172,6 +195,7 @@ InputCheck Formulation::update(std::span<const Contact> contacts, const Wrench& 
     Eigen::Matrix4d metric = Eigen::Matrix4d::Identity();
     metric.topLeftCorner(l, l).noalias() = block.weight * A.transpose() * A;
     block.metric_inverse = metric.inverse();
+    if (block.hermitian_2x2) fill_determinant_form(block);
     block.linear_cost.setZero();
     for (int j = 0; j < l; ++j) {
       double trace = 0.0;

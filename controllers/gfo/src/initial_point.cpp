@@ -358,17 +358,9 @@ bool centre_ray(const Formulation& f, Workspace::Data& w) {
   double slope = 0.0;
   for (const ContactBlock& block : f.blocks()) {
     slope += block.linear_cost.head(block.force_dim).dot(z.segment(block.x_offset, block.force_dim));
-    with_block_shape(block, [&](auto n_const, auto l_const) {
-      constexpr int N = decltype(n_const)::value;
-      constexpr int L = decltype(l_const)::value;
-      Eigen::Matrix<double, N, N> p0;
-      Eigen::Map<Eigen::Matrix<double, N * N, 1>>(p0.data()).noalias() =
-          ConeMap<N, L>(block.A.data()) * w.x.segment<L>(block.x_offset);
-      generalized_eigenvalues<N>(w.chol_inverse.data() + block.flat_offset, p0,
-                                 w.eig_values.data() + block.eig_offset);
-    });
   }
   if (!(slope > 0.0)) return false;
+  compute_step_eigenvalues(f, w, w.x);  // of (P(x0), P(z)): P(z) is the one evaluated
   const int count = f.eigen_count();
   const auto nu = w.eig_values.head(count);
   const auto weights = w.eig_weights.head(count);

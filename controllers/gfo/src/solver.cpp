@@ -186,13 +186,23 @@ bool evaluate_all(const Formulation& f, Workspace::Data& w, const Eigen::VectorX
   int index = 0;
   for (const ContactBlock& block : f.blocks()) {
     double log_det = 0.0;
-    const bool ok = with_block_shape(block, [&](auto n, auto l) {
-      return evaluate_contact<decltype(n)::value, decltype(l)::value>(
-          block, x.data() + block.x_offset, w.P.data() + block.flat_offset,
-          w.P_inv.data() + block.flat_offset, w.chol_inverse.data() + block.flat_offset, log_det,
-          w.gradient.data() + block.x_offset,
-          with_hessian ? w.hessian.data() + 16 * index : nullptr,
-          with_hessian ? w.hessian_inverse.data() + 16 * index : nullptr);
+    double* hessian = with_hessian ? w.hessian.data() + 16 * index : nullptr;
+    double* hessian_inverse = with_hessian ? w.hessian_inverse.data() + 16 * index : nullptr;
+    const bool ok = with_block_shape(block, [&](auto n_const, auto l_const) {
+      constexpr int N = decltype(n_const)::value;
+      constexpr int L = decltype(l_const)::value;
+      if constexpr (N != 3) {
+        if (block.hermitian_2x2) {
+          return evaluate_hermitian_contact<N, L>(
+              block, x.data() + block.x_offset, w.P.data() + block.flat_offset,
+              w.P_inv.data() + block.flat_offset, log_det, w.gradient.data() + block.x_offset,
+              hessian, hessian_inverse);
+        }
+      }
+      return evaluate_contact<N, L>(block, x.data() + block.x_offset, w.P.data() + block.flat_offset,
+                                    w.P_inv.data() + block.flat_offset,
+                                    w.chol_inverse.data() + block.flat_offset, log_det,
+                                    w.gradient.data() + block.x_offset, hessian, hessian_inverse);
     });
     if (!ok) return false;
     w.log_det(index) = log_det;
@@ -344,9 +354,18 @@ double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
       }
       // sum (mu - 1 - log mu) over the eigenvalues mu of P^1/2 S P^1/2, as
       // Tr(S P) - n - log det S - log det P: its rounding (1e-16 of a few units) is far below any
-      // tolerance, and it costs a Cholesky factor of S, no eigenvalues.
+      // tolerance, and it costs a Cholesky factor of S (HHM: det S in closed form), no
+      // eigenvalues.
       double log_det_s = 0.0;
-      if (!cholesky_log_det<N>(Eigen::LLT<MatN>(s_matrix), log_det_s)) return false;
+      if constexpr (N != 3) {
+        if (block.hermitian_2x2) {
+          bool positive_definite = false;
+          const double det_s = hermitian_2x2_det<N>(s_matrix.data(), positive_definite);
+          if (!positive_definite) return false;
+          log_det_s = 0.5 * N * std::log(det_s);
+        }
+      }
+      if (!block.hermitian_2x2 && !cholesky_log_det<N>(Eigen::LLT<MatN>(s_matrix), log_det_s)) return false;
       const double trace_sp = Eigen::Map<const VecNN>(s_matrix.data()).dot(Eigen::Map<const VecNN>(p.data()));
       const double block_gap = std::max(0.0, trace_sp - N - log_det_s - w.log_det(index));
       gap += block.weight * block_gap;
@@ -413,8 +432,8 @@ void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
   for (const ContactBlock& block : f.blocks()) {
     with_block_shape(block, [&](auto n, auto l) {
       step_eigenvalues<decltype(n)::value, decltype(l)::value>(
-          block, w.chol_inverse.data() + block.flat_offset, delta.data() + block.x_offset,
-          w.eig_values.data() + block.eig_offset);
+          block, w.P.data() + block.flat_offset, w.chol_inverse.data() + block.flat_offset,
+          delta.data() + block.x_offset, w.eig_values.data() + block.eig_offset);
     });
   }
 }

@@ -154,13 +154,92 @@ bool evaluate_contact(const ContactBlock& block, const double* x, double* P, dou
     out.noalias() = left * p_inv;
   }
   Eigen::Map<MatL> h(hessian);
-  h.noalias() = block.weight * (A.transpose() * z);
+  // A coefficient-based product: at 16 x 4 Eigen would otherwise take its general GEMM path.
+  h.noalias() = block.weight * A.transpose().lazyProduct(z);
   const Eigen::LLT<MatL> h_llt(h);
   if (h_llt.info() != Eigen::Success) return false;
   const MatL h_linv = lower_inverse<L>(h_llt);
   Eigen::Map<MatL> h_inverse(hessian_inverse);
   h_inverse.noalias() = h_linv.transpose() * h_linv;
   return true;
+}
+
+/// det H of the 2x2 real or Hermitian matrix H of an HHM block, held flat as H itself (N = 2) or
+/// as its real embedding [[Re, -Im], [Im, Re]] (N = 4): h00 h11 - |h01|^2; `positive_definite`
+/// says whether H > 0 (h00 > 0 and det H > 0).
+template <int N>
+double hermitian_2x2_det(const double* flat, bool& positive_definite) {
+  const double h00 = flat[0];
+  const double h11 = flat[1 + N];
+  const double re01 = flat[N];
+  double det = h00 * h11 - re01 * re01;
+  if constexpr (N == 4) det -= flat[2 + N] * flat[2 + N];
+  positive_definite = h00 > 0.0 && det > 0.0;
+  return det;
+}
+
+/// evaluate_contact for an HHM block in closed form. Its barrier is that of a Lorentz cone:
+/// w log det P_i = log q, q = det H = x^T J x (ContactBlock::determinant_form), so
+///   g = c - 2 J x / q,   H_i = (2 / q^2) (2 (J x)(J x)^T - q J),   H_i^-1 = x x^T - (q / 2) J^-1,
+/// and by Cayley-Hamilton P_i^-1 = (Tr H I - P_i) / q (also in the embedding). J is diagonal for
+/// the cone maps of (7) and (8), so every diagonal entry of H_i and H_i^-1 is a sum of terms of
+/// one sign or loses at most a factor 2 (beyond the rounding of q itself, which a Cholesky factor
+/// of P_i shares). No factorization or eigen-solver runs, and L^-1 of a Cholesky factor is not
+/// formed: the pencil eigenvalues of HHM blocks come from det H too.
+template <int N, int L>
+bool evaluate_hermitian_contact(const ContactBlock& block, const double* x, double* P, double* P_inv,
+                                double& log_det, double* gradient, double* hessian,
+                                double* hessian_inverse) {
+  using VecNN = Eigen::Matrix<double, N * N, 1>;
+  using VecL = Eigen::Matrix<double, L, 1>;
+  using MatL = Eigen::Matrix<double, L, L>;
+  const ConeMap<N, L> A(block.A.data());
+  const Eigen::Map<const VecL> xv(x);
+  Eigen::Map<VecNN> p_flat(P);
+  p_flat.noalias() = A * xv;
+  bool positive_definite = false;
+  const double q = hermitian_2x2_det<N>(P, positive_definite);
+  if (!positive_definite) return false;
+  log_det = 0.5 * N * std::log(q);  // an embedded Hermitian block has every eigenvalue twice
+  Eigen::Map<VecNN> p_inv(P_inv);
+  p_inv = -p_flat / q;
+  const double trace_over_q = (P[0] + P[1 + N]) / q;
+  for (int k = 0; k < N; ++k) p_inv(k + N * k) += trace_over_q;
+  const auto J = block.determinant_form.template topLeftCorner<L, L>();
+  const VecL jx = J * xv;
+  Eigen::Map<VecL> g(gradient);
+  g = block.linear_cost.template head<L>() - (2.0 / q) * jx;
+  if (hessian == nullptr) return true;
+  Eigen::Map<MatL> h(hessian);
+  h = (4.0 / (q * q)) * (jx * jx.transpose()) - (2.0 / q) * J;
+  Eigen::Map<MatL> h_inverse(hessian_inverse);
+  h_inverse = xv * xv.transpose() - (0.5 * q) * block.determinant_form_inverse.template topLeftCorner<L, L>();
+  return true;
+}
+
+/// Generalized eigenvalues of the pencil (D, P) of an HHM block, flat as in hermitian_2x2_det:
+///   det(P + alpha D) / det P = 1 + alpha m / q + alpha^2 det D / q = (1 + alpha nu_1)(1 + alpha nu_2),
+/// q = det P, m = p00 d11 + p11 d00 - 2 Re(p01 conj(d01)), each nu repeated N / 2 times. The
+/// larger root in magnitude from the quadratic formula, the other from the product, so neither
+/// cancels; the line functions depend on the roots only through their sum and product.
+template <int N>
+void hermitian_pencil_eigenvalues(const double* p, const Eigen::Matrix<double, N, N>& d,
+                                  double* eigenvalues) {
+  bool p_definite = false;
+  bool d_definite = false;
+  const double q = hermitian_2x2_det<N>(p, p_definite);
+  const double det_d = hermitian_2x2_det<N>(d.data(), d_definite);
+  double mixed = p[0] * d(1, 1) + p[1 + N] * d(0, 0) - 2.0 * p[N] * d(0, 1);
+  if constexpr (N == 4) mixed -= 2.0 * p[2 + N] * d(2, 1);
+  const double half_sum = 0.5 * mixed / q;
+  const double product = det_d / q;
+  const double root = std::sqrt(std::max(0.0, half_sum * half_sum - product));
+  const double larger = half_sum + std::copysign(root, half_sum);
+  const double smaller = larger != 0.0 ? product / larger : 0.0;
+  for (int k = 0; k < N / 2; ++k) {
+    eigenvalues[k] = larger;
+    eigenvalues[N / 2 + k] = smaller;
+  }
 }
 
 /// Generalized eigenvalues nu of (D_i, P_i), D_i = A delta_i, i.e. the eigenvalues of
@@ -186,13 +265,20 @@ void generalized_eigenvalues(const double* chol_inverse, const Eigen::Matrix<dou
   out = solver.eigenvalues();
 }
 
-/// Generalized eigenvalues of (D_i, P_i) for the step D_i = A delta_i of one contact.
+/// Generalized eigenvalues of (D_i, P_i) for D_i = A delta_i and P_i as last evaluated into
+/// `P` (HHM blocks: closed form) and `chol_inverse` (the others).
 template <int N, int L>
-void step_eigenvalues(const ContactBlock& block, const double* chol_inverse, const double* delta,
-                      double* eigenvalues) {
+void step_eigenvalues(const ContactBlock& block, const double* P, const double* chol_inverse,
+                      const double* delta, double* eigenvalues) {
   Eigen::Matrix<double, N, N> d;
   Eigen::Map<Eigen::Matrix<double, N * N, 1>>(d.data()).noalias() =
       ConeMap<N, L>(block.A.data()) * Eigen::Map<const Eigen::Matrix<double, L, 1>>(delta);
+  if constexpr (N != 3) {  // HHM blocks are 2x2 or embedded 4x4
+    if (block.hermitian_2x2) {
+      hermitian_pencil_eigenvalues<N>(P, d, eigenvalues);
+      return;
+    }
+  }
   generalized_eigenvalues<N>(chol_inverse, d, eigenvalues);
 }
 
@@ -298,6 +384,8 @@ double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t);
 /// the tolerance, and G x = w to 1e-10 relative.
 bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double barrier_t,
              double& gap);
+/// Generalized eigenvalues of (A delta, P) per block, P as last evaluated by evaluate_all, into
+/// w.eig_values.
 void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
                               const Eigen::VectorXd& delta);
 void compute_reduced_basis(const Formulation& f, Workspace::Data& w);

@@ -54,6 +54,13 @@ struct ContactBlock {
   int structure_count{0};
   /// Column i: this block of the orthonormalized wrench-constraint matrix B_i (flat).
   Eigen::Matrix<double, 16, 6> wrench_basis{Eigen::Matrix<double, 16, 6>::Zero()};
+  /// HHM: the block is one 2x2 real or Hermitian matrix H(x_i) (held as its real 4x4 embedding
+  /// when Hermitian), whose determinant is a quadratic form of the forces, det H = x_i^T J x_i.
+  /// Its log det, inverse and Hessian then have closed forms in J (the Lorentz cone's barrier).
+  bool hermitian_2x2{false};
+  /// J (leading l x l; HHM only), and its inverse.
+  Eigen::Matrix4d determinant_form{Eigen::Matrix4d::Zero()};
+  Eigen::Matrix4d determinant_form_inverse{Eigen::Matrix4d::Zero()};
 };
 
 class Formulation {
