@@ -1,13 +1,16 @@
 // The paper's convergence results as properties of our iterates: Theorem 3 (Phi decreases at
 // every iteration of Algorithms 1-4) and Theorem 4 (d2(P(k+1)) <= d2(P(k))^2 for full Newton
-// steps near the optimum).
+// steps near the optimum); and the Newton system they rest on against the matrix objective.
 #include "handrig/gfo/solver.hpp"
 #include "problem_json.hpp"
 #include "test_problems.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <numbers>
+#include <random>
 #include <sstream>
 
 namespace {
@@ -192,6 +195,63 @@ TEST(StepRecursion, FirstStepOfThePaperProblem_IncreasesToTheLineMinimum) {
     std::printf("%s: Algorithm 4's first step: alpha* = %.6f after %zu terms, lambda(-1) = %.4f\n",
                 representation == Representation::HHM ? "hhm" : "bhm", alpha_star, first.size() - 1,
                 first.front().lambda);
+  }
+}
+
+// The closed-form HHM kernels (a Lorentz cone's barrier, det H = x^T J x) against the matrix
+// objective Phi(P(x)) of Formulation::objective_of_matrix, which takes log det from a Cholesky
+// factor: the value, and along the Newton direction d (in the null space of G) the slope g.d
+// and the curvature d^T H d, both d2^2, from central differences of that objective. Points at
+// 30%, 90% and 99% of the way to the boundary of every cone, point and soft contacts.
+TEST(NewtonSystem, HhmClosedForms_AgreeWithTheMatrixObjective) {
+  std::vector<Contact> contacts = test_grasps::paper_contacts();
+  contacts[1].model = ContactModel::SoftFinger;
+  contacts[1].mu_torsion_m = 0.02;
+  std::vector<ContactModel> models;
+  for (const Contact& c : contacts) models.push_back(c.model);
+  Formulation f(models, Representation::HHM);
+  ASSERT_TRUE(f.update(contacts, test_grasps::paper_wrench()));
+  Workspace ws(f);
+  Eigen::VectorXd flat(f.flat_dim());
+  auto matrix_phi = [&](const Eigen::VectorXd& x) {
+    f.matrix_of_forces(x, flat);
+    return f.objective_of_matrix(flat);
+  };
+  std::mt19937 rng(20040901);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (const double ratio : {0.3, 0.9, 0.99}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      // x3 = 1 N and the friction components at `ratio` of the cone's boundary: pcwf
+      // |(x1, x2)| < mu x3, soft |(x1 / mu, x2 / mu, x4 / mu_t)| < x3.
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(f.force_dim());
+      for (std::size_t i = 0; i < contacts.size(); ++i) {
+        const ContactBlock& block = f.blocks()[i];
+        const bool soft = block.model == ContactModel::SoftFinger;
+        Eigen::Vector3d u(normal(rng), normal(rng), soft ? normal(rng) : 0.0);
+        u *= ratio / u.norm();
+        const double mu = contacts[i].mu;
+        x(block.x_offset + 2) = 1.0;
+        x(block.x_offset + 0) = mu * u(0);
+        x(block.x_offset + 1) = mu * u(1);
+        if (soft) x(block.x_offset + 3) = contacts[i].mu_torsion_m * u(2);
+      }
+      double phi = 0.0;
+      double d2 = 0.0;
+      ASSERT_TRUE(evaluate_objective(f, ws, x, phi, d2)) << ratio;
+      EXPECT_NEAR(phi, matrix_phi(x), 1e-12 * (1.0 + std::abs(phi))) << ratio;
+      Eigen::VectorXd d(f.force_dim());
+      ASSERT_TRUE(newton_direction(f, ws, x, d)) << ratio;
+      ASSERT_GT(d2, 0.0);
+      const double h = 1e-3 / d2;  // a step of 1e-3 in the Hessian's norm
+      const Eigen::VectorXd plus_x = x + h * d;
+      const Eigen::VectorXd minus_x = x - h * d;
+      const double plus = matrix_phi(plus_x);
+      const double minus = matrix_phi(minus_x);
+      const double slope = (plus - minus) / (2.0 * h);
+      const double curvature = (plus - 2.0 * matrix_phi(x) + minus) / (h * h);
+      EXPECT_NEAR(slope, d2 * d2, 1e-5 * d2 * d2) << ratio;
+      EXPECT_NEAR(curvature, d2 * d2, 1e-5 * d2 * d2) << ratio;
+    }
   }
 }
 
