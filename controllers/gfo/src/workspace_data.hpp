@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/QR>
 
 #include <cmath>
@@ -217,23 +218,38 @@ bool evaluate_hermitian_contact(const ContactBlock& block, const double* x, doub
   return true;
 }
 
-/// Generalized eigenvalues of the pencil (D, P) of an HHM block, flat as in hermitian_2x2_det:
-///   det(P + alpha D) / det P = 1 + alpha m / q + alpha^2 det D / q = (1 + alpha nu_1)(1 + alpha nu_2),
-/// q = det P, m = p00 d11 + p11 d00 - 2 Re(p01 conj(d01)), each nu repeated N / 2 times. The
-/// larger root in magnitude from the quadratic formula, the other from the product, so neither
-/// cancels; the line functions depend on the roots only through their sum and product.
+/// Generalized eigenvalues of the pencil (D, P) of an HHM block, flat as in hermitian_2x2_det.
+/// In the Lorentz coordinates of a 2x2 Hermitian matrix, u = (a, b, c, d) with
+/// H = [[a + b, c + i d], [c - i d, a - b]] and <u, v> = a a' - b b' - c c' - d d' (so
+/// det H = <u, u>),
+///   det(P + alpha D) / det P = 1 + 2 alpha <u, v> / q + alpha^2 <v, v> / q = (1 + alpha nu_1)(1 + alpha nu_2),
+/// q = det P, each nu repeated N / 2 times. The discriminant <u, v>^2 - <u, u><v, v> is formed
+/// as |a v_s - a' u_s|^2 - |u_s x v_s|^2 (Lagrange's identity, u_s = (b, c, d)), which vanishes
+/// exactly for D = c P rather than by cancellation, so the roots keep full precision where they
+/// are close. The larger root in magnitude from the quadratic formula, the other from the
+/// product.
 template <int N>
 void hermitian_pencil_eigenvalues(const double* p, const Eigen::Matrix<double, N, N>& d,
                                   double* eigenvalues) {
+  auto lorentz = [](const double* flat) {
+    const double h00 = flat[0];
+    const double h11 = flat[1 + N];
+    double im01 = 0.0;
+    if constexpr (N == 4) im01 = flat[2 + N];
+    return Eigen::Vector4d(0.5 * (h00 + h11), 0.5 * (h00 - h11), flat[N], im01);
+  };
+  const Eigen::Vector4d u = lorentz(p);
+  const Eigen::Vector4d v = lorentz(d.data());
   bool p_definite = false;
-  bool d_definite = false;
   const double q = hermitian_2x2_det<N>(p, p_definite);
-  const double det_d = hermitian_2x2_det<N>(d.data(), d_definite);
-  double mixed = p[0] * d(1, 1) + p[1 + N] * d(0, 0) - 2.0 * p[N] * d(0, 1);
-  if constexpr (N == 4) mixed -= 2.0 * p[2 + N] * d(2, 1);
-  const double half_sum = 0.5 * mixed / q;
-  const double product = det_d / q;
-  const double root = std::sqrt(std::max(0.0, half_sum * half_sum - product));
+  const Eigen::Vector3d u_s = u.tail<3>();
+  const Eigen::Vector3d v_s = v.tail<3>();
+  const double inner = u(0) * v(0) - u_s.dot(v_s);
+  const double v_norm = v(0) * v(0) - v_s.squaredNorm();
+  const double discriminant = (u(0) * v_s - v(0) * u_s).squaredNorm() - u_s.cross(v_s).squaredNorm();
+  const double half_sum = inner / q;
+  const double product = v_norm / q;
+  const double root = std::sqrt(std::max(0.0, discriminant)) / q;
   const double larger = half_sum + std::copysign(root, half_sum);
   const double smaller = larger != 0.0 ? product / larger : 0.0;
   for (int k = 0; k < N / 2; ++k) {
