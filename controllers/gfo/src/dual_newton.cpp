@@ -246,6 +246,22 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   int k = 0;
   double decrement = 0.0;
   for (; k < s.max_iterations; ++k) {
+    // A weakly infeasible grasp (admissible forces approached only at infinity) has no strict
+    // certificate, and D then grows only logarithmically. Han's phase I decides soundly. It runs
+    // in this workspace, over the dual's P = S^-1, its Cholesky factor and the step's
+    // eigenvalues, so it comes before this iteration computes them (in the middle of the
+    // iteration it left the line search the primal's eigenvalues, and a grasp of the bench's
+    // sample failed or passed by luck), and the dual's evaluation is redone after it.
+    if (k == kArbiterIteration) {
+      if (arbitrate(k)) return result;
+      // Han found forces: the grasp is feasible and the dual goes on towards its optimum.
+      result.status = SolveStatus::NumericalFailure;
+      result.reason = SolveReason::None;
+      if (!evaluate_dual(f, w, dual_value)) {  // it held at these multipliers before Han ran
+        result.reason = SolveReason::DualDiverged;
+        return result;
+      }
+    }
     double decrement2 = 0.0;
     if (!dual_newton_step(f, w, decrement2)) {
       // Gamma lost its positive definiteness: the iterates ran off towards infinity.
@@ -286,14 +302,6 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     if (k >= 8 && is_certificate(f, w, w.dual_a, w.dual_sigma)) {
       report_certificate(f, w.dual_a, k, result);
       return result;
-    }
-    // A weakly infeasible grasp (admissible forces approached only at infinity) has no strict
-    // certificate, and D then grows only logarithmically. Han's phase I decides soundly.
-    if (k == kArbiterIteration) {
-      if (arbitrate(k)) return result;
-      // Han found forces: the grasp is feasible and the dual goes on towards its optimum.
-      result.status = SolveStatus::NumericalFailure;
-      result.reason = SolveReason::None;
     }
     double alpha = line.minimize(1e30);
     w.trial_P = w.P;
