@@ -131,11 +131,23 @@ TEST(RunDirectory, Create_SigkillAtRandomMoments_NoRunDirectoryWithoutSummary) {
   std::mt19937 random(2026);
   std::uniform_int_distribution<long> delay_us(0, 3 * one + 1);
   for (int trial = 0; trial < 20; ++trial) {
+    // The child says when its first run is made, so that the kill falls among its later creates
+    // however slow a fork is (AddressSanitizer's made every kill land before the first).
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
+      ::close(ready[0]);
+      (void)RunDirectory::create(dir.path(), "paper-lift", "manipulation", kStart + seconds(trial));
+      const char made = 1;
+      if (::write(ready[1], &made, 1) != 1) ::_exit(3);
       while (true) (void)RunDirectory::create(dir.path(), "paper-lift", "manipulation", kStart + seconds(trial));
     }
+    ::close(ready[1]);
+    char made = 0;
+    ASSERT_EQ(::read(ready[0], &made, 1), 1);
+    ::close(ready[0]);
     std::this_thread::sleep_for(microseconds(delay_us(random)));
     ASSERT_EQ(::kill(child, SIGKILL), 0);
     int status = 0;
@@ -153,7 +165,7 @@ TEST(RunDirectory, Create_SigkillAtRandomMoments_NoRunDirectoryWithoutSummary) {
     ASSERT_TRUE(std::filesystem::exists(summary)) << name << " has no summary.json";
     EXPECT_EQ(nlohmann::json::parse(read_file(summary))["status"], "incomplete") << name;
   }
-  EXPECT_GT(runs, 0U);
+  EXPECT_GE(runs, 20U);  // each child's first run, at least
 }
 
 TEST(RunDirectory, Create_OutIsAnExistingRun_RefusesNamingIt) {
