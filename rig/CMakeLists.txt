@@ -3,6 +3,7 @@
 #   support/   what the rig's programs share: YAML reading, clean stops on signals
 #   experiment/  the manipulation experiment file, read in one place (rig run, rig control)
 #   loop/      the controller and the plant in one process, without the bus
+#   resolve/   the experiment turned into the controller's, the plant's and the loop's configurations, once
 #   run/       `rig run` for manipulation experiments: the bus runner, and --in-process
 #   emulate/   `rig emulate`: the emulated hand as its own process on the bus
 #   control/   `rig control`: the grasp controller as its own process on the bus
@@ -14,7 +15,7 @@ if(NOT (HANDRIG_WITH_CONTROLLERS AND HANDRIG_WITH_DRIVERS AND HANDRIG_WITH_PLANT
   message(STATUS "rig/ needs controllers, drivers and plant models: not built")
   return()
 endif()
-foreach(part support experiment loop run emulate control record report)
+foreach(part support experiment loop resolve run emulate control record report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

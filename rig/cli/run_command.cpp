@@ -8,6 +8,7 @@
 // is named), or with `--in-process` the controller and the plant in one process, no bus.
 #include "commands.hpp"
 #include "handrig/gfo/solver.hpp"
+#include "handrig/hand/hand_model.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
@@ -43,7 +44,7 @@ using nlohmann::json;
 using ConfigError = rig::ConfigError;
 
 struct ContactSpec {
-  double u_deg{0.0};  ///< latitude of the contact on the sphere [deg] (the paper's alpha_o = (u, v))
+  double u_deg{0.0};  ///< the paper's u_o [deg]: minus the latitude (docs/manipulation.md "Charts")
   double v_deg{0.0};  ///< longitude [deg]
   double mu{0.5};
   std::string model{"pcwf"};
@@ -196,11 +197,10 @@ std::vector<gfo::Contact> contacts_of(const GraspSpec& g) {
   std::vector<gfo::Contact> contacts;
   constexpr double kDeg = std::numbers::pi / 180.0;
   for (const ContactSpec& c : g.contacts) {
-    const double u = c.u_deg * kDeg;
-    const double v = c.v_deg * kDeg;
     gfo::Contact contact;
-    // The sphere's coordinates alpha_o = (u, v): latitude u, longitude v, object frame at its centre.
-    const Eigen::Vector3d outward(std::cos(u) * std::cos(v), std::cos(u) * std::sin(v), std::sin(u));
+    // The paper's object coordinates alpha_o = (u, v), as in a manipulation experiment; the object
+    // frame at the sphere's centre.
+    const Eigen::Vector3d outward = hand::outward_normal(hand::object_chart_site(c.u_deg * kDeg, c.v_deg * kDeg));
     contact.position_m = g.radius_m * outward;
     contact.normal = -outward;  // into the object
     contact.model = c.model == "soft" ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;

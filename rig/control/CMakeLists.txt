@@ -7,7 +7,7 @@ add_library(handrig::rig_control ALIAS handrig_rig_control)
 target_include_directories(handrig_rig_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_control
   PUBLIC handrig::controller_node handrig::rig_experiment
-  PRIVATE handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp handrig::build_options)
+  PRIVATE handrig::rig_resolve handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   # The controller node against the emulated hand on the in-process bus, in lockstep. Expected
@@ -20,11 +20,18 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
       continue()
     endif()
     handrig_add_gtest(rig_${unit}_test SOURCES tests/test_${unit}.cpp
-      LIBS handrig::rig_control handrig::hand_emulator handrig::rig_loop)
+      LIBS handrig::rig_control handrig::hand_emulator handrig::rig_loop handrig::rig_resolve yaml-cpp)
     target_include_directories(rig_${unit}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     target_compile_definitions(rig_${unit}_test PRIVATE
       HANDRIG_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../experiments")
   endforeach()
+  # The off-equator lift on the in-process bus with the emulator configured as `rig run` does it,
+  # against the same experiment in process: one (u_o, v_o) -> contact site conversion for both.
+  handrig_add_gtest(rig_controller_node_off_equator_test SOURCES tests/test_controller_node_off_equator.cpp
+    LIBS handrig::rig_control handrig::hand_emulator handrig::rig_resolve handrig::rig_run handrig::rig_emulate yaml-cpp)
+  target_include_directories(rig_controller_node_off_equator_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_compile_definitions(rig_controller_node_off_equator_test PRIVATE
+    HANDRIG_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../experiments")
   if(TARGET rig_controller_node_alloc_test)
     target_link_libraries(rig_controller_node_alloc_test PRIVATE handrig::malloc_counter)
   endif()

@@ -9,7 +9,7 @@ description: >
 grasp:
   object: sphere
   radius_m: 0.110
-  # alpha_oi = (u, v): the contact's latitude and longitude on the sphere, in degrees here
+  # alpha_oi = (u, v) in degrees, the paper's chart: u minus the latitude (u > 0 south), v the longitude
   # (the paper: alpha_o1 = (0, 2pi/3), alpha_o2 = (0, 0), alpha_o3 = (0, -2pi/3)).
   contacts:
     - {u_deg: 0, v_deg: 120, mu: 0.5, model: pcwf}

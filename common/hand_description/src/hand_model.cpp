@@ -45,11 +45,18 @@ kin::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q) {
   return finger.base_pose_w * kin::forward_kinematics(finger.chain, q);
 }
 
+ContactSite object_chart_site(double u_o_rad, double v_o_rad) noexcept {
+  return ContactSite{.longitude_rad = v_o_rad, .latitude_rad = -u_o_rad};
+}
+
+kin::Vec3 outward_normal(const ContactSite& site) noexcept {
+  const double cu{std::cos(site.latitude_rad)};
+  return kin::Vec3{cu * std::cos(site.longitude_rad), cu * std::sin(site.longitude_rad), std::sin(site.latitude_rad)};
+}
+
 kin::Se3 fingertip_pose_for_contact(const kin::Vec3& object_center_w_m, double object_radius_m,
                                     double fingertip_radius_m, const ContactSite& site, double depth_m) {
-  const double cu{std::cos(site.latitude_rad)};
-  const kin::Vec3 n{cu * std::cos(site.longitude_rad), cu * std::sin(site.longitude_rad),
-                    std::sin(site.latitude_rad)};
+  const kin::Vec3 n{outward_normal(site)};
   const kin::Vec3 z_t{-n};
   kin::Vec3 x_t{-kin::Vec3::UnitZ() + z_t.z() * z_t};  // -z_W minus its part along z_T
   if (x_t.norm() < 1e-9) x_t = kin::Vec3::UnitX();       // contact at a pole: any x will do

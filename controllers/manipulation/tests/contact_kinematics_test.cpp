@@ -2,6 +2,8 @@
 // independent numerical simulation of a fingertip sphere rolling on an object sphere.
 #include "handrig/manipulation/contact_kinematics.hpp"
 
+#include "handrig/hand/hand_model.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -362,6 +364,27 @@ TEST(RollingTwist, PaperPrintedRows_WithMfActingOnAlphaODot_MissThePlan) {
   EXPECT_NEAR(from_printed.alpha_o_dot(1), -plan(1) * kRf / kR, 1e-12);
   const ContactRates from_ours{montana_rates(go, gf, 0.0, rolling_twist(ContactKind::PointWithFriction, go, gf, 0.0, plan, 0.0))};
   EXPECT_NEAR(from_ours.alpha_o_dot(1), plan(1), 1e-12);
+}
+
+}  // namespace
+}  // namespace handrig::manip
+
+namespace handrig::manip {
+namespace {
+
+// The plant places a contact through hand::object_chart_site; the controller reads the same
+// contact through the object's chart. Both must name the same point, also off the equator
+// (before, the bus's emulator took u_o for the latitude and mirrored such a grasp).
+TEST(ObjectChartSite, NamesTheChartsPoint_OffTheEquatorToo) {
+  const SphereChart object{SphereChart::object(0.122)};
+  for (const Vec2& alpha : {Vec2{0.0, 0.0}, Vec2{0.3, 2.6}, Vec2{-0.4, -1.6}, Vec2{1.2, 0.5}}) {
+    const hand::ContactSite site{hand::object_chart_site(alpha(0), alpha(1))};
+    EXPECT_TRUE((0.122 * hand::outward_normal(site)).isApprox(object.point(alpha), 1e-14)) << alpha.transpose();
+  }
+  // By hand: u_o = +30 deg lies south, at z = -R sin 30 deg = -R / 2.
+  const hand::ContactSite south{hand::object_chart_site(std::numbers::pi / 6.0, 0.0)};
+  EXPECT_NEAR(hand::outward_normal(south).z(), -0.5, 1e-15);
+  EXPECT_NEAR(south.latitude_rad, -std::numbers::pi / 6.0, 1e-15);
 }
 
 }  // namespace

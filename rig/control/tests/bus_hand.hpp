@@ -25,9 +25,8 @@ inline emulator::EmulatorConfig emulator_for(const ControlConfig& config) {
   e.plant.world.object_radius_m = config.node.controller.manipulation.object_radius_m;
   e.plant.world.object_mass_kg = config.node.controller.object_mass_kg;
   e.initial.object_position_m = config.object_position_m;
-  // (u_o, v_o) is latitude -u_o, longitude v_o (docs/manipulation.md, "Charts").
   for (std::size_t f = 0; f < control::kFingers; ++f)
-    e.initial.sites[f] = hand::ContactSite{config.initial_contacts_rad[f](1), -config.initial_contacts_rad[f](0)};
+    e.initial.sites[f] = hand::object_chart_site(config.initial_contacts_rad[f](0), config.initial_contacts_rad[f](1));
   e.initial.depth_m = 0.5e-3;
   e.layout = config.node.layout == controller_node::BusLayout::one_bus ? emulator::ChannelLayout::one_bus
                                                                        : emulator::ChannelLayout::bus_per_finger;

@@ -9,6 +9,9 @@
 #include <string>
 
 #include "handrig/rig/control_config.hpp"
+#include "handrig/rig_resolve/resolve.hpp"
+
+#include <yaml-cpp/yaml.h>
 
 namespace handrig::rig {
 namespace {
@@ -69,6 +72,39 @@ TEST(ControlConfig, Errors_NameTheKey) {
   EXPECT_NE(error_of("experiment: a\nkind: manipulation\nexperiment: b\n").find("experiment (line 3): duplicate key"),
             std::string::npos)
       << error_of("experiment: a\nkind: manipulation\nexperiment: b\n");
+}
+
+// Every controller setting of the file reaches the controller alike on the bus and in process
+// (one resolver, rig_resolve); before it, in process ignored tactile_period_cycles.
+TEST(ControlConfig, GraspLostAndTactileKeys_ReachTheControllerOnTheBusAndInProcess) {
+  const std::string text =
+      "experiment: a\nkind: manipulation\ncontroller:\n  tactile_period_cycles: 20\n"
+      "  grasp_lost: {after_s: 0.05, min_normal_force_share: 0.4, min_checked_normal_force_n: 2.0}\n";
+  const ControlConfig bus = parse_control_config(text, "x.yaml");
+  const rig_loop::InProcessConfig local =
+      rig_resolve::in_process_config(rig_experiment::parse_manipulation(YAML::Load(text), "x.yaml"));
+  for (const control::GraspControllerConfig* k : {&bus.node.controller, &local.controller}) {
+    EXPECT_DOUBLE_EQ(k->supervisor.grasp_lost_after_s, 0.05);
+    EXPECT_DOUBLE_EQ(k->grasp_loss.min_normal_force_share, 0.4);
+    EXPECT_DOUBLE_EQ(k->grasp_loss.min_checked_normal_force_n, 2.0);
+  }
+  EXPECT_EQ(bus.node.tactile_period_sync_cycles, 20);
+  EXPECT_EQ(local.tactile_period_cycles, 20);
+  // Unset, they are the controller's own defaults (docs/controller.md "Grasp lost").
+  const ControlConfig plain = parse_control_config("experiment: a\nkind: manipulation\n", "x.yaml");
+  const control::GraspControllerConfig defaults{};
+  EXPECT_DOUBLE_EQ(plain.node.controller.supervisor.grasp_lost_after_s, defaults.supervisor.grasp_lost_after_s);
+  EXPECT_DOUBLE_EQ(plain.node.controller.grasp_loss.min_normal_force_share, defaults.grasp_loss.min_normal_force_share);
+  EXPECT_DOUBLE_EQ(plain.node.controller.grasp_loss.min_checked_normal_force_n,
+                   defaults.grasp_loss.min_checked_normal_force_n);
+
+  const std::string head = "experiment: a\nkind: manipulation\ncontroller: {grasp_lost: ";
+  EXPECT_NE(error_of(head + "{after_s: 0}}\n").find("controller.grasp_lost.after_s"), std::string::npos);
+  EXPECT_NE(error_of(head + "{min_normal_force_share: 1.0}}\n").find("controller.grasp_lost.min_normal_force_share"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "{min_checked_normal_force_n: -1}}\n").find("controller.grasp_lost.min_checked_normal_force_n"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "{after: 0.1}}\n").find("after"), std::string::npos);
 }
 
 }  // namespace

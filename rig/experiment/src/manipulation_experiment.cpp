@@ -50,7 +50,7 @@ void parse_grasp(const Reader& r, const YAML::Node& node, ManipulationExperiment
 void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
   r.only_keys(node, "controller",
               {"algorithm", "representation", "compliance_m_per_n_s", "mu", "control_period_s", "phases", "motion",
-               "command_mode", "heartbeat_timeout_s", "tactile_period_cycles"});
+               "command_mode", "heartbeat_timeout_s", "tactile_period_cycles", "grasp_lost"});
   if (node["algorithm"]) e.algorithm = r.choice(node["algorithm"], "controller.algorithm", algorithm_names());
   if (node["representation"])
     e.representation = r.choice(node["representation"], "controller.representation", {"hhm", "bhm"});
@@ -90,6 +90,22 @@ void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExper
     e.tactile_period_cycles = r.positive_int(node["tactile_period_cycles"], "controller.tactile_period_cycles");
     if (e.tactile_period_cycles < 5 || e.tactile_period_cycles > 1000)
       r.fail(node["tactile_period_cycles"], "controller.tactile_period_cycles", "must be 5..1000");
+  }
+  if (const YAML::Node lost = node["grasp_lost"]) {
+    r.only_keys(lost, "controller.grasp_lost", {"after_s", "min_normal_force_share", "min_checked_normal_force_n"});
+    if (lost["after_s"]) e.grasp_lost_after_s = r.positive(lost["after_s"], "controller.grasp_lost.after_s");
+    if (lost["min_normal_force_share"]) {
+      e.grasp_lost_min_normal_force_share =
+          r.non_negative(lost["min_normal_force_share"], "controller.grasp_lost.min_normal_force_share");
+      if (!(e.grasp_lost_min_normal_force_share < 1.0))
+        r.fail(lost["min_normal_force_share"], "controller.grasp_lost.min_normal_force_share",
+               "must be below 1 (a share of the desired normal force; 0 turns the force evidence off)");
+    }
+    if (lost["min_checked_normal_force_n"])
+      e.grasp_lost_min_checked_normal_force_n =
+          r.positive(lost["min_checked_normal_force_n"], "controller.grasp_lost.min_checked_normal_force_n");
+    if (e.grasp_lost_after_s > kMaxRunDurationS)
+      r.fail(lost["after_s"], "controller.grasp_lost.after_s", "must be at most a day");
   }
   if (e.control_period_s < 1e-6) r.fail(node["control_period_s"], "controller.control_period_s", "must be at least 1 us");
 }
@@ -216,6 +232,11 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   out << YAML::Key << "command_mode" << YAML::Value << e.command_mode;
   out << YAML::Key << "heartbeat_timeout_s" << YAML::Value << e.heartbeat_timeout_s;
   out << YAML::Key << "tactile_period_cycles" << YAML::Value << e.tactile_period_cycles;
+  out << YAML::Key << "grasp_lost" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "after_s" << YAML::Value << e.grasp_lost_after_s;
+  out << YAML::Key << "min_normal_force_share" << YAML::Value << e.grasp_lost_min_normal_force_share;
+  out << YAML::Key << "min_checked_normal_force_n" << YAML::Value << e.grasp_lost_min_checked_normal_force_n
+      << YAML::EndMap;
   out << YAML::Key << "phases" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "bring_up_timeout_s" << YAML::Value << e.bring_up_timeout_s;
   out << YAML::Key << "grasp_settle_s" << YAML::Value << e.grasp_settle_s;

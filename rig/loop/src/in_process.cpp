@@ -52,10 +52,9 @@ InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config} {
   }
   plant_ = std::make_unique<plant::HandPlant>(plant_config);
 
-  // Place the grasp: (u_o, v_o) is latitude -u_o, longitude v_o (docs/manipulation.md, "Charts").
   std::array<hand::ContactSite, hand::kFingers> sites{};
   for (std::size_t i{0}; i < hand::kFingers; ++i)
-    sites[i] = hand::ContactSite{config.grasp.alpha_o[i](1), -config.grasp.alpha_o[i](0)};
+    sites[i] = hand::object_chart_site(config.grasp.alpha_o[i](0), config.grasp.alpha_o[i](1));
   const auto& world{plant_config.world};
   const std::array<hand::FingerJoints, hand::kFingers> q0{
       hand::solve_grasp(plant_->model(), config.grasp.object_center_w_m, world.object_radius_m,

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "handrig/rig_resolve/resolve.hpp"
 #include "handrig/can/interfaces.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/rig/stop_signals.hpp"
@@ -381,7 +382,7 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
 }  // namespace
 
 std::string emulator_yaml(const ManipulationExperiment& e, const std::vector<std::string>& interfaces, bool lockstep) {
-  const rig_loop::InProcessConfig start = in_process_config(e);
+  const rig_loop::InProcessConfig start = rig_resolve::in_process_config(e);
   YAML::Emitter out;
   out.SetDoublePrecision(15);
   out << YAML::Comment("rig emulate's configuration, derived by rig run from " + e.source);
@@ -398,10 +399,10 @@ std::string emulator_yaml(const ManipulationExperiment& e, const std::vector<std
   out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "depth_m" << YAML::Value << e.squeeze_depth_m;
   out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
-  for (const manip::Vec2& site : start.grasp.alpha_o) {
-    // The paper's alpha_o = (u_o, v_o): latitude u_o, longitude v_o.
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site(1) << YAML::Key
-        << "latitude_rad" << YAML::Value << site(0) << YAML::EndMap;
+  for (const manip::Vec2& alpha_o : start.grasp.alpha_o) {
+    const hand::ContactSite site = hand::object_chart_site(alpha_o(0), alpha_o(1));
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site.longitude_rad
+        << YAML::Key << "latitude_rad" << YAML::Value << site.latitude_rad << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
@@ -443,7 +444,7 @@ int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
     throw ExperimentError("no interface named and the bus script " + o.bus_script.string() + " is missing");
   }
   // The emulator's configuration is checked before anything is written.
-  (void)in_process_config(e);
+  (void)rig_resolve::in_process_config(e);
 
   const auto started = std::chrono::system_clock::now();
   std::optional<record::RunDirectory> run;

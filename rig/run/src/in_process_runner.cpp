@@ -5,6 +5,7 @@
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
 #include "handrig/rig_loop/signals.hpp"
+#include "handrig/rig_resolve/resolve.hpp"
 
 #include <algorithm>
 #include <array>
@@ -198,7 +199,7 @@ InProcessResult run_in_process(const ManipulationExperiment& e, const std::files
                             " needs the bus: run it without --in-process");
     }
   }
-  const rig_loop::InProcessConfig config = in_process_config(e);
+  const rig_loop::InProcessConfig config = rig_resolve::in_process_config(e);
   std::unique_ptr<rig_loop::InProcessRun> loop;
   try {
     loop = std::make_unique<rig_loop::InProcessRun>(config);

@@ -241,6 +241,22 @@ try:
             check(len(faults) == 1 and "grasp_lost" in faults[0]["text"] and f"finger {finger}" in faults[0]["text"],
                   f"slip: fault events {faults}")
 
+            # The rule's time is the experiment's key controller.grasp_lost.after_s: the same slip
+            # with 50 ms instead of 20 ms is declared lost 30 ms later (the run is deterministic up
+            # to the fault, and the evidence lasts, since the ball keeps falling).
+            slow = os.path.join(tmp, "slip-slow.yaml")
+            with open(slip, encoding="utf-8") as f:
+                slip_text = f.read()
+            with open(slow, "w", encoding="utf-8") as f:
+                f.write(slip_text.replace("controller:\n", "controller:\n  grasp_lost: {after_s: 0.05}\n", 1))
+            slow_out = os.path.join(tmp, "slip-slow")
+            rig("run", slow, "--in-process", "--out", slow_out)
+            slow_end = summary_of(os.path.join(slow_out, os.listdir(slow_out)[0]))["end"]
+            t_slow = slow_end.get("fault_at_s", 1e9)
+            print(f"slip with grasp_lost.after_s 0.05: grasp_lost at {t_slow} s (0.02: {t_fault} s)")
+            check(slow_end.get("cause") == "grasp_lost" and abs(t_slow - t_fault - 0.030) <= 0.0015,
+                  f"slip, after_s 0.05: {slow_end} against {t_fault} s with 0.02")
+
     # --- paper-lift ------------------------------------------------------------------------
     lift = run_in_process("paper-lift", out)
     s = summary_of(lift)

@@ -65,11 +65,22 @@ HandModel make_hand_model(const HandGeometry& geometry);
 kin::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q);
 
 /// A contact on the sphere at longitude `longitude_rad` (about W's z) and latitude `latitude_rad`
-/// (above the equator), in the spirit of the paper's alpha_o = (u, v).
+/// (above the equator). The paper's object coordinates alpha_o = (u_o, v_o) become a site only
+/// through object_chart_site.
 struct ContactSite {
   double longitude_rad{0.0};
   double latitude_rad{0.0};
 };
+
+/// The site of the paper's object coordinates alpha_o = (u_o, v_o) [rad]: longitude v_o,
+/// latitude -u_o (u_o > 0 is south: the sign that makes the paper's chart right-handed,
+/// docs/manipulation.md "Charts", as manip::SphereChart::object has it). The one conversion of
+/// (u_o, v_o) to a place on the object: the plant's placement, the emulator's configuration and
+/// the optimizer experiment's contacts all go through it.
+ContactSite object_chart_site(double u_o_rad, double v_o_rad) noexcept;
+
+/// The sphere's outward unit normal at `site`, in a frame aligned with W at its centre.
+kin::Vec3 outward_normal(const ContactSite& site) noexcept;
 
 /// The fingertip pose that touches a sphere of radius `object_radius_m` centred at
 /// `object_center_w_m` at `site` with the fingertip (radius `fingertip_radius_m`) pressed in by

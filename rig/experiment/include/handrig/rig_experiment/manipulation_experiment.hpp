@@ -74,6 +74,11 @@ struct ManipulationExperiment {
   /// `velocity` (CSV, the paper's q-dot).
   std::string command_mode{"position"};
   double heartbeat_timeout_s{0.15};  ///< the controller's heartbeat consumer [s]
+  // controller.grasp_lost: when a finger's measured contact counts as lost (docs/controller.md
+  // "Grasp lost"; control::GraspLossConfig, control::SupervisorConfig::grasp_lost_after_s).
+  double grasp_lost_after_s{0.02};                    ///< evidence this long in a row is a lost grasp [s]
+  double grasp_lost_min_normal_force_share{0.25};     ///< force evidence: F/T normal below this share of the desired
+  double grasp_lost_min_checked_normal_force_n{0.5};  ///< ... where the desired normal force is at least this [N]
   int tactile_period_cycles{10};     ///< SYNCs between tactile scans (5..1000)
 
   // bus (the bus runner; the in-process run has no bus)

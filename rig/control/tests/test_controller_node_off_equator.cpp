@@ -1,0 +1,78 @@
+// The off-equator lift (rig/experiments/off-equator-lift.yaml, u_o = 12, -8, 15 deg) with the
+// emulator configured as `rig run` configures it on the bus (rig_run::emulator_yaml read back by
+// rig emulate's parser), against the same experiment in process. Before the conversion of
+// (u_o, v_o) to a contact site had one home, the bus's emulator took u_o for the latitude and
+// grasped the mirror image of what the controller and the in-process plant assumed.
+
+#include <gtest/gtest.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "handrig/rig/control_config.hpp"
+#include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig_resolve/resolve.hpp"
+#include "handrig/rig_run/bus_runner.hpp"
+#include "lift_metrics.hpp"
+
+namespace handrig::rig::testing {
+namespace {
+
+constexpr const char* kFile = HANDRIG_EXPERIMENTS_DIR "/off-equator-lift.yaml";
+
+rig_experiment::ManipulationExperiment off_equator() {
+  return rig_experiment::parse_manipulation(YAML::LoadFile(kFile), kFile);
+}
+
+TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProcess) {
+  const rig_experiment::ManipulationExperiment e = off_equator();
+  const ControlConfig config = control_config(e);
+  const EmulateConfig emulate = parse_emulate_config(rig_run::emulator_yaml(e, {"vcan0"}, true), "emulator.yaml");
+  BusHand hand{config, emulate.emulator};
+
+  // By hand: the file lists the contacts in the fingers' order; contact i's fingertip centre lies
+  // on the outward normal at R + r_f - depth, with z = z_c - (R + r_f - depth) sin u_o (u_o > 0
+  // south) and the azimuth v_o.
+  const plant::HandPlantConfig plant_defaults{};
+  const double reach = e.object_radius_m + plant_defaults.world.fingertip_radius_m - e.squeeze_depth_m;
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  for (std::size_t f = 0; f < control::kFingers; ++f) {
+    const double u = e.contacts_deg[f][0] * kDeg;
+    const double v = e.contacts_deg[f][1] * kDeg;
+    const kin::Vec3 expected{reach * std::cos(u) * std::cos(v), reach * std::cos(u) * std::sin(v),
+                             e.object_center_m[2] - reach * std::sin(u)};
+    const kin::Vec3 tip = hand.emulator->state().fingers[f].fingertip_pose_w.translation;
+    EXPECT_LT((tip - expected).norm(), 1e-6) << "finger " << f << " at " << tip.transpose() << ", expected "
+                                             << expected.transpose();
+  }
+
+  const LiftMetrics bus = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
+  bus.print("off-equator lift on the bus");
+
+  rig_loop::InProcessRun in_process{rig_resolve::in_process_config(e)};
+  LiftMetrics local{};
+  bool more = true;
+  while (more) {
+    more = in_process.step();
+    local.add(*in_process.sample().controller, *in_process.sample().plant, true);
+  }
+  local.print("off-equator lift in process");
+
+  // Both reach the release at the paper's limits, measured on the plants' truth.
+  EXPECT_EQ(bus.final_phase, control::Phase::releasing);
+  EXPECT_EQ(local.final_phase, control::Phase::releasing);
+  EXPECT_LT(bus.force_max_n, 1.0);
+  EXPECT_LT(bus.position_max_mm, 1.0);
+  EXPECT_LT(local.force_max_n, 1.0);
+  EXPECT_LT(local.position_max_mm, 1.0);
+  // 100 mm above the start, and the same lift: the two runs differ in the tactile scans' and the
+  // feedback's timing only.
+  EXPECT_NEAR(bus.final_height_m, e.object_center_m[2] + 0.1, 1e-3);
+  EXPECT_NEAR(bus.final_height_m, local.final_height_m, 0.5e-3);
+  EXPECT_NEAR(bus.position_max_mm, local.position_max_mm, 0.5);
+}
+
+}  // namespace
+}  // namespace handrig::rig::testing
