@@ -190,7 +190,16 @@ def paper_lift(tmp):
     seconds = time.monotonic() - t0
     run_dir = only_run_dir(out)
     s = load_json(os.path.join(run_dir, "summary.json"))
-    check(s["status"] == "completed" and s["mode"] == "bus" and s["time"] == "lockstep", f"paper-lift: {s.get('status')}")
+    if not check(s["status"] == "completed" and s["mode"] == "bus" and s["time"] == "lockstep",
+                 f"paper-lift: {s.get('status')}: {s.get('reason')}"):
+        # What a lost frame leaves behind: the kernel's and the controller's counters per
+        # interface, and the emulator's own counters (send errors) at the end of its output.
+        print("paper-lift bus counters:", json.dumps(s.get("bus")), flush=True)
+        for name in ("emulator.out", "controller.out"):
+            path = os.path.join(run_dir, name)
+            if os.path.exists(path):
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    print(f"--- {name} (last lines)\n" + "".join(f.readlines()[-25:]), flush=True)
     check(all(v.startswith("exited with status 0") for v in s["processes"].values()), f"processes: {s['processes']}")
     for name in ("config.yaml", "emulator.yaml", "signals.csv", "events.jsonl", "emulator-events.jsonl", "bus.log"):
         check(os.path.exists(os.path.join(run_dir, name)), f"paper-lift: no {name}")
