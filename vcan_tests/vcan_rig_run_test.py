@@ -40,10 +40,10 @@ def load_json(path):
         return json.load(f)
 
 
-def rows_of(run_dir):
-    with open(os.path.join(run_dir, "signals.csv"), encoding="utf-8") as f:
+def rows_of(run_dir, name="signals.csv"):
+    with open(os.path.join(run_dir, name), encoding="utf-8") as f:
         text = f.read()
-    check(text.endswith("\n"), f"{run_dir}: signals.csv ends in a cut line")
+    check(text.endswith("\n"), f"{run_dir}: {name} ends in a cut line")
     lines = list(csv.reader(text.splitlines()))
     header = lines[0]
     for i, row in enumerate(lines[1:], start=2):
@@ -56,20 +56,24 @@ def events_of(run_dir, name="events.jsonl"):
         return [json.loads(line) for line in f]
 
 
-def worst_errors(rows):
-    """Max force error [N] per finger-cycle with a reading, after 0.5 s; max object error [mm]."""
-    force, obj = 0.0, 0.0
+def worst_errors(rows, truth):
+    """Max force error [N] per finger-cycle with a reading, after 0.5 s; against the emulator's
+    plant.csv rows joined by sync, over every cycle: the max object error [mm] and the estimate's
+    max error [mm]."""
+    force, obj, estimate = 0.0, 0.0, 0.0
     for r in rows:
-        if float(r["time_s"]) < 0.5:
-            continue
-        for f in (1, 2, 3):
-            e = math.sqrt(sum((float(r[f"finger{f}_force_desired_{a}_n"]) - float(r[f"finger{f}_force_{a}_n"])) ** 2
-                              for a in "xyz"))
-            if math.isfinite(e):
-                force = max(force, e)
-        obj = max(obj, 1000 * math.sqrt(sum((float(r[f"object_desired_{a}_m"]) - float(r[f"object_actual_{a}_m"])) ** 2
+        if float(r["time_s"]) >= 0.5:
+            for f in (1, 2, 3):
+                e = math.sqrt(sum((float(r[f"finger{f}_force_desired_{a}_n"]) - float(r[f"finger{f}_force_{a}_n"])) ** 2
+                                  for a in "xyz"))
+                if math.isfinite(e):
+                    force = max(force, e)
+        t = truth[int(r["sync"])]
+        obj = max(obj, 1000 * math.sqrt(sum((float(r[f"object_desired_{a}_m"]) - float(t[f"object_{a}_m"])) ** 2
                                             for a in "xyz")))
-    return force, obj
+        estimate = max(estimate, 1000 * math.sqrt(sum((float(r[f"object_estimate_{a}_m"]) - float(t[f"object_{a}_m"])) ** 2
+                                                      for a in "xyz")))
+    return force, obj, estimate
 
 
 def start_run(experiment, out, *extra, interfaces=None):
@@ -201,22 +205,36 @@ def paper_lift(tmp):
                 with open(path, encoding="utf-8", errors="replace") as f:
                     print(f"--- {name} (last lines)\n" + "".join(f.readlines()[-25:]), flush=True)
     check(all(v.startswith("exited with status 0") for v in s["processes"].values()), f"processes: {s['processes']}")
-    for name in ("config.yaml", "emulator.yaml", "signals.csv", "events.jsonl", "emulator-events.jsonl", "bus.log"):
+    for name in ("config.yaml", "emulator.yaml", "signals.csv", "plant.csv", "events.jsonl", "emulator-events.jsonl",
+                 "bus.log"):
         check(os.path.exists(os.path.join(run_dir, name)), f"paper-lift: no {name}")
     rows = rows_of(run_dir)
     # Bring-up (4 cycles) + 0.5 s settle + 10 s motion + 0.5 s hold; the release ends the run.
     check(len(rows) == s["cycles"] == 11004, f"paper-lift: {len(rows)} rows, summary {s['cycles']}")
-    force, obj = worst_errors(rows)
+    # The emulator's truth: a row for every SYNC (the controller's first cycles precede its first
+    # recorded one), each recorded cycle joined by its sync.
+    truth = {int(r["sync"]): r for r in rows_of(run_dir, "plant.csv")}
+    check(all(int(r["sync"]) in truth for r in rows), "paper-lift: cycles without a plant.csv row")
+    check(s["truth"]["complete"] and s["truth"]["cycles"] == len(rows), f"paper-lift: truth {s['truth']}")
+    # The join is right: the joints the controller read at a sync are the plant's at that sync,
+    # within the joint feedback's encoding on the bus (docs/protocol.md: 1 urad a count).
+    worst_joint = max(abs(float(r[f"finger{f}_q{j}_rad"]) - float(truth[int(r["sync"])][f"finger{f}_q{j}_rad"]))
+                      for r in rows for f in (1, 2, 3) for j in range(1, 7))
+    check(worst_joint < 2e-6, f"paper-lift: joints in signals.csv and plant.csv differ by up to {worst_joint} rad")
+    force, obj, estimate = worst_errors(rows, truth)
     check(force < 1.0, f"paper-lift: force tracking error max {force:.3f} N, the paper's limit is 1.0 N")
-    check(obj < 1.0, f"paper-lift: object error (the controller's estimate) max {obj:.3f} mm, the limit is 1.0 mm")
+    check(obj < 1.0, f"paper-lift: object error (against the plant's truth) max {obj:.3f} mm, the limit is 1.0 mm")
     check(abs(s["force_tracking_error_n"]["max"] - force) < 1e-6, "summary's force error differs from signals.csv")
+    check(abs(s["object_position_error_mm"]["max"] - obj) < 1e-6, "summary's object error differs from plant.csv")
+    check(abs(s["object_estimate_error_mm"]["max"] - estimate) < 1e-6, "summary's estimate error differs from plant.csv")
     phases = [e["text"] for e in events_of(run_dir) if e["kind"] == "state_change" and e["source"] == "controller"]
     check(phases[:3] == ["bring_up -> grasping", "grasping -> manipulating", "manipulating -> holding"],
           f"paper-lift phases: {phases}")
     frames = check_bus_log(run_dir, s)
     check_replay(run_dir, frames)
     print(f"paper-lift on {IFACE} ({os.environ.get('HANDRIG_VCAN_VIA')}): {len(rows)} cycles in {seconds:.1f} s, "
-          f"force error max {force:.3f} N, object error (estimate) max {obj:.3f} mm, {len(frames)} frames", flush=True)
+          f"force error max {force:.3f} N, object error (true) max {obj:.3f} mm, estimate error max {estimate:.3f} mm, "
+          f"{len(frames)} frames", flush=True)
 
 
 def fault_experiment(tmp, name, cause):
@@ -283,8 +301,9 @@ def bus_per_finger(tmp):
         bus = s["bus"].get(name, {})
         check(bus.get("frames", 0) > 2000 and bus.get("frames") == bus.get("logged_frames") == lines.get(name),
               f"bus_per_finger: {name}: {bus}, {lines.get(name)} lines in bus.log")
-    force, obj = worst_errors(rows_of(run_dir))
-    check(force < 1.0 and obj < 1.0, f"bus_per_finger: force {force:.3f} N, object {obj:.3f} mm")
+    truth = {int(r["sync"]): r for r in rows_of(run_dir, "plant.csv")}
+    force, obj, _ = worst_errors(rows_of(run_dir), truth)
+    check(force < 1.0 and obj < 1.0, f"bus_per_finger: force {force:.3f} N, object (true) {obj:.3f} mm")
     print(f"bus_per_finger on {names}: {s['cycles']} cycles, frames {[s['bus'][n]['frames'] for n in names]}, "
           f"force error max {force:.3f} N", flush=True)
 

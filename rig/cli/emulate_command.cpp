@@ -1,5 +1,5 @@
 // `rig emulate CONFIG.yaml [--iface NAME ...] [--lockstep|--realtime] [--cycles N] [--events FILE]
-//  [--control PATH]`: the emulated hand (9 device nodes on one HandPlant) as its own process on
+//  [--truth FILE] [--control PATH]`: the emulated hand (9 device nodes on one HandPlant) as its own process on
 // SocketCAN. The configuration format and the fault commands: docs/emulator.md.
 #include <cstdio>
 #include <exception>
@@ -25,6 +25,8 @@ void add_emulate_command(CLI::App& app, int& exit_status) {
       ->excludes(lock_flag);
   command->add_option("--cycles", options->cycles, "stop after N SYNCs (default: run until SIGINT/SIGTERM)");
   command->add_option("--events", options->events, "write the events log (JSON lines) to FILE");
+  command->add_option("--truth", options->truth,
+                      "write the plant's truth, one row per SYNC, to FILE (plant.csv's columns; a new file)");
   command->add_option("--control", options->control,
                       "run-time fault commands from PATH (a FIFO), '-' for stdin (default), '' for none");
   command->callback([options, lockstep, realtime, &exit_status] {

@@ -12,6 +12,8 @@ add_library(handrig_run_record
   src/run_directory.cpp
   src/run_recorder.cpp
   src/manipulation_signals.cpp
+  src/plant_truth.cpp
+  src/table_reader.cpp
   src/summary.cpp)
 add_library(handrig::run_record ALIAS handrig_run_record)
 target_include_directories(handrig_run_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

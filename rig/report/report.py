@@ -241,9 +241,20 @@ def padded_limits(values, minimum_span):
     return middle - 0.6 * span, middle + 0.6 * span
 
 
-def plot_manipulation(summary, table, out_dir, run_dir=None):
+def joined_truth(table, truth):
+    """plant.csv's columns on signals.csv's rows, joined by sync ({column: [values]}, nan where the
+    plant has no row for a cycle's sync); None without a plant record."""
+    if truth is None:
+        return None
+    where = {int(s): i for i, s in enumerate(truth["sync"]) if math.isfinite(s)}
+    rows = [where.get(int(s)) if math.isfinite(s) else None for s in table["sync"]]
+    return {name: [values[i] if i is not None else math.nan for i in rows] for name, values in truth.items()}
+
+
+def plot_manipulation(summary, table, out_dir, run_dir=None, truth=None):
     written = []
     t = table["time_s"]
+    truth = joined_truth(table, truth)
     marks = phase_marks(runlib.load_events(run_dir)) if run_dir else []
     settle = summary.get("force_tracking_error_n", {}).get("from_s", 0.5)
     after = [i for i, ti in enumerate(t) if ti >= settle]
@@ -258,6 +269,9 @@ def plot_manipulation(summary, table, out_dir, run_dir=None):
         desired = table[f"finger{f + 1}_force_desired_z_n"]
         measured = table[f"finger{f + 1}_force_z_n"]
         ax.plot(t, measured, "-", color="tab:orange", linewidth=0.8, label="measured (F/T sensor)")
+        if truth is not None:
+            ax.plot(t, truth[f"finger{f + 1}_force_z_n"], "-", color="tab:green", linewidth=0.8,
+                    label="true (plant)")
         ax.plot(t, desired, "--", color="tab:blue", linewidth=1.4, label="desired (optimizer)", zorder=3)
         limits = padded_limits([desired[i] for i in after] + [measured[i] for i in after], 0.5)
         if limits:
@@ -294,23 +308,37 @@ def plot_manipulation(summary, table, out_dir, run_dir=None):
     for panel, group in ((0, moving), (1, still)):
         for axis in group:
             desired = [1000 * v for v in table[f"object_desired_{axis}_m"]]
-            actual = [1000 * v for v in table[f"object_actual_{axis}_m"]]
-            axes[panel].plot(t, actual, "-", color=colours[axis], linewidth=1.0, label=f"{axis} actual")
+            estimate = [1000 * v for v in table[f"object_estimate_{axis}_m"]]
+            if truth is not None:
+                axes[panel].plot(t, [1000 * v for v in truth[f"object_{axis}_m"]], "-", color=colours[axis],
+                                 linewidth=1.0, label=f"{axis} true (plant)")
+            axes[panel].plot(t, estimate, ":", color=colours[axis], linewidth=1.0, label=f"{axis} estimate")
             axes[panel].plot(t, desired, "--", color="k", linewidth=0.9, label=f"{axis} desired", zorder=3)
         if group:  # an object moving along all three axes leaves panel (b) empty
             axes[panel].legend(fontsize=7, ncol=2, loc="best")
     axes[0].set_ylabel(f"(a) {', '.join(moving)} [mm]")
     axes[1].set_ylabel(f"(b) {', '.join(still) or '-'} [mm]")
-    errors = []
-    for i in range(len(t)):
+    def distance_mm(a, a_prefix, b, b_prefix, i):
         # hypot, not a sum of squares: a huge (damaged) value gives inf, not an OverflowError.
-        errors.append(1000 * math.hypot(*(table[f"object_desired_{a}_m"][i] - table[f"object_actual_{a}_m"][i]
-                                          for a in "xyz")))
-    axes[2].plot(t, errors, "-", color="tab:red")
-    axes[2].set_ylabel("(c) error |p_d - p| [mm]")
-    position = summary.get("object_position_error_mm", {})
-    axes[2].set_xlabel(f"time [s]    (max {runlib.fmt(position.get('max'))} mm, rms {runlib.fmt(position.get('rms'))} mm; "
-                       "paper: < 1.0 mm)")
+        return 1000 * math.hypot(*(a[f"{a_prefix}_{x}_m"][i] - b[f"{b_prefix}_{x}_m"][i] for x in "xyz"))
+    if truth is not None:
+        axes[2].plot(t, [distance_mm(table, "object_desired", truth, "object", i) for i in range(len(t))], "-",
+                     color="tab:red", label="|p_d - p_true| (tracking)")
+        axes[2].plot(t, [distance_mm(table, "object_estimate", truth, "object", i) for i in range(len(t))], ":",
+                     color="tab:purple", label="|p_estimate - p_true| (the estimate's error)")
+        axes[2].legend(fontsize=7, loc="best")
+        axes[2].set_ylabel("(c) error [mm]")
+        position = summary.get("object_position_error_mm", {})
+        axes[2].set_xlabel(f"time [s]    (against the plant's truth: max {runlib.fmt(position.get('max'))} mm, "
+                           f"rms {runlib.fmt(position.get('rms'))} mm; paper: < 1.0 mm)")
+    else:
+        axes[2].plot(t, [distance_mm(table, "object_desired", table, "object_estimate", i) for i in range(len(t))],
+                     "-", color="tab:red")
+        axes[2].set_ylabel("(c) |p_d - p_estimate| [mm]")
+        axes[2].annotate("no plant.csv: the controller's own estimate, not the truth", (0.99, 0.9),
+                         xycoords="axes fraction", ha="right", fontsize=7, color="tab:red")
+        tracking = summary.get("object_tracking_error_estimated_mm", {})
+        axes[2].set_xlabel(f"time [s]    (against the estimate: max {runlib.fmt(tracking.get('max'))} mm)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
     draw_marks(axes, marks)
@@ -406,12 +434,12 @@ def status_lines(summary, run_dir):
         lines.append(f"- cycles: {runlib.fmt(summary['cycles'])}")
     if summary.get("mode") == "in-process":
         lines.append("- mode: **in-process**: the controller and the plant in one process, no bus "
-                     "(simulated lockstep time; the object's actual pose is the plant's truth)")
+                     "(simulated lockstep time); the plant's truth in plant.csv")
     elif summary.get("mode") == "bus":
         interfaces = ", ".join(summary.get("bus", {}))
         lines.append(f"- mode: **bus** ({summary.get('time', 'lockstep')}, {interfaces}): `rig emulate` and "
-                     "`rig control` as processes on SocketCAN; the object's actual pose is the controller's "
-                     "estimate (the plant's truth stays in the emulator); the bus log is bus.log (candump -L)")
+                     "`rig control` as processes on SocketCAN; the plant's truth is the emulator's plant.csv, "
+                     "joined by sync; the bus log is bus.log (candump -L)")
     if summary.get("reason"):
         lines.append(f"- ended: {summary['reason']}")
     return lines + [""]
@@ -438,7 +466,9 @@ def main():
         lines = optimizer_markdown(summary, figures, run_dir, recursion)
     elif kind == "manipulation":
         table = runlib.load_table(os.path.join(run_dir, "signals.csv"), ("gfo_status",))
-        written = plot_manipulation(summary, table, out_dir, run_dir)
+        plant = os.path.join(run_dir, "plant.csv")
+        truth = runlib.load_table(plant) if os.path.exists(plant) else None
+        written = plot_manipulation(summary, table, out_dir, run_dir, truth)
         lines = manipulation_markdown(summary, written, run_dir)
     else:
         raise runlib.RunError(f'{os.path.join(run_dir, "summary.json")}: "kind" should be optimizer or manipulation, '

@@ -88,6 +88,7 @@ NUMBER = _Leaf("a number", _is_number)
 # The writers write null for a number that does not exist (no samples) and for a NaN double.
 NUMBER_OR_NULL = _Leaf("a number or null", lambda v: v is None or _is_number(v))
 TEXT = _Leaf("a string", lambda v: isinstance(v, str))
+BOOLEAN = _Leaf("true or false", lambda v: isinstance(v, bool))
 
 
 class Obj:
@@ -180,6 +181,13 @@ SUMMARY = Obj({
     "mode": TEXT, "time": TEXT, "reason": TEXT, "contact_plan": TEXT,
     "force_tracking_error_n": _STATS,
     "object_position_error_mm": _STATS,
+    "object_orientation_error_deg": _STATS,
+    "object_estimate_error_mm": _STATS,
+    "object_tracking_error_estimated_mm": _STATS,
+    "contact_force_error_n": _STATS,
+    "ft_measurement_error_n": _STATS,
+    "truth": Obj({"cycles": NUMBER, "cycles_without": NUMBER, "source": TEXT, "complete": BOOLEAN, "problem": TEXT,
+                  "plant_rows": NUMBER, "signal_rows": NUMBER, "rows_written": NUMBER}),
     "gfo": Obj({"algorithm": TEXT, "solve_time_us": _PERCENTILES,
                 "iterations": Obj({"mean": NUMBER_OR_NULL, "max": NUMBER}), "infeasible_cycles": NUMBER}),
     # Per interface on a bus; in process a sentence saying there was none.
@@ -310,7 +318,8 @@ def flat_metrics(summary):
             out.append((f"{label} final cost", case.get("final_cost")))
             out.append((f"{label} solve time p50 [us]", case.get("solve_time_us", {}).get("p50")))
         return out
-    for group, unit in (("force_tracking_error_n", "N"), ("object_position_error_mm", "mm")):
+    for group, unit in (("force_tracking_error_n", "N"), ("object_position_error_mm", "mm"),
+                        ("object_estimate_error_mm", "mm"), ("contact_force_error_n", "N")):
         g = summary.get(group, {})
         for stat in ("max", "rms"):
             if stat in g:

@@ -195,10 +195,11 @@ int run_control(const ControlOptions& options) {
     watch.check(node, rec, stepped, t, recorder.get());
     if (stepped) {
       sample = record::ManipulationSample{};
-      rig_loop::fill_sample(rec, recorded++, sample);
+      // SYNC `cycle` brought this cycle's readings: the emulator's plant had stepped `cycle` times.
+      rig_loop::fill_sample(rec, recorded++, cycle, sample);
       sample.cycle_compute_us = compute_us;
       sample.deadline_missed = !lockstep && compute_us > static_cast<double>(period.count());
-      summary.add(sample);
+      summary.add(sample, nullptr);  // the controller sees no truth; the bus runner joins plant.csv
       if (recorder) {
         record::pack(sample, row);
         (void)recorder->push(row);
@@ -246,7 +247,8 @@ int run_control(const ControlOptions& options) {
     done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
     done["duration_s"] = node.time_s(lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0);
     done.update(summary.metrics_json(std::string{gfo::to_string(config.node.controller.solver.algorithm)}));
-    done["object_position_error_note"] = "the controller's estimate of the object (it sees no plant truth)";
+    done["truth"]["source"] =
+        "none: the controller sees no plant truth (rig run joins the emulator's plant.csv into the run's summary.json)";
     std::vector<record::BusCounters> bus;
     for (const auto& s : sockets) {
       const can::ChannelCounters& c = s->counters();

@@ -18,6 +18,9 @@
 #include "handrig/emulator/event_log.hpp"
 #include "handrig/rig/emulate_config.hpp"
 #include "handrig/rig/stop_signals.hpp"
+#include "handrig/record/plant_truth.hpp"
+#include "handrig/record/run_recorder.hpp"
+#include "handrig/rig_loop/signals.hpp"
 
 namespace handrig::rig {
 
@@ -138,6 +141,23 @@ int run_emulate(const EmulateOptions& options) {
   std::unique_ptr<emulator::JsonLinesEventLog> events;
   if (!options.events.empty()) events = std::make_unique<emulator::JsonLinesEventLog>(options.events);
   emulator::HandEmulator hand{config.emulator, channels, events.get()};
+  // The truth is written by the recorder's own thread from a ring, as the controller's signals.
+  std::unique_ptr<record::RunRecorder> truth;
+  if (!options.truth.empty())
+    truth = std::make_unique<record::RunRecorder>(options.truth, std::filesystem::path{}, record::plant_truth_schema());
+  const rig_loop::TruthCharts charts = rig_loop::TruthCharts::of(config.emulator.plant);
+  record::PlantTruthSample truth_sample;
+  record::Row truth_row;
+  std::uint64_t truth_sync = 0;
+  // Each SYNC that starts an emulator cycle steps the plant (lockstep) or takes its newest state
+  // (real time): that state is what the SYNC's readings show, and the row plant.csv keeps for it.
+  auto record_truth = [&] {
+    if (!truth || hand.cycles() == truth_sync) return;
+    truth_sync = hand.cycles();
+    rig_loop::fill_plant_truth(hand.state(), charts, truth_sync, truth_sample);
+    record::pack(truth_sample, truth_row);
+    (void)truth->push(truth_row);  // a full ring counts a drop (RecorderStats)
+  };
   ControlInput control{options.control};
   const StopSignals signals;
 
@@ -172,6 +192,7 @@ int run_emulate(const EmulateOptions& options) {
         if (r.kind != can::Received::Kind::frame || r.own_message) continue;
         const auto t = lockstep ? hand.lockstep_time(c, r.frame) : steady_now() - t0;
         hand.handle(c, r.frame, t);
+        record_truth();
         if (options.cycles != 0 && hand.cycles() >= options.cycles) done = true;
       }
     }
@@ -185,6 +206,12 @@ int run_emulate(const EmulateOptions& options) {
                       .detail = stop_signal_received() != 0 ? "signal" : (done ? "cycles reached" : "")});
   }
   hand.stop_real_time();
+  if (truth) {
+    const record::RecorderStats s = truth->finish();
+    std::fprintf(stderr, "rig emulate: plant truth: %llu rows written, %llu dropped, %llu write errors\n",
+                 static_cast<unsigned long long>(s.rows_written), static_cast<unsigned long long>(s.rows_dropped),
+                 static_cast<unsigned long long>(s.write_errors));
+  }
   if (stop_signal_received() != 0) std::fprintf(stderr, "rig emulate: stopped by signal %d\n", stop_signal_received());
   print_summary(hand);
   return 0;

@@ -13,9 +13,11 @@ void set_pose(const kin::Se3& pose, record::ObjectPose& out) noexcept {
 
 }  // namespace
 
-void fill_sample(const control::CycleRecord& rec, std::uint64_t cycle, record::ManipulationSample& s) noexcept {
+void fill_sample(const control::CycleRecord& rec, std::uint64_t cycle, std::uint64_t sync,
+                 record::ManipulationSample& s) noexcept {
   s.time_s = rec.time_s;
   s.cycle = cycle;
+  s.sync = sync;
   for (std::size_t i{0}; i < control::kFingers; ++i) {
     record::FingerSignals& f{s.fingers[i]};
     for (std::size_t j{0}; j < 3; ++j) {
@@ -40,16 +42,61 @@ void fill_sample(const control::CycleRecord& rec, std::uint64_t cycle, record::M
     }
   }
   set_pose(rec.object_desired_w, s.object_desired);
-  set_pose(rec.object_estimated_w, s.object_actual);
+  set_pose(rec.object_estimated_w, s.object_estimate);
   s.gfo_solve_time_us = rec.solved_this_cycle ? rec.solve_time_us : record::kNotMeasured;
   s.gfo_iterations = rec.solve_iterations;
   s.gfo_status = rec.solve_status;
 }
 
-void fill_plant_truth(const plant::HandState& truth, record::ManipulationSample& s) noexcept {
-  for (std::size_t j{0}; j < 3; ++j) s.object_actual.position_m[j] = truth.object.position_m(static_cast<Eigen::Index>(j));
-  const Eigen::Quaterniond& q{truth.object.orientation};
-  s.object_actual.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
+TruthCharts TruthCharts::of(const plant::HandPlantConfig& plant) {
+  return TruthCharts{manip::SphereChart::object(plant.world.object_radius_m),
+                     manip::SphereChart::fingertip(plant.world.fingertip_radius_m)};
+}
+
+void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
+                      record::PlantTruthSample& s) noexcept {
+  s.time_s = state.time_s;
+  s.sync = sync;
+  const plant::RigidBodyState& object{state.object};
+  for (std::size_t j{0}; j < 3; ++j) {
+    const auto row{static_cast<Eigen::Index>(j)};
+    s.object.position_m[j] = object.position_m(row);
+    s.object_velocity_m_s[j] = object.linear_velocity_m_per_s(row);
+    s.object_angular_velocity_rad_s[j] = object.angular_velocity_rad_per_s(row);
+  }
+  const Eigen::Quaterniond& q{object.orientation};
+  s.object.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
+  const kin::Mat3 r_wo{q.normalized().toRotationMatrix()};
+  for (std::size_t i{0}; i < control::kFingers; ++i) {
+    const plant::FingerState& finger{state.fingers[i]};
+    record::FingerTruth& f{s.fingers[i]};
+    for (std::size_t j{0}; j < f.joint_position_rad.size(); ++j)
+      f.joint_position_rad[j] = finger.position_rad(static_cast<Eigen::Index>(j));
+    const plant::ContactSample& c{finger.contact};
+    f.in_contact = c.active;
+    f.depth_m = c.active ? c.depth_m : 0.0;
+    for (std::size_t j{0}; j < 3; ++j) {
+      const auto row{static_cast<Eigen::Index>(j)};
+      f.force_on_object_w_n[j] = c.active ? c.force_on_object_w_n(row) : 0.0;
+      f.contact_point_w_m[j] = c.active ? c.point_w_m(row) : record::kNotMeasured;
+    }
+    if (!c.active) {
+      f.force_contact_n = {0.0, 0.0, 0.0};
+      f.object_contact_rad = {record::kNotMeasured, record::kNotMeasured};
+      f.finger_contact_rad = {record::kNotMeasured, record::kNotMeasured};
+      continue;
+    }
+    // The contact point's coordinates on each surface: the ray from the sphere's centre through
+    // it (coordinates() ignores the length, so the contact's depth does not matter).
+    const manip::Vec2 alpha_o{charts.object.coordinates(r_wo.transpose() * (c.point_w_m - object.position_m))};
+    const kin::Se3& g_wt{finger.fingertip_pose_w};
+    const manip::Vec2 alpha_f{charts.fingertip.coordinates(g_wt.rotation.transpose() * (c.point_w_m - g_wt.translation))};
+    f.object_contact_rad = {alpha_o(0), alpha_o(1)};
+    f.finger_contact_rad = {alpha_f(0), alpha_f(1)};
+    const kin::Mat3 r_t_lf{charts.fingertip.contact_frame(alpha_f).rotation};
+    const kin::Vec3 x{r_t_lf.transpose() * (g_wt.rotation.transpose() * c.force_on_object_w_n)};
+    f.force_contact_n = {x(0), x(1), x(2)};
+  }
 }
 
 }  // namespace handrig::rig_loop

@@ -23,6 +23,7 @@ CsvSchema build_schema() {
   };
   add("time_s", "time since the start of the run [s]");
   add("cycle", "control cycle index from 0");
+  add("sync", "the plant step whose readings the cycle used (plant.csv's sync)");
   static constexpr const char* kAxes[3] = {"x", "y", "z"};
   for (int f = 1; f <= kFingers; ++f) {
     const std::string p = "finger" + std::to_string(f) + "_";
@@ -51,12 +52,13 @@ CsvSchema build_schema() {
       add(p + "q" + std::to_string(j) + "_rad", "measured joint position [rad]");
     }
   }
-  for (const char* which : {"desired", "actual"}) {
+  for (const char* which : {"desired", "estimate"}) {
     const std::string p = std::string("object_") + which + "_";
+    const std::string what = which == std::string("desired") ? "desired" : "the controller's estimate of the";
     for (const char* axis : kAxes)
-      add(p + axis + "_m", std::string(which) + " object position, palm frame [m]");
+      add(p + axis + "_m", what + " object position, palm frame [m]");
     for (const char* q : {"qw", "qx", "qy", "qz"}) {
-      add(p + q, std::string(which) + " object orientation, unit quaternion (w, x, y, z), palm frame");
+      add(p + q, what + " object orientation, unit quaternion (w, x, y, z), palm frame");
     }
   }
   add("gfo_solve_time_us", "wall time of the cycle's optimizer solve [us]");
@@ -79,6 +81,7 @@ void pack(const ManipulationSample& s, Row& row) noexcept {
   auto put = [&row, &i](double value) { row.values[i++] = value; };
   put(s.time_s);
   put(static_cast<double>(s.cycle));
+  put(static_cast<double>(s.sync));
   for (const FingerSignals& f : s.fingers) {
     for (const double v : f.force_desired_n) put(v);
     for (const double v : f.force_measured_n) put(v);
@@ -91,7 +94,7 @@ void pack(const ManipulationSample& s, Row& row) noexcept {
     for (const double v : f.joint_position_desired_rad) put(v);
     for (const double v : f.joint_position_rad) put(v);
   }
-  for (const ObjectPose* pose : {&s.object_desired, &s.object_actual}) {
+  for (const ObjectPose* pose : {&s.object_desired, &s.object_estimate}) {
     for (const double v : pose->position_m) put(v);
     for (const double v : pose->orientation_wxyz) put(v);
   }
@@ -100,6 +103,35 @@ void pack(const ManipulationSample& s, Row& row) noexcept {
   put(static_cast<double>(static_cast<int>(s.gfo_status)));
   put(s.cycle_compute_us);
   put(s.deadline_missed ? 1.0 : 0.0);
+}
+
+void unpack(const Row& row, ManipulationSample& s) noexcept {
+  std::size_t i = 0;
+  auto get = [&row, &i]() { return row.values[i++]; };
+  s.time_s = get();
+  s.cycle = static_cast<std::uint64_t>(get());
+  s.sync = static_cast<std::uint64_t>(get());
+  for (FingerSignals& f : s.fingers) {
+    for (double& v : f.force_desired_n) v = get();
+    for (double& v : f.force_measured_n) v = get();
+    for (double& v : f.object_contact_desired_rad) v = get();
+    for (double& v : f.object_contact_rad) v = get();
+    for (double& v : f.finger_contact_desired_rad) v = get();
+    for (double& v : f.finger_contact_rad) v = get();
+    f.contact_angle_desired_rad = get();
+    f.contact_angle_rad = get();
+    for (double& v : f.joint_position_desired_rad) v = get();
+    for (double& v : f.joint_position_rad) v = get();
+  }
+  for (ObjectPose* pose : {&s.object_desired, &s.object_estimate}) {
+    for (double& v : pose->position_m) v = get();
+    for (double& v : pose->orientation_wxyz) v = get();
+  }
+  s.gfo_solve_time_us = get();
+  s.gfo_iterations = static_cast<int>(get());
+  s.gfo_status = static_cast<gfo::SolveStatus>(static_cast<int>(get()));
+  s.cycle_compute_us = get();
+  s.deadline_missed = get() != 0.0;
 }
 
 }  // namespace handrig::record

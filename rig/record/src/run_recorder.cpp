@@ -2,20 +2,21 @@
 
 #include <boost/lockfree/spsc_queue.hpp>
 
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 namespace handrig::record {
 
 struct RunRecorder::Impl {
-  Impl(const RunDirectory& directory, const std::string& csv_name, CsvSchema table_schema,
+  Impl(const std::filesystem::path& csv_path, const std::filesystem::path& events_path, CsvSchema table_schema,
        RecorderOptions recorder_options)
       : schema(std::move(table_schema)),
         options(recorder_options),
         rows(recorder_options.row_capacity),
         events(recorder_options.event_capacity),
-        csv(directory.file(csv_name)),
-        events_file(directory.file("events.jsonl")) {
+        csv(csv_path) {
+    if (!events_path.empty()) events_file.emplace(events_path);
     block.resize(options.block_bytes + kMaxRowChars + kMaxEventChars);
     const std::string header = schema.header_line();
     if (const std::error_code error = csv.append(header)) {
@@ -56,6 +57,7 @@ struct RunRecorder::Impl {
     flush_block(csv, used);
     rows_written.fetch_add(written, std::memory_order_relaxed);
     written = 0;
+    if (!events_file) return;
     while (events.pop(event_scratch)) {
       const std::size_t n =
           format_event(event_scratch, std::span<char>(block.data() + used, block.size() - used));
@@ -65,9 +67,9 @@ struct RunRecorder::Impl {
       }
       used += n;
       ++written;
-      if (used >= options.block_bytes) flush_block(events_file, used);
+      if (used >= options.block_bytes) flush_block(*events_file, used);
     }
-    flush_block(events_file, used);
+    flush_block(*events_file, used);
     events_written.fetch_add(written, std::memory_order_relaxed);
   }
 
@@ -76,7 +78,7 @@ struct RunRecorder::Impl {
   boost::lockfree::spsc_queue<Row> rows;
   boost::lockfree::spsc_queue<Event> events;
   LineFile csv;
-  LineFile events_file;
+  std::optional<LineFile> events_file{};
   std::vector<char> block{};
   Row row_scratch{};
   Event event_scratch{};
@@ -93,11 +95,15 @@ struct RunRecorder::Impl {
 };
 
 RunRecorder::RunRecorder(const RunDirectory& directory, const std::string& csv_name, CsvSchema schema,
-                         RecorderOptions options) {
+                         RecorderOptions options)
+    : RunRecorder(directory.file(csv_name), directory.file("events.jsonl"), std::move(schema), options) {}
+
+RunRecorder::RunRecorder(const std::filesystem::path& csv_path, const std::filesystem::path& events_path,
+                         CsvSchema schema, RecorderOptions options) {
   if (options.row_capacity == 0) throw std::invalid_argument("recorder: row_capacity must be > 0");
   if (options.event_capacity == 0) throw std::invalid_argument("recorder: event_capacity must be > 0");
   if (options.block_bytes < kPageBytes) throw std::invalid_argument("recorder: block_bytes must be >= 4096");
-  impl_ = std::make_unique<Impl>(directory, csv_name, std::move(schema), options);
+  impl_ = std::make_unique<Impl>(csv_path, events_path, std::move(schema), options);
   impl_->writer = std::thread([this] { impl_->run(); });
 }
 
@@ -114,7 +120,7 @@ bool RunRecorder::push(const Row& row) noexcept {
 
 bool RunRecorder::push(const Event& event) noexcept {
   impl_->events_pushed.fetch_add(1, std::memory_order_relaxed);
-  if (impl_->events.push(event)) return true;
+  if (impl_->events_file && impl_->events.push(event)) return true;
   impl_->events_dropped.fetch_add(1, std::memory_order_relaxed);
   return false;
 }
@@ -124,7 +130,7 @@ RecorderStats RunRecorder::finish() {
     impl_->stopping.store(true, std::memory_order_release);
     if (impl_->writer.joinable()) impl_->writer.join();
     if (impl_->csv.sync()) impl_->write_errors.fetch_add(1, std::memory_order_relaxed);
-    if (impl_->events_file.sync()) impl_->write_errors.fetch_add(1, std::memory_order_relaxed);
+    if (impl_->events_file && impl_->events_file->sync()) impl_->write_errors.fetch_add(1, std::memory_order_relaxed);
     impl_->finished = true;
   }
   return stats();

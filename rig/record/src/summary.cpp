@@ -1,5 +1,7 @@
 #include "handrig/record/summary.hpp"
 
+#include "handrig/record/table_reader.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -57,24 +59,47 @@ double PercentileBuffer::max() const noexcept { return any_ ? max_ : kNaN; }
 ManipulationSummary::ManipulationSummary(std::size_t expected_cycles, double force_settle_s)
     : force_settle_s_(force_settle_s), solve_time_us_(std::min(expected_cycles, kMaxPercentileSamples)) {}
 
-void ManipulationSummary::add(const ManipulationSample& s) noexcept {
+namespace {
+
+double distance_mm(const std::array<double, 3>& a, const std::array<double, 3>& b) noexcept {
+  double sum = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) sum += (a[k] - b[k]) * (a[k] - b[k]);
+  return 1000.0 * std::sqrt(sum);
+}
+
+double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) noexcept {
+  return distance_mm(a, b) / 1000.0;
+}
+
+/// The rotation angle between two unit quaternions (w, x, y, z) [deg].
+double angle_deg(const std::array<double, 4>& a, const std::array<double, 4>& b) noexcept {
+  double dot = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) dot += a[k] * b[k];
+  return 2.0 * std::acos(std::min(1.0, std::abs(dot))) * 180.0 / std::acos(-1.0);
+}
+
+}  // namespace
+
+void ManipulationSummary::add(const ManipulationSample& s, const PlantTruthSample* truth) noexcept {
   ++cycles_;
-  if (s.time_s >= force_settle_s_) {
-    for (const FingerSignals& f : s.fingers) {
-      double sum = 0.0;
-      for (std::size_t k = 0; k < 3; ++k) {
-        const double d = f.force_desired_n[k] - f.force_measured_n[k];
-        sum += d * d;
+  const bool settled = s.time_s >= force_settle_s_;
+  if (settled) {
+    // NaN (a force not measured) is skipped and counted.
+    for (const FingerSignals& f : s.fingers) force_error_n_.add(distance(f.force_desired_n, f.force_measured_n));
+  }
+  estimated_tracking_error_mm_.add(distance_mm(s.object_desired.position_m, s.object_estimate.position_m));
+  if (truth != nullptr) {
+    ++cycles_with_truth_;
+    position_error_mm_.add(distance_mm(s.object_desired.position_m, truth->object.position_m));
+    orientation_error_deg_.add(angle_deg(s.object_desired.orientation_wxyz, truth->object.orientation_wxyz));
+    estimate_error_mm_.add(distance_mm(s.object_estimate.position_m, truth->object.position_m));
+    if (settled) {
+      for (std::size_t i = 0; i < s.fingers.size(); ++i) {
+        contact_force_error_n_.add(distance(s.fingers[i].force_desired_n, truth->fingers[i].force_contact_n));
+        ft_measurement_error_n_.add(distance(s.fingers[i].force_measured_n, truth->fingers[i].force_contact_n));
       }
-      force_error_n_.add(std::sqrt(sum));  // NaN (a force not measured) is skipped and counted
     }
   }
-  double sum = 0.0;
-  for (std::size_t k = 0; k < 3; ++k) {
-    const double d = s.object_desired.position_m[k] - s.object_actual.position_m[k];
-    sum += d * d;
-  }
-  position_error_mm_.add(1000.0 * std::sqrt(sum));
   solve_time_us_.add(s.gfo_solve_time_us);
   iteration_sum_ += static_cast<std::uint64_t>(std::max(s.gfo_iterations, 0));
   iteration_max_ = std::max(iteration_max_, s.gfo_iterations);
@@ -97,10 +122,21 @@ nlohmann::json ManipulationSummary::metrics_json(const std::string& algorithm) {
                                    {"samples", force_error_n_.count()},
                                    {"not_measured", force_error_n_.skipped()},
                                    {"from_s", force_settle_s_}};
-  out["object_position_error_mm"] = {{"max", number_or_null(position_error_mm_.max())},
-                                     {"rms", number_or_null(position_error_mm_.rms())},
-                                     {"samples", position_error_mm_.count()},
-                                     {"not_measured", position_error_mm_.skipped()}};
+  auto max_rms = [](const MaxRms& m) {
+    return json{{"max", number_or_null(m.max())},
+                {"rms", number_or_null(m.rms())},
+                {"samples", m.count()},
+                {"not_measured", m.skipped()}};
+  };
+  out["object_tracking_error_estimated_mm"] = max_rms(estimated_tracking_error_mm_);
+  out["object_position_error_mm"] = max_rms(position_error_mm_);
+  out["object_orientation_error_deg"] = max_rms(orientation_error_deg_);
+  out["object_estimate_error_mm"] = max_rms(estimate_error_mm_);
+  out["contact_force_error_n"] = max_rms(contact_force_error_n_);
+  out["contact_force_error_n"]["from_s"] = force_settle_s_;
+  out["ft_measurement_error_n"] = max_rms(ft_measurement_error_n_);
+  out["ft_measurement_error_n"]["from_s"] = force_settle_s_;
+  out["truth"] = {{"cycles", cycles_with_truth_}, {"cycles_without", cycles_ - cycles_with_truth_}};
   out["gfo"] = {
       {"algorithm", algorithm},
       {"solve_time_us",
@@ -115,6 +151,46 @@ nlohmann::json ManipulationSummary::metrics_json(const std::string& algorithm) {
       {"infeasible_cycles", infeasible_cycles_},
       {"failed_cycles", failed_cycles_}};
   out["deadline_misses"] = deadline_misses_;
+  return out;
+}
+
+nlohmann::json joined_metrics(const std::filesystem::path& signals, const std::filesystem::path& plant,
+                              const std::string& algorithm, double force_settle_s) {
+  const TableRead controller = read_table(signals, manipulation_schema());
+  const TableRead truth = read_table(plant, plant_truth_schema());
+  // plant.csv has one row per SYNC from 1 on, in order; a row's place is found by its sync.
+  std::vector<PlantTruthSample> by_sync;
+  std::vector<bool> present;
+  for (const Row& row : truth.rows) {
+    PlantTruthSample t;
+    unpack(row, t);
+    if (t.sync >= by_sync.size()) {
+      by_sync.resize(t.sync + 1);
+      present.resize(t.sync + 1, false);
+    }
+    by_sync[t.sync] = t;
+    present[t.sync] = true;
+  }
+  ManipulationSummary summary(controller.rows.size(), force_settle_s);
+  ManipulationSample sample;
+  for (const Row& row : controller.rows) {
+    unpack(row, sample);
+    const bool joined = sample.sync < present.size() && present[sample.sync];
+    summary.add(sample, joined ? &by_sync[sample.sync] : nullptr);
+  }
+  nlohmann::json out = summary.metrics_json(algorithm);
+  nlohmann::json& t = out["truth"];
+  t["source"] = plant.filename().string() + " (the emulator's plant), joined with " + signals.filename().string() +
+                " by sync";
+  t["plant_rows"] = truth.rows.size();
+  t["signal_rows"] = controller.rows.size();
+  std::string problems;
+  for (const TableRead* read : {&controller, &truth}) {
+    if (!read->problem.empty()) problems += (problems.empty() ? "" : "; ") + read->problem;
+    if (read->cut_last_line) problems += std::string(problems.empty() ? "" : "; ") + "a cut last line";
+  }
+  t["complete"] = problems.empty() && summary.cycles_with_truth() == summary.cycles() && summary.cycles() > 0;
+  if (!problems.empty()) t["problem"] = problems;
   return out;
 }
 

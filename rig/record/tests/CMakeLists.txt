@@ -3,6 +3,7 @@ handrig_add_gtest(record_run_directory_test SOURCES run_directory_test.cpp LIBS 
 handrig_add_gtest(record_summary_test SOURCES summary_test.cpp LIBS handrig::run_record)
 handrig_add_gtest(record_csv_events_test SOURCES csv_events_test.cpp LIBS handrig::run_record)
 handrig_add_gtest(record_run_recorder_test SOURCES run_recorder_test.cpp LIBS handrig::run_record)
+handrig_add_gtest(record_truth_join_test SOURCES truth_join_test.cpp LIBS handrig::run_record)
 # Interposes malloc to count allocations, which AddressSanitizer's allocator forbids: plain build
 # only (as gfo_allocation_test).
 if(NOT HANDRIG_SANITIZE)

@@ -1,5 +1,6 @@
 // "The 1 kHz cycle does not allocate": pack(), RunRecorder::push() (rows and events, ring full or
-// not), make_event() and ManipulationSummary::add() counted at malloc on the pushing thread.
+// not), make_event() and ManipulationSummary::add() (with and without the plant's truth) counted at
+// malloc on the pushing thread.
 #include "handrig/record/manipulation_signals.hpp"
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
@@ -18,6 +19,7 @@ TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
   RunRecorder recorder(run, "signals.csv", manipulation_schema(), RecorderOptions{.row_capacity = 64});
   ManipulationSummary summary(5000);
   ManipulationSample sample;
+  PlantTruthSample truth;
   Row row;
   (void)manipulation_schema();  // the schema's static is built at set-up
   handrig::testing::start_counting_allocations(handrig::testing::CountedThreads::this_thread);
@@ -29,7 +31,9 @@ TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
     sample.gfo_solve_time_us = 2.0;
     pack(sample, row);
     (void)recorder.push(row);
-    summary.add(sample);
+    truth.sync = static_cast<std::uint64_t>(k);
+    truth.fingers[0].force_contact_n = {0.0, 0.0, 5.1};
+    summary.add(sample, k % 2 == 0 ? &truth : nullptr);
     if (k % 100 == 0)
       (void)recorder.push(make_event(sample.time_s, EventKind::Fault, "finger1",
                                      "a long enough text to not fit any small-string buffer", 1, 3));

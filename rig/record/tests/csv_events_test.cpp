@@ -1,6 +1,7 @@
 #include "handrig/record/csv.hpp"
 #include "handrig/record/events.hpp"
 #include "handrig/record/manipulation_signals.hpp"
+#include "handrig/record/plant_truth.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -42,16 +43,29 @@ TEST(CsvSchema, BadColumns_ThrowNamingThem) {
   EXPECT_THROW(CsvSchema({{"a,b", {}, ""}}), std::invalid_argument);
 }
 
-TEST(ManipulationSchema, Columns_ThreeFingersSixJoints_105InDocumentedOrder) {
+TEST(ManipulationSchema, Columns_ThreeFingersSixJoints_106InDocumentedOrder) {
   const CsvSchema& schema = manipulation_schema();
-  // time, cycle; per finger 3 + 3 forces, 4 + 4 contact coordinates, 2 angles, 6 + 6 joints;
-  // object desired and actual 3 + 4 each; solve time, iterations, status, compute time, miss.
-  EXPECT_EQ(schema.size(), 2U + 3U * (6U + 8U + 2U + 12U) + 14U + 5U);
+  // time, cycle, sync; per finger 3 + 3 forces, 4 + 4 contact coordinates, 2 angles, 6 + 6
+  // joints; object desired and estimate 3 + 4 each; solve time, iterations, status, compute
+  // time, miss.
+  EXPECT_EQ(schema.size(), 3U + 3U * (6U + 8U + 2U + 12U) + 14U + 5U);
   EXPECT_EQ(schema.columns().front().name, "time_s");
   EXPECT_EQ(schema.columns().back().name, "deadline_missed");
-  EXPECT_EQ(schema.index_of("finger1_force_desired_x_n"), 2U);
-  EXPECT_EQ(schema.index_of("finger2_force_desired_x_n"), 2U + 28U);
-  EXPECT_EQ(schema.index_of("object_desired_x_m"), 2U + 84U);
+  EXPECT_EQ(schema.index_of("sync"), 2U);
+  EXPECT_EQ(schema.index_of("finger1_force_desired_x_n"), 3U);
+  EXPECT_EQ(schema.index_of("finger2_force_desired_x_n"), 3U + 28U);
+  EXPECT_EQ(schema.index_of("object_desired_x_m"), 3U + 84U);
+  EXPECT_EQ(schema.index_of("object_estimate_x_m"), 3U + 91U);
+}
+
+TEST(PlantTruthSchema, Columns_78InDocumentedOrder) {
+  const CsvSchema& schema = plant_truth_schema();
+  // time, sync; object pose 7 and twist 6; per finger contact flag 1, point 3, forces 3 + 3,
+  // depth 1, coordinates 2 + 2, joints 6.
+  EXPECT_EQ(schema.size(), 2U + 13U + 3U * 21U);
+  EXPECT_EQ(schema.index_of("finger1_in_contact"), 15U);
+  EXPECT_EQ(schema.index_of("finger2_in_contact"), 15U + 21U);
+  EXPECT_EQ(schema.columns().back().name, "finger3_q6_rad");
 }
 
 TEST(ManipulationSchema, Pack_FieldsLandInTheirNamedColumns) {
@@ -61,7 +75,8 @@ TEST(ManipulationSchema, Pack_FieldsLandInTheirNamedColumns) {
   s.fingers[1].force_measured_n = {0.1, 0.2, 5.5};
   s.fingers[2].finger_contact_rad = {0.3, -0.4};
   s.fingers[0].joint_position_rad[5] = 1.25;
-  s.object_actual.position_m = {0.01, 0.02, 0.1};
+  s.object_estimate.position_m = {0.01, 0.02, 0.1};
+  s.sync = 1501;
   s.object_desired.orientation_wxyz = {1, 0, 0, 0};
   s.gfo_status = gfo::SolveStatus::Infeasible;
   s.gfo_iterations = 4;
@@ -75,7 +90,8 @@ TEST(ManipulationSchema, Pack_FieldsLandInTheirNamedColumns) {
   EXPECT_EQ(at("finger2_force_z_n"), 5.5);
   EXPECT_EQ(at("finger3_finger_v_rad"), -0.4);
   EXPECT_EQ(at("finger1_q6_rad"), 1.25);
-  EXPECT_EQ(at("object_actual_z_m"), 0.1);
+  EXPECT_EQ(at("object_estimate_z_m"), 0.1);
+  EXPECT_EQ(at("sync"), 1501.0);
   EXPECT_EQ(at("object_desired_qw"), 1.0);
   EXPECT_EQ(at("gfo_iterations"), 4.0);
   EXPECT_EQ(at("deadline_missed"), 1.0);

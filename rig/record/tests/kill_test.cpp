@@ -55,7 +55,7 @@ void expect_whole_csv(const std::filesystem::path& path, std::size_t& rows) {
   std::getline(in, line);
   const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
   const auto expected = fields(line);
-  EXPECT_EQ(expected, 105);
+  EXPECT_EQ(expected, 106);
   rows = 0;
   while (std::getline(in, line)) {
     ASSERT_EQ(fields(line), expected) << "row " << rows << ": " << line;

@@ -41,11 +41,11 @@ int main(int argc, char** argv) {
         sample.fingers[f].joint_position_rad[j] = 0.1 * static_cast<double>(j) + t;
     }
     sample.object_desired.position_m = {0, 0, 0.01 * t};
-    sample.object_actual.position_m = {0, 0, 0.01 * t - 1e-4};
+    sample.object_estimate.position_m = {0, 0, 0.01 * t - 1e-4};
     sample.gfo_solve_time_us = 2.0 + static_cast<double>(k % 5);
     pack(sample, row);
     recorder.push(row);
-    summary.add(sample);
+    summary.add(sample, nullptr);
     if (k % 50 == 0) {
       recorder.push(
           make_event(t, EventKind::StateChange, "controller", "cycle " + std::to_string(k) + " \"quoted\""));

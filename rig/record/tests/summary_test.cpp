@@ -16,7 +16,7 @@ ManipulationSample sample(double t) {
     f.force_measured_n = {0, 0, 0};
   }
   s.object_desired.position_m = {0, 0, 0};
-  s.object_actual.position_m = {0, 0, 0};
+  s.object_estimate.position_m = {0, 0, 0};
   return s;
 }
 
@@ -50,10 +50,10 @@ TEST(ManipulationSummary, Metrics_SyntheticFourCycles_MatchHandComputedValues) {
   d.fingers[0].force_desired_n = {0, 0, 1};
   d.fingers[1].force_desired_n = {2, 3, 6};
   d.fingers[2].force_measured_n = {kNotMeasured, kNotMeasured, kNotMeasured};
-  d.object_actual.position_m = {0, 0, -0.002};
+  d.object_estimate.position_m = {0, 0, -0.002};
   d.gfo_solve_time_us = 2;
   d.gfo_iterations = 6;
-  for (const ManipulationSample* s : {&a, &b, &c, &d}) summary.add(*s);
+  for (const ManipulationSample* s : {&a, &b, &c, &d}) summary.add(*s, nullptr);
 
   const nlohmann::json m = summary.metrics_json("newton-recursive");
   EXPECT_EQ(m["cycles"], 4);
@@ -62,9 +62,15 @@ TEST(ManipulationSummary, Metrics_SyntheticFourCycles_MatchHandComputedValues) {
   EXPECT_NEAR(m["force_tracking_error_n"]["rms"].get<double>(), 3.9749213828703582, 1e-12);
   EXPECT_EQ(m["force_tracking_error_n"]["samples"], 5);
   EXPECT_EQ(m["force_tracking_error_n"]["not_measured"], 1);
-  // Object errors 0, 1, 5, 2 mm -> max 5, rms sqrt(30 / 4).
-  EXPECT_NEAR(m["object_position_error_mm"]["max"].get<double>(), 5.0, 1e-12);
-  EXPECT_NEAR(m["object_position_error_mm"]["rms"].get<double>(), 2.7386127875258306, 1e-12);
+  // Object errors against the estimate 0, 1, 5, 2 mm -> max 5, rms sqrt(30 / 4).
+  EXPECT_NEAR(m["object_tracking_error_estimated_mm"]["max"].get<double>(), 5.0, 1e-12);
+  EXPECT_NEAR(m["object_tracking_error_estimated_mm"]["rms"].get<double>(), 2.7386127875258306, 1e-12);
+  // No truth given: the measures against it are empty (null), and say so.
+  EXPECT_TRUE(m["object_position_error_mm"]["max"].is_null());
+  EXPECT_EQ(m["object_position_error_mm"]["samples"], 0);
+  EXPECT_TRUE(m["contact_force_error_n"]["max"].is_null());
+  EXPECT_EQ(m["truth"]["cycles"], 0);
+  EXPECT_EQ(m["truth"]["cycles_without"], 4);
   // Solve times {1, 2, 3, 4}: nearest rank p50 = 2nd smallest = 2, p99 = 4th = 4.
   EXPECT_DOUBLE_EQ(m["gfo"]["solve_time_us"]["p50"].get<double>(), 2.0);
   EXPECT_DOUBLE_EQ(m["gfo"]["solve_time_us"]["p99"].get<double>(), 4.0);
@@ -76,6 +82,46 @@ TEST(ManipulationSummary, Metrics_SyntheticFourCycles_MatchHandComputedValues) {
   EXPECT_EQ(m["gfo"]["failed_cycles"], 2);
   EXPECT_EQ(m["deadline_misses"], 1);
   EXPECT_EQ(m["gfo"]["algorithm"], "newton-recursive");
+}
+
+PlantTruthSample truth_at(std::uint64_t sync) {
+  PlantTruthSample t;
+  t.sync = sync;
+  t.object.position_m = {0, 0, 0};
+  t.object.orientation_wxyz = {1, 0, 0, 0};
+  return t;
+}
+
+TEST(ManipulationSummary, AgainstTheTruth_MatchHandComputedValues) {
+  ManipulationSummary summary(4, 0.5);
+  // Desired at the origin; the estimate 3 mm along x; the truth 4 mm along y, turned 90 deg
+  // about z (q = (cos 45, 0, 0, sin 45)).
+  ManipulationSample a = sample(1.0);
+  a.object_desired.orientation_wxyz = {1, 0, 0, 0};
+  a.object_estimate.position_m = {0.003, 0, 0};
+  a.fingers[0].force_desired_n = {0, 0, 5};
+  a.fingers[0].force_measured_n = {0, 0, 4};
+  PlantTruthSample t = truth_at(7);
+  t.object.position_m = {0, 0.004, 0};
+  t.object.orientation_wxyz = {std::sqrt(0.5), 0, 0, std::sqrt(0.5)};
+  t.fingers[0].force_contact_n = {0, 3, 1};  // desired - true = (0, -3, 4): 5 N; measured - true = (0, -3, 3)
+  summary.add(a, &t);
+  // A cycle before the settling time: object errors count, contact forces do not.
+  ManipulationSample b = sample(0.1);
+  b.object_desired.orientation_wxyz = {1, 0, 0, 0};
+  b.fingers[1].force_desired_n = {100, 0, 0};
+  PlantTruthSample u = truth_at(8);
+  summary.add(b, &u);
+  const nlohmann::json m = summary.metrics_json("dual-newton");
+  EXPECT_NEAR(m["object_position_error_mm"]["max"].get<double>(), 4.0, 1e-12);  // |(0, 4, 0)| mm, then 0
+  EXPECT_NEAR(m["object_orientation_error_deg"]["max"].get<double>(), 90.0, 1e-9);
+  EXPECT_NEAR(m["object_estimate_error_mm"]["max"].get<double>(), 5.0, 1e-12);  // |(3, -4, 0)| mm
+  EXPECT_NEAR(m["object_tracking_error_estimated_mm"]["max"].get<double>(), 3.0, 1e-12);
+  EXPECT_NEAR(m["contact_force_error_n"]["max"].get<double>(), 5.0, 1e-12);
+  EXPECT_EQ(m["contact_force_error_n"]["samples"], 3);  // three fingers at t = 1.0 only
+  EXPECT_NEAR(m["ft_measurement_error_n"]["max"].get<double>(), std::sqrt(18.0), 1e-12);
+  EXPECT_EQ(m["truth"]["cycles"], 2);
+  EXPECT_EQ(m["truth"]["cycles_without"], 0);
 }
 
 TEST(ManipulationSummary, Metrics_NoCycles_NullsNotNaN) {

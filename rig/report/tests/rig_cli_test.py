@@ -277,12 +277,22 @@ try:
             check(name in metrics and close(float(metrics[name]), value, 1e-5),
                   f"{run_dir}: report.md {name} = {metrics.get(name)}, summary {value}")
         check(s["deadline_misses"] == 1, "synthetic deadline misses")
+        # Graded against plant.csv's truth (by hand from synthetic_run.cpp: the truth lags the
+        # desired height by 0.3 (1 - e^(-t / 0.1)) mm, the estimate by 0.5 (...) mm, so at the
+        # last cycle, t = 1.999 s, the errors are 0.3 and 0.2 mm to 1e-9).
+        lag = 1.0 - math.exp(-1.999 / 0.1)
+        check(close(s["object_position_error_mm"]["max"], 0.3 * lag, 1e-6), f"synthetic: object error {s['object_position_error_mm']}")
+        check(close(s["object_estimate_error_mm"]["max"], 0.2 * lag, 1e-6), f"synthetic: estimate error {s['object_estimate_error_mm']}")
+        check(close(s["object_tracking_error_estimated_mm"]["max"], 0.5 * lag, 1e-6), "synthetic: tracking as estimated")
 
     # An incomplete run (killed before its summary): the report still draws what was recorded.
     killed = subprocess.run([SYNTHETIC, synthetic_out, "lift", "incomplete"], capture_output=True, text=True,
                             check=True).stdout.strip()
+    # Without its plant.csv (a run on a real hand has none) the report draws the estimate and says so.
+    os.remove(os.path.join(killed, "plant.csv"))
     run("report", killed)
     check_png(os.path.join(killed, "report", "fig15-finger-z-forces.png"))
+    check_png(os.path.join(killed, "report", "fig19-object-trajectory.png"))
     md = open(os.path.join(killed, "report", "report.md")).read()
     check("status: **incomplete**" in md and "killed or crashed" in md, "report.md of an incomplete run")
 

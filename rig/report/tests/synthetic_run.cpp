@@ -1,11 +1,14 @@
 // Writes a synthetic manipulation run directory (signals.csv in the manipulation schema, events,
-// summary.json) through the record library, the way the controller will, for the report tests:
+// summary.json, and the plant's truth in plant.csv) through the record library, the way the
+// runners do, for the report tests:
 // `synthetic_run OUT lift|regrasp [incomplete]` prints the run directory ("incomplete": the
 // final summary is not written, as after a kill). The signals are made-up smooth
 // curves, not a simulation: desired normal forces ramping to 5 N with a measured force lagging
-// them, the object rising 100 mm in 2 s with a 0.5 mm lag, and for the regrasp contact
+// them, the object rising 100 mm in 2 s with a 0.5 mm lag (the estimate) and a 0.3 mm lag (the
+// truth), true contact forces between desired and measured, and for the regrasp contact
 // coordinates moving to the symmetric grasp.
 #include "handrig/record/manipulation_signals.hpp"
+#include "handrig/record/plant_truth.hpp"
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
 
@@ -30,6 +33,8 @@ int main(int argc, char** argv) {
   constexpr std::size_t kCycles = 2000;
   RunRecorder recorder(run, "signals.csv", manipulation_schema(),
                        RecorderOptions{.row_capacity = kCycles + 16});
+  RunRecorder truth_recorder(run.file("plant.csv"), {}, plant_truth_schema(), RecorderOptions{.row_capacity = kCycles + 16});
+  PlantTruthSample truth;
   ManipulationSummary summary(kCycles);
   recorder.push(make_event(0.0, EventKind::StateChange, "controller", "inactive -> active"));
   ManipulationSample s;
@@ -63,9 +68,19 @@ int main(int argc, char** argv) {
       }
     }
     s.object_desired.position_m = {0.0, 0.0, 0.05 * t};
-    s.object_actual.position_m = {0.0, 0.0, 0.05 * t - 0.0005 * (1.0 - std::exp(-t / 0.1))};
+    s.object_estimate.position_m = {0.0, 0.0, 0.05 * t - 0.0005 * (1.0 - std::exp(-t / 0.1))};
     s.object_desired.orientation_wxyz = {1, 0, 0, 0};
-    s.object_actual.orientation_wxyz = {1, 0, 0, 0};
+    s.object_estimate.orientation_wxyz = {1, 0, 0, 0};
+    s.sync = k;
+    truth.sync = k;
+    truth.time_s = t;
+    truth.object.position_m = {0.0, 0.0, 0.05 * t - 0.0003 * (1.0 - std::exp(-t / 0.1))};
+    truth.object.orientation_wxyz = {1, 0, 0, 0};
+    for (std::size_t f = 0; f < 3; ++f) {
+      truth.fingers[f].in_contact = true;
+      truth.fingers[f].force_contact_n = {s.fingers[f].force_desired_n[0], 0.0,
+                                          0.5 * (s.fingers[f].force_desired_n[2] + s.fingers[f].force_measured_n[2])};
+    }
     s.gfo_solve_time_us = 1.5 + 0.5 * static_cast<double>(k % 10) / 10.0;
     s.gfo_iterations = 1 + static_cast<int>(k % 3);
     s.gfo_status = handrig::gfo::SolveStatus::Optimal;
@@ -73,10 +88,13 @@ int main(int argc, char** argv) {
     s.deadline_missed = k == 1234;
     pack(s, row);
     recorder.push(row);
-    summary.add(s);
+    pack(truth, row);
+    truth_recorder.push(row);
+    summary.add(s, &truth);
   }
   recorder.push(make_event(1.234, EventKind::Fault, "controller", "deadline missed"));
   const RecorderStats stats = recorder.finish();
+  (void)truth_recorder.finish();
   if (argc == 4) {  // as a run killed before its end: the summary stays incomplete
     std::printf("%s\n", run.path().c_str());
     return 0;

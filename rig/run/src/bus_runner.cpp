@@ -19,6 +19,7 @@
 #include "handrig/rig_resolve/resolve.hpp"
 #include "handrig/can/interfaces.hpp"
 #include "handrig/record/run_directory.hpp"
+#include "handrig/record/summary.hpp"
 #include "handrig/rig/stop_signals.hpp"
 #include "run_progress.hpp"
 #include "run_watchdog.hpp"
@@ -187,7 +188,8 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     control = std::make_unique<ChildProcess>("rig control", c, run.file("controller.out"), run.file("controller.out"));
     if (o.start_emulator) {
       std::vector<std::string> m{rig, "emulate", run.file("emulator.yaml").string(), time_flag, "--events",
-                                 run.file("emulator-events.jsonl").string(), "--control", ""};
+                                 run.file("emulator-events.jsonl").string(), "--truth", run.file("plant.csv").string(),
+                                 "--control", ""};
       for (const std::string& a : interface_arguments(ifaces)) m.push_back(a);
       emulate = std::make_unique<ChildProcess>("rig emulate", m, run.file("emulator.out"), run.file("emulator.out"));
     }
@@ -265,6 +267,15 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
                   : "rig control " + control->describe() + ": " + tail_of(run.file("controller.out"), 3),
               kExitAborted};
   }
+  // The metrics against the truth: the controller's record joined with the emulator's plant.csv,
+  // measured as in process (record::joined_metrics). They replace the controller's own, which
+  // could only compare with its estimate; a missing or partial plant.csv is said in "truth".
+  if (std::filesystem::exists(run.file("signals.csv"))) {
+    const std::string algorithm = summary.contains("gfo") && summary["gfo"].is_object()
+                                      ? summary["gfo"].value("algorithm", e.algorithm)
+                                      : e.algorithm;
+    summary.update(record::joined_metrics(run.file("signals.csv"), run.file("plant.csv"), algorithm));
+  }
   const json controller_bus = summary.contains("bus") ? summary["bus"] : json::object();
   summary["status"] = ending.status;
   if (!ending.reason.empty()) summary["reason"] = ending.reason;
@@ -310,10 +321,12 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
 
   const json& force = summary["force_tracking_error_n"];
   const json& position = summary["object_position_error_mm"];
-  std::printf("  %s: %s cycles, force error max %s N, object error max %s mm (the controller's estimate)%s%s\n",
+  const json& estimate = summary["object_estimate_error_mm"];
+  std::printf("  %s: %s cycles, force error max %s N, object error (true) max %s mm, estimate error max %s mm%s%s\n",
               ending.status.c_str(), summary.value("cycles", json(0)).dump().c_str(),
               force.is_object() ? force["max"].dump().c_str() : "null",
-              position.is_object() ? position["max"].dump().c_str() : "null", ending.reason.empty() ? "" : "; ",
+              position.is_object() ? position["max"].dump().c_str() : "null",
+              estimate.is_object() ? estimate["max"].dump().c_str() : "null", ending.reason.empty() ? "" : "; ",
               ending.reason.c_str());
   std::fflush(stdout);
   return ending.exit_status;

@@ -50,8 +50,12 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   record::RecorderOptions options;
   options.row_capacity = std::min<std::size_t>(planned, std::size_t{1} << 14);
   record::RunRecorder recorder(run, "signals.csv", record::manipulation_schema(), options);
+  // The plant's truth beside the controller's record, as the emulator writes it on the bus.
+  record::RunRecorder truth_recorder(run.file("plant.csv"), {}, record::plant_truth_schema(), options);
+  const rig_loop::TruthCharts charts = rig_loop::TruthCharts::of(loop.plant().config());
   record::ManipulationSummary summary(planned);
   record::ManipulationSample sample;
+  record::PlantTruthSample truth;
   record::Row row;
   push_waiting(recorder, record::make_event(0.0, record::EventKind::Info, "rig",
                                             "run started in process (controller and plant, no bus)"));
@@ -78,14 +82,17 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
     if (loop.plant_failed()) break;  // the last record is the previous cycle's: not repeated
     const rig_loop::InProcessSample s = loop.sample();
     const control::CycleRecord& rec = *s.controller;
+    // Cycle k read the plant after k steps (InProcessRun: SYNC k steps it, then it is sampled).
     const std::uint64_t cycle = static_cast<std::uint64_t>(loop.cycles() - 1);
-    rig_loop::fill_sample(rec, cycle, sample);
-    rig_loop::fill_plant_truth(*s.plant, sample);
+    rig_loop::fill_sample(rec, cycle, cycle, sample);
     sample.cycle_compute_us = loop.last_controller_compute_us();
     sample.deadline_missed = sample.cycle_compute_us > period * 1e6;
     record::pack(sample, row);
     push_waiting(recorder, row);
-    summary.add(sample);
+    rig_loop::fill_plant_truth(*s.plant, charts, cycle, truth);
+    record::pack(truth, row);
+    push_waiting(truth_recorder, row);
+    summary.add(sample, &truth);
     if (rec.decision.phase != phase) {
       std::snprintf(text.data(), text.size(), "%s -> %s", control::to_string(phase),
                     control::to_string(rec.decision.phase));
@@ -123,6 +130,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   recorder.push(record::make_event(last != nullptr ? last->time_s : 0.0, record::EventKind::Info, "rig",
                                    std::string("run ended: ") + status + (why.empty() ? "" : ": " + why)));
   const record::RecorderStats stats = recorder.finish();
+  const record::RecorderStats truth_stats = truth_recorder.finish();
 
   json done = record::incomplete_summary(e.name, "manipulation", started);
   done["status"] = status;
@@ -131,6 +139,8 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   done["duration_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   done["mode"] = "in-process";
   done.update(summary.metrics_json(e.algorithm));
+  done["truth"]["source"] = "plant.csv (the plant stepped in this process)";
+  done["truth"]["rows_written"] = truth_stats.rows_written;
   done["simulated_s"] = last != nullptr ? last->time_s + period : 0.0;
   done["bus"] = kBus;
   done["deadline_rule"] = "in process: a cycle misses its deadline when the controller's step takes longer than "
@@ -138,14 +148,14 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   done["faults_injected"] = faults_json(e);
   done["contact_plan"] = e.regrasp ? "regrasp" : "hold";
   if (last != nullptr) {
-    const plant::HandState& truth = loop.plant().state();
+    const plant::HandState& end_state = loop.plant().state();
     done["end"] = {{"phase", control::to_string(last->decision.phase)},
                    {"cause", control::to_string(last->decision.cause)},
                    {"fault_finger", last->decision.fault_finger},
                    {"lost_evidence", control::to_string(last->decision.lost_evidence)},
                    {"time_s", last->time_s},
                    {"object_position_m",
-                    {truth.object.position_m.x(), truth.object.position_m.y(), truth.object.position_m.z()}}};
+                    {end_state.object.position_m.x(), end_state.object.position_m.y(), end_state.object.position_m.z()}}};
     if (!std::isnan(fault_time_s)) {
       done["end"]["fault_at_s"] = fault_time_s;
       done["end"]["object_z_at_fault_m"] = z_at_fault;
@@ -170,10 +180,12 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
 
   const json& force = done["force_tracking_error_n"];
   const json& position = done["object_position_error_mm"];
-  std::printf("  %s: %llu cycles, force error max %s N rms %s N, object error max %s mm rms %s mm%s%s\n", status,
-              static_cast<unsigned long long>(summary.cycles()), force["max"].dump().c_str(),
+  const json& estimate = done["object_estimate_error_mm"];
+  std::printf("  %s: %llu cycles, force error max %s N rms %s N, object error (true) max %s mm rms %s mm, "
+              "estimate error max %s mm%s%s\n",
+              status, static_cast<unsigned long long>(summary.cycles()), force["max"].dump().c_str(),
               force["rms"].dump().c_str(), position["max"].dump().c_str(), position["rms"].dump().c_str(),
-              why.empty() ? "" : "; ", why.c_str());
+              estimate["max"].dump().c_str(), why.empty() ? "" : "; ", why.c_str());
 
   InProcessResult result;
   result.run_directory = run.path();

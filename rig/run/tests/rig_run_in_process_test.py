@@ -46,14 +46,15 @@ def run_in_process(name, out):
     return run_dir
 
 
-def whole_rows(path):
-    """signals.csv as dicts, checking every line is whole (same field count, ends in a newline)."""
+def whole_rows(path, columns=106):
+    """signals.csv (106 columns) or plant.csv (78) as dicts, checking every line is whole (same
+    field count, ends in a newline)."""
     with open(path, encoding="utf-8") as f:
         text = f.read()
     check(text.endswith("\n"), f"{path}: the last line is cut")
     lines = list(csv.reader(text.splitlines()))
     header = [h.strip() for h in lines[0]]
-    check(len(header) == 105, f"{path}: {len(header)} columns, the schema has 105")
+    check(len(header) == columns, f"{path}: {len(header)} columns, the schema has {columns}")
     for i, row in enumerate(lines[1:], start=2):
         check(len(row) == len(header), f"{path}: line {i} has {len(row)} fields")
     return [{h: float(v) if h != "gfo_status" else v.strip() for h, v in zip(header, row)} for row in lines[1:]]
@@ -69,16 +70,28 @@ def summary_of(run_dir):
         return json.load(f)
 
 
-def recomputed_errors(rows):
-    force, position = [], []
+def plant_by_sync(run_dir):
+    """plant.csv's rows by their sync (the plant's step count)."""
+    return {int(r["sync"]): r for r in whole_rows(os.path.join(run_dir, "plant.csv"), columns=78)}
+
+
+def recomputed_errors(rows, truth):
+    """Force tracking (desired vs F/T) per finger-cycle after 0.5 s; and against the plant's rows
+    joined by sync: the object's position error, the estimate's error [mm], the contact-force
+    error (desired vs true) after 0.5 s [N]."""
+    force, position, estimate, contact = [], [], [], []
     for r in rows:
+        t = truth[int(r["sync"])]
         if r["time_s"] >= 0.5:
             for f in (1, 2, 3):
                 e = math.sqrt(sum((r[f"finger{f}_force_desired_{a}_n"] - r[f"finger{f}_force_{a}_n"]) ** 2 for a in "xyz"))
                 if math.isfinite(e):
                     force.append(e)
-        position.append(1000 * math.sqrt(sum((r[f"object_desired_{a}_m"] - r[f"object_actual_{a}_m"]) ** 2 for a in "xyz")))
-    return force, position
+                contact.append(math.sqrt(sum((r[f"finger{f}_force_desired_{a}_n"] - t[f"finger{f}_force_{a}_n"]) ** 2
+                                             for a in "xyz")))
+        position.append(1000 * math.sqrt(sum((r[f"object_desired_{a}_m"] - t[f"object_{a}_m"]) ** 2 for a in "xyz")))
+        estimate.append(1000 * math.sqrt(sum((r[f"object_estimate_{a}_m"] - t[f"object_{a}_m"]) ** 2 for a in "xyz")))
+    return force, position, estimate, contact
 
 
 def close(a, b, tol):
@@ -265,13 +278,31 @@ try:
     check_cycles("paper-lift", rows, s)
     check(s["force_tracking_error_n"]["max"] < 1.0, f"paper-lift: force error max {s['force_tracking_error_n']['max']} N")
     check(s["object_position_error_mm"]["max"] < 1.0, f"paper-lift: object error max {s['object_position_error_mm']['max']} mm")
-    force, position = recomputed_errors(rows)
+    # The plant's truth: one row per cycle, keyed by sync (in process, the cycle's index), the
+    # summary graded against it.
+    truth = plant_by_sync(lift)
+    check(sorted(truth) == [int(r["sync"]) for r in rows] == list(range(len(rows))),
+          f"paper-lift: plant.csv syncs {len(truth)} rows against {len(rows)} cycles")
+    check(s["truth"]["cycles"] == len(rows) and s["truth"]["cycles_without"] == 0, f"paper-lift: truth {s['truth']}")
+    # The join is right: the joints the controller read are the plant's at the same sync (in
+    # process the readings are the plant's state itself), and the F/T reading is the true contact
+    # force within the sensor's noise (a wrong frame or a wrong row would be off by newtons).
+    worst_joint = max(abs(r[f"finger{f}_q{j}_rad"] - truth[int(r["sync"])][f"finger{f}_q{j}_rad"])
+                      for r in rows for f in (1, 2, 3) for j in range(1, 7))
+    check(worst_joint == 0.0, f"paper-lift: joints in signals.csv and plant.csv differ by {worst_joint} rad")
+    check(s["ft_measurement_error_n"]["max"] < 0.3, f"paper-lift: F/T against the true force {s['ft_measurement_error_n']}")
+    force, position, estimate, contact = recomputed_errors(rows, truth)
     check(close(max(force), s["force_tracking_error_n"]["max"], 1e-9), "paper-lift: force max vs signals.csv")
     check(close(math.sqrt(sum(e * e for e in force) / len(force)), s["force_tracking_error_n"]["rms"], 1e-6),
           "paper-lift: force rms vs signals.csv")
-    check(close(max(position), s["object_position_error_mm"]["max"], 1e-9), "paper-lift: object max vs signals.csv")
-    # The lift itself: 100 mm up from 0.40 m, read from the plant's truth in signals.csv.
-    check(abs(rows[-1]["object_actual_z_m"] - 0.50) < 1e-3, f"paper-lift: final z {rows[-1]['object_actual_z_m']}")
+    check(close(max(position), s["object_position_error_mm"]["max"], 1e-9), "paper-lift: object max vs plant.csv")
+    check(close(max(estimate), s["object_estimate_error_mm"]["max"], 1e-9), "paper-lift: estimate max vs plant.csv")
+    check(close(max(contact), s["contact_force_error_n"]["max"], 1e-9), "paper-lift: contact force max vs plant.csv")
+    check(s["contact_force_error_n"]["max"] < 1.0, f"paper-lift: true contact-force error {s['contact_force_error_n']}")
+    print(f"paper-lift in process: object error (true) max {max(position):.3f} mm, estimate error max "
+          f"{max(estimate):.3f} mm, contact-force error (true) max {max(contact):.3f} N")
+    # The lift itself: 100 mm up from 0.40 m, read from the plant's truth.
+    check(abs(truth[len(rows) - 1]["object_z_m"] - 0.50) < 1e-3, f"paper-lift: final z {truth[len(rows) - 1]['object_z_m']}")
     phases = [e["text"] for e in events_of(lift) if e["kind"] == "state_change"]
     check("grasping -> manipulating" in phases and "manipulating -> holding" in phases, f"paper-lift: phases {phases}")
     check(s["gfo"]["algorithm"] == "newton-recursive" and s["gfo"]["infeasible_cycles"] == 0, f"paper-lift gfo {s['gfo']}")
@@ -324,9 +355,10 @@ try:
         t_fault = to_fault[0]["t_s"]
         check(5.0 <= t_fault < 5.5, f"fault-ft-lost: fault declared at {t_fault} s")
         at_fault = [r for r in rows if r["time_s"] >= t_fault][0]
-        z_fault = at_fault["object_actual_z_m"]
-        check(abs(rows[-1]["object_actual_z_m"] - z_fault) < 3e-3,
-              f"fault-ft-lost: object z {rows[-1]['object_actual_z_m']} at the end, {z_fault} at the fault")
+        truth = plant_by_sync(fault)
+        z_fault = truth[int(at_fault["sync"])]["object_z_m"]
+        z_end = truth[int(rows[-1]["sync"])]["object_z_m"]
+        check(abs(z_end - z_fault) < 3e-3, f"fault-ft-lost: object z {z_end} at the end, {z_fault} at the fault")
         # The motion stopped: the reference no longer rises after the fault.
         check(abs(rows[-1]["object_desired_z_m"] - at_fault["object_desired_z_m"]) < 1e-4, "fault-ft-lost: motion not stopped")
         check(rows[-1]["time_s"] - t_fault >= 0.99, "fault-ft-lost: the run did not go on 1 s after the fault")

@@ -24,6 +24,9 @@ struct EmulateOptions {
   std::uint64_t cycles{0};
   /// The events log (JSON lines); empty = none.
   std::filesystem::path events{};
+  /// The plant's truth, one row per SYNC (plant.csv, docs/run-directory.md); empty = none. A
+  /// file that must not exist yet.
+  std::filesystem::path truth{};
   /// Where run-time fault commands come from: "-" = stdin, a path (a FIFO), or empty = none.
   std::string control{"-"};
 };

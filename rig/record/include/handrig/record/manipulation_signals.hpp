@@ -53,9 +53,12 @@ struct ObjectPose {
 struct ManipulationSample {
   double time_s{0.0};      ///< since the start of the run [s] (lockstep time in lockstep runs)
   std::uint64_t cycle{0};  ///< control cycle index from 0
+  /// The plant step whose readings the cycle used: the key of plant.csv's rows (on the bus the
+  /// SYNC number, in process the plant's step count).
+  std::uint64_t sync{0};
   std::array<FingerSignals, kFingers> fingers{};
   ObjectPose object_desired{};
-  ObjectPose object_actual{};
+  ObjectPose object_estimate{};  ///< the controller's estimate (the truth is plant.csv's)
   double gfo_solve_time_us{kNotMeasured};  ///< wall time of this cycle's solve [us]
   int gfo_iterations{0};
   gfo::SolveStatus gfo_status{gfo::SolveStatus::Optimal};
@@ -63,10 +66,12 @@ struct ManipulationSample {
   bool deadline_missed{false};            ///< the cycle's commands went out after its deadline
 };
 
-/// The signals.csv schema (105 columns, in the order documented in docs/run-directory.md).
+/// The signals.csv schema (106 columns, in the order documented in docs/run-directory.md).
 const CsvSchema& manipulation_schema();
 
 /// Packs a sample into a row of manipulation_schema(). Does not allocate.
 void pack(const ManipulationSample& sample, Row& row) noexcept;
+/// The inverse of pack (a row read back from signals.csv).
+void unpack(const Row& row, ManipulationSample& sample) noexcept;
 
 }  // namespace handrig::record

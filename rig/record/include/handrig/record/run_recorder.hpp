@@ -52,6 +52,10 @@ class RunRecorder {
   /// the file or the option that is wrong.
   RunRecorder(const RunDirectory& directory, const std::string& csv_name, CsvSchema schema,
               RecorderOptions options = {});
+  /// The same for a table alone at `csv_path` (a file that must not exist yet), with events into
+  /// `events_path`, or none if it is empty (push(Event) then counts a drop).
+  RunRecorder(const std::filesystem::path& csv_path, const std::filesystem::path& events_path, CsvSchema schema,
+              RecorderOptions options = {});
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
   /// Calls finish().

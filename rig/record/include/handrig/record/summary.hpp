@@ -4,10 +4,12 @@
 // for the run's cycles (their percentiles need them all; they are sorted once, at the end).
 
 #include "handrig/record/manipulation_signals.hpp"
+#include "handrig/record/plant_truth.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>
@@ -65,26 +67,44 @@ class ManipulationSummary {
   /// transient from the initial-point force to the optimum is not a tracking error).
   explicit ManipulationSummary(std::size_t expected_cycles, double force_settle_s = 0.5);
 
-  /// One cycle. Allocates nothing.
-  /// Force-tracking error per finger: ||x_i^d - x_i|| [N] (after force_settle_s); object
-  /// position error: ||p^d - p|| [mm] (every cycle); solve time, iterations, infeasible cycles
-  /// (status infeasible), failed cycles (any status but optimal) and deadline misses.
-  void add(const ManipulationSample& sample) noexcept;
+  /// One cycle, with the plant's truth for it (nullptr: none, as in the controller process on
+  /// the bus, or a row missing from plant.csv). Allocates nothing.
+  /// From the controller's record: the force-tracking error per finger ||x_i^d - x_i|| [N] (x_i
+  /// from the F/T, after force_settle_s) and the object's tracking error as the controller sees
+  /// it, ||p^d - p_estimate|| [mm]. Against the truth: ||p^d - p_true|| [mm], the angle from the
+  /// desired to the true orientation [deg], the estimate's error ||p_estimate - p_true|| [mm],
+  /// the contact-force error ||x_i^d - x_i,true|| [N] and the F/T's ||x_i - x_i,true|| [N] (both
+  /// after force_settle_s). And the solve time, iterations, infeasible cycles (status
+  /// infeasible), failed cycles (any status but optimal) and deadline misses.
+  void add(const ManipulationSample& sample, const PlantTruthSample* truth) noexcept;
 
   [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
   [[nodiscard]] const MaxRms& force_error_n() const noexcept { return force_error_n_; }
+  /// Against the truth (empty without it).
   [[nodiscard]] const MaxRms& position_error_mm() const noexcept { return position_error_mm_; }
+  [[nodiscard]] const MaxRms& estimate_error_mm() const noexcept { return estimate_error_mm_; }
+  [[nodiscard]] const MaxRms& contact_force_error_n() const noexcept { return contact_force_error_n_; }
+  [[nodiscard]] std::uint64_t cycles_with_truth() const noexcept { return cycles_with_truth_; }
 
-  /// The metrics part of summary.json: cycles, force_tracking_error_n {max, rms, samples},
-  /// object_position_error_mm {max, rms, samples}, gfo {algorithm, solve_time_us {p50, p99,
-  /// max}, iterations {mean, max}, infeasible_cycles, failed_cycles}, deadline_misses.
+  /// The metrics part of summary.json: cycles, force_tracking_error_n, object_tracking_error_
+  /// estimated_mm (the controller's view), and against the truth object_position_error_mm,
+  /// object_orientation_error_deg, object_estimate_error_mm, contact_force_error_n,
+  /// ft_measurement_error_n (each {max, rms, samples, not_measured}; max and rms null without a
+  /// truth), truth {cycles, cycles_without}, gfo {algorithm, solve_time_us {p50, p99, max},
+  /// iterations {mean, max}, infeasible_cycles, failed_cycles}, deadline_misses.
   [[nodiscard]] nlohmann::json metrics_json(const std::string& algorithm);
 
  private:
   double force_settle_s_{0.5};
   std::uint64_t cycles_{0};
+  std::uint64_t cycles_with_truth_{0};
   MaxRms force_error_n_{};
+  MaxRms estimated_tracking_error_mm_{};
   MaxRms position_error_mm_{};
+  MaxRms orientation_error_deg_{};
+  MaxRms estimate_error_mm_{};
+  MaxRms contact_force_error_n_{};
+  MaxRms ft_measurement_error_n_{};
   PercentileBuffer solve_time_us_;
   std::uint64_t iteration_sum_{0};
   int iteration_max_{0};
@@ -92,6 +112,14 @@ class ManipulationSummary {
   std::uint64_t failed_cycles_{0};
   std::uint64_t deadline_misses_{0};
 };
+
+/// The metrics of a run whose controller and plant ran apart (on the bus), from its files: every
+/// row of `signals` (signals.csv) joined by `sync` with its row of `plant` (plant.csv, the
+/// emulator's) and fed to a ManipulationSummary, so the summary has the same schema and the same
+/// measures as an in-process run's. What could not be joined is said in "truth": rows read,
+/// cycles_without (no plant row for their sync), and the problem that stopped a file's reading.
+nlohmann::json joined_metrics(const std::filesystem::path& signals, const std::filesystem::path& plant,
+                              const std::string& algorithm, double force_settle_s = 0.5);
 
 /// Frames, error frames and drops of one interface, from the bus recorder and the channel.
 struct BusCounters {
