@@ -227,6 +227,11 @@ def paper_lift(tmp):
     check(abs(s["force_tracking_error_n"]["max"] - force) < 1e-6, "summary's force error differs from signals.csv")
     check(abs(s["object_position_error_mm"]["max"] - obj) < 1e-6, "summary's object error differs from plant.csv")
     check(abs(s["object_estimate_error_mm"]["max"] - estimate) < 1e-6, "summary's estimate error differs from plant.csv")
+    # Lockstep is deterministic: besides the paper's limits, regression bounds at 1.5 x what the
+    # lift measured on the truth on 2026-12-20 (docs/experiments.md).
+    for key, now in (("object_position_error_mm", 0.216), ("contact_force_error_n", 0.020),
+                     ("object_estimate_error_mm", 0.192)):
+        check(s[key]["max"] <= 1.5 * now, f"paper-lift: {key} max {s[key]['max']}, regression bound {1.5 * now}")
     phases = [e["text"] for e in events_of(run_dir) if e["kind"] == "state_change" and e["source"] == "controller"]
     check(phases[:3] == ["bring_up -> grasping", "grasping -> manipulating", "manipulating -> holding"],
           f"paper-lift phases: {phases}")

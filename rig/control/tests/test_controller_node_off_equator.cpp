@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "handrig/rig/control_config.hpp"
@@ -72,6 +73,52 @@ TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProces
   EXPECT_NEAR(bus.final_height_m, e.object_center_m[2] + 0.1, 1e-3);
   EXPECT_NEAR(bus.final_height_m, local.final_height_m, 0.5e-3);
   EXPECT_NEAR(bus.position_max_mm, local.position_max_mm, 0.5);
+  // Regression bounds: 1.5 x what each measured on 2026-12-20 (0.183 and 0.163 mm).
+  EXPECT_LT(bus.position_max_mm, 1.5 * 0.183);
+  EXPECT_LT(local.position_max_mm, 1.5 * 0.163);
+}
+
+// command_mode: velocity behaves alike on the bus and in process (issue: it was read for `rig
+// control` and ignored in process). CSV's velocity loops yield under the squeeze, so in both the
+// grasp is lost within tens of ms of each other, where CSP completes the lift (above).
+TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
+  rig_experiment::ManipulationExperiment e = rig_experiment::parse_manipulation(
+      YAML::LoadFile(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"), "paper-lift.yaml");
+  e.command_mode = "velocity";
+  e.motion_duration_s = 1.0;
+  e.max_duration_s = 3.0;
+  const ControlConfig config = control_config(e);
+  ASSERT_EQ(config.node.controller.manipulation.command_mode, manip::CommandMode::Velocity);
+  const EmulateConfig emulate = parse_emulate_config(rig_run::emulator_yaml(e, {"vcan0"}, true), "emulator.yaml");
+  BusHand hand{config, emulate.emulator};
+  control::FaultCause bus_cause{control::FaultCause::none};
+  const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const control::CycleRecord& rec, bool stepped) {
+    if (stepped && rec.decision.phase == control::Phase::fault && bus_cause == control::FaultCause::none)
+      bus_cause = rec.decision.cause;
+  });
+  bus.print("velocity mode on the bus");
+  std::printf("velocity mode on the bus: fault at %.3f s (%s)\n", bus.fault_at_s, control::to_string(bus_cause));
+
+  const rig_loop::InProcessConfig local_config = rig_resolve::in_process_config(e);
+  ASSERT_EQ(local_config.controller.manipulation.command_mode, manip::CommandMode::Velocity);
+  rig_loop::InProcessRun local{local_config};
+  double local_fault_s = -1.0;
+  control::FaultCause local_cause{control::FaultCause::none};
+  while (local.step()) {
+    const control::CycleRecord& rec = *local.sample().controller;
+    if (rec.decision.phase == control::Phase::fault && local_fault_s < 0.0) {
+      local_fault_s = rec.time_s;
+      local_cause = rec.decision.cause;
+    }
+  }
+  std::printf("velocity mode in process: fault at %.3f s (%s)\n", local_fault_s, control::to_string(local_cause));
+  EXPECT_EQ(bus_cause, control::FaultCause::grasp_lost);
+  EXPECT_EQ(local_cause, control::FaultCause::grasp_lost);
+  EXPECT_GT(bus.fault_at_s, 0.0);
+  EXPECT_LT(bus.fault_at_s, 0.3);
+  EXPECT_LT(local_fault_s, 0.3);
+  // The bus's bring-up (4 SYNCs) and its feedback one cycle older shift the timing a little.
+  EXPECT_NEAR(bus.fault_at_s, local_fault_s, 0.05);
 }
 
 }  // namespace

@@ -299,6 +299,12 @@ try:
     check(close(max(estimate), s["object_estimate_error_mm"]["max"], 1e-9), "paper-lift: estimate max vs plant.csv")
     check(close(max(contact), s["contact_force_error_n"]["max"], 1e-9), "paper-lift: contact force max vs plant.csv")
     check(s["contact_force_error_n"]["max"] < 1.0, f"paper-lift: true contact-force error {s['contact_force_error_n']}")
+    # Regression bounds: the run is deterministic, so besides the paper's limits it is held to
+    # 1.5 x what it measured on 2026-12-20 (docs/experiments.md), on the truth: a controller that
+    # got a few times worse while staying under 1 mm / 1 N fails here.
+    for key, now in (("object_position_error_mm", 0.196), ("contact_force_error_n", 0.016),
+                     ("object_estimate_error_mm", 0.165), ("force_tracking_error_n", 0.104)):
+        check(s[key]["max"] <= 1.5 * now, f"paper-lift: {key} max {s[key]['max']}, regression bound {1.5 * now}")
     print(f"paper-lift in process: object error (true) max {max(position):.3f} mm, estimate error max "
           f"{max(estimate):.3f} mm, contact-force error (true) max {max(contact):.3f} N")
     # The lift itself: 100 mm up from 0.40 m, read from the plant's truth.
@@ -325,6 +331,10 @@ try:
     rows = whole_rows(os.path.join(regrasp, "signals.csv"))
     check(s["status"] == "completed", f"paper-regrasp: status {s['status']}")
     check_cycles("paper-regrasp", rows, s)
+    # Regression bounds on the truth, 1.5 x 2026-12-20's figures (see paper-lift).
+    for key, now in (("object_position_error_mm", 0.295), ("contact_force_error_n", 0.060),
+                     ("object_estimate_error_mm", 0.836)):
+        check(s[key]["max"] <= 1.5 * now, f"paper-regrasp: {key} max {s[key]['max']}, regression bound {1.5 * now}")
     last = rows[-1]
     v = sorted(math.remainder(last[f"finger{f}_object_v_rad"], 2 * math.pi) for f in (1, 2, 3))
     gaps = [v[1] - v[0], v[2] - v[1], v[0] + 2 * math.pi - v[2]]
