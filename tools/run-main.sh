@@ -21,5 +21,5 @@ if [ -z "$run_dir" ] || [ ! -f "$run_dir/summary.json" ]; then
   exit 1
 fi
 "$rig" report "$run_dir"
-echo "run:    $run_dir (summary.json, signals.csv, events.jsonl, bus.log, config.yaml)"
+echo "run:    $run_dir (summary.json, signals.csv, plant.csv, events.jsonl, bus.log, config.yaml)"
 echo "report: $run_dir/report/report.md (Fig. 15: $run_dir/report/fig15-finger-z-forces.png, Fig. 19: $run_dir/report/fig19-object-trajectory.png)"
