@@ -49,6 +49,12 @@ std::string CsvSchema::header_line() const {
   return line;
 }
 
+std::uint64_t row_count(double value, std::uint64_t fallback) noexcept {
+  constexpr double kLargestExact = 9007199254740992.0;  // 2^53
+  if (!(value >= 0.0 && value <= kLargestExact) || value != std::floor(value)) return fallback;
+  return static_cast<std::uint64_t>(value);
+}
+
 std::size_t format_row(const CsvSchema& schema, const Row& row, std::span<char> out) noexcept {
   char* cursor = out.data();
   char* const end = out.data() + out.size();

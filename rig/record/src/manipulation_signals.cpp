@@ -1,5 +1,6 @@
 #include "handrig/record/manipulation_signals.hpp"
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -109,8 +110,8 @@ void unpack(const Row& row, ManipulationSample& s) noexcept {
   std::size_t i = 0;
   auto get = [&row, &i]() { return row.values[i++]; };
   s.time_s = get();
-  s.cycle = static_cast<std::uint64_t>(get());
-  s.sync = static_cast<std::uint64_t>(get());
+  s.cycle = row_count(get());
+  s.sync = row_count(get());
   for (FingerSignals& f : s.fingers) {
     for (double& v : f.force_desired_n) v = get();
     for (double& v : f.force_measured_n) v = get();
@@ -128,8 +129,10 @@ void unpack(const Row& row, ManipulationSample& s) noexcept {
     for (double& v : pose->orientation_wxyz) v = get();
   }
   s.gfo_solve_time_us = get();
-  s.gfo_iterations = static_cast<int>(get());
-  s.gfo_status = static_cast<gfo::SolveStatus>(static_cast<int>(get()));
+  s.gfo_iterations = static_cast<int>(std::min<std::uint64_t>(row_count(get()), std::uint64_t{1} << 30));
+  // A status outside the labels (a damaged file) reads as numerical_failure: an answer not certified.
+  constexpr auto kLast = static_cast<std::uint64_t>(gfo::SolveStatus::NumericalFailure);
+  s.gfo_status = static_cast<gfo::SolveStatus>(std::min(row_count(get(), kLast), kLast));
   s.cycle_compute_us = get();
   s.deadline_missed = get() != 0.0;
 }

@@ -72,7 +72,7 @@ void unpack(const Row& row, PlantTruthSample& s) noexcept {
   std::size_t i = 0;
   auto get = [&row, &i]() { return row.values[i++]; };
   s.time_s = get();
-  s.sync = static_cast<std::uint64_t>(get());
+  s.sync = row_count(get());
   for (double& v : s.object.position_m) v = get();
   for (double& v : s.object.orientation_wxyz) v = get();
   for (double& v : s.object_velocity_m_s) v = get();

@@ -3,6 +3,7 @@
 #include "handrig/record/table_reader.hpp"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <limits>
 
@@ -158,25 +159,30 @@ nlohmann::json joined_metrics(const std::filesystem::path& signals, const std::f
                               const std::string& algorithm, double force_settle_s) {
   const TableRead controller = read_table(signals, manipulation_schema());
   const TableRead truth = read_table(plant, plant_truth_schema());
-  // plant.csv has one row per SYNC from 1 on, in order; a row's place is found by its sync.
-  std::vector<PlantTruthSample> by_sync;
-  std::vector<bool> present;
+  // A row's truth is found by its sync. A map, not a vector indexed by sync: a damaged file's
+  // sync of 1e15 must not size anything. A sync that is not a whole number is no key at all.
+  constexpr std::uint64_t kNoSync = ~std::uint64_t{0};
+  const std::size_t sync_column = plant_truth_schema().index_of("sync");
+  std::map<std::uint64_t, PlantTruthSample> by_sync;
+  std::uint64_t bad_syncs = 0;
   for (const Row& row : truth.rows) {
+    if (row_count(row.values[sync_column], kNoSync) == kNoSync) {
+      ++bad_syncs;
+      continue;
+    }
     PlantTruthSample t;
     unpack(row, t);
-    if (t.sync >= by_sync.size()) {
-      by_sync.resize(t.sync + 1);
-      present.resize(t.sync + 1, false);
-    }
     by_sync[t.sync] = t;
-    present[t.sync] = true;
   }
+  const std::size_t signal_sync_column = manipulation_schema().index_of("sync");
   ManipulationSummary summary(controller.rows.size(), force_settle_s);
   ManipulationSample sample;
   for (const Row& row : controller.rows) {
     unpack(row, sample);
-    const bool joined = sample.sync < present.size() && present[sample.sync];
-    summary.add(sample, joined ? &by_sync[sample.sync] : nullptr);
+    const bool keyed = row_count(row.values[signal_sync_column], kNoSync) != kNoSync;
+    const auto found = keyed ? by_sync.find(sample.sync) : by_sync.end();
+    if (!keyed) ++bad_syncs;
+    summary.add(sample, found != by_sync.end() ? &found->second : nullptr);
   }
   nlohmann::json out = summary.metrics_json(algorithm);
   nlohmann::json& t = out["truth"];
@@ -185,6 +191,7 @@ nlohmann::json joined_metrics(const std::filesystem::path& signals, const std::f
   t["plant_rows"] = truth.rows.size();
   t["signal_rows"] = controller.rows.size();
   std::string problems;
+  if (bad_syncs != 0) problems = std::to_string(bad_syncs) + " row(s) whose sync is not a whole number >= 0";
   for (const TableRead* read : {&controller, &truth}) {
     if (!read->problem.empty()) problems += (problems.empty() ? "" : "; ") + read->problem;
     if (read->cut_last_line) problems += std::string(problems.empty() ? "" : "; ") + "a cut last line";

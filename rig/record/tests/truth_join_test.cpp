@@ -141,5 +141,39 @@ TEST(TruthJoin, MissingOrDamagedPlantRecord_SaidInTheSummaryNotFilledIn) {
   EXPECT_NE(read_table(files.plant, plant_truth_schema()).problem.find("header"), std::string::npos);
 }
 
+// A damaged plant.csv cannot size or crash the join: a sync of 1e15 is only a key nothing joins,
+// a NaN or negative one is counted as a problem, and the good rows still join.
+TEST(TruthJoin, DamagedSyncs_CountedNeverSizeAnything) {
+  const Files files;
+  {
+    RunRecorder controller(files.signals, {}, manipulation_schema());
+    RunRecorder truth(files.plant, {}, plant_truth_schema());
+    Row row;
+    pack(controller_cycle(0, 1), row);
+    ASSERT_TRUE(controller.push(row));
+    row.values[manipulation_schema().index_of("sync")] = std::nan("");
+    ASSERT_TRUE(controller.push(row));
+    const std::size_t sync = plant_truth_schema().index_of("sync");
+    for (const double damaged : {1e15, std::nan(""), -3.0, 2.5}) {
+      pack(plant_step(1, 0.4, 2.0), row);
+      row.values[sync] = damaged;
+      ASSERT_TRUE(truth.push(row));
+    }
+    pack(plant_step(1, 0.397, 2.0), row);  // the good row: 3 mm low
+    ASSERT_TRUE(truth.push(row));
+  }
+  const nlohmann::json m = joined_metrics(files.signals, files.plant, "newton-recursive");
+  EXPECT_EQ(m["truth"]["cycles"], 1);
+  EXPECT_EQ(m["truth"]["cycles_without"], 1);
+  EXPECT_NEAR(m["object_position_error_mm"]["max"].get<double>(), 3.0, 1e-9);
+  // Three plant rows (NaN, -3, 2.5) and one signals row (NaN) have no usable sync.
+  EXPECT_NE(m["truth"]["problem"].get<std::string>().find("4 row(s) whose sync is not a whole number"), std::string::npos)
+      << m["truth"];
+  EXPECT_EQ(row_count(std::nan("")), 0U);
+  EXPECT_EQ(row_count(-1.0, 7), 7U);
+  EXPECT_EQ(row_count(1e300, 7), 7U);
+  EXPECT_EQ(row_count(12.0), 12U);
+}
+
 }  // namespace
 }  // namespace handrig::record

@@ -46,6 +46,11 @@ struct Row {
   std::array<double, kMaxColumns> values{};
 };
 
+/// A count read back from a row (a cycle, a sync, an index): the value if it is a whole number in
+/// [0, 2^53], else `fallback`. Converting anything else (NaN, negative, huge) with a cast would
+/// be undefined; a damaged file must not make it so.
+std::uint64_t row_count(double value, std::uint64_t fallback = 0) noexcept;
+
 /// Longest line format_row() can write: 24 characters per number and a separator.
 inline constexpr std::size_t kMaxRowChars = kMaxColumns * 25 + 1;
 
