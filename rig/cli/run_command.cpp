@@ -84,6 +84,12 @@ std::vector<std::string> algorithm_names() {
   return names;
 }
 
+std::vector<std::string> initial_point_names() {
+  std::vector<std::string> names;
+  for (const gfo::InitialPointMethod m : gfo::kAllInitialPointMethods) names.emplace_back(gfo::to_string(m));
+  return names;
+}
+
 GraspSpec parse_grasp(const Reader& r, const YAML::Node& node) {
   GraspSpec g;
   r.only_keys(node, "grasp", {"object", "radius_m", "contacts", "wrench"});
@@ -140,7 +146,7 @@ OptimizerSpec parse_optimizer(const Reader& r, const YAML::Node& node) {
   }
   if (node["stopping"]) o.stopping = r.choices(node["stopping"], "optimizer.stopping", {"tight", "paper"});
   if (node["initial_point"]) {
-    o.initial_point = r.choice(node["initial_point"], "optimizer.initial_point", {"auto", "centre-ray", "han", "gradient"});
+    o.initial_point = r.choice(node["initial_point"], "optimizer.initial_point", initial_point_names());
   }
   if (node["dikin_norm"])
     o.dikin_norm = r.choice(node["dikin_norm"], "optimizer.dikin_norm", {"g", "spectral"});
@@ -260,10 +266,7 @@ gfo::SolverSettings settings_for(const OptimizerSpec& o, gfo::Algorithm algorith
   gfo::SolverSettings s;
   s.algorithm = algorithm;
   s.stopping = stopping == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
-  s.initial_point = o.initial_point == "han"          ? gfo::InitialPointMethod::Han
-                    : o.initial_point == "gradient"   ? gfo::InitialPointMethod::Gradient
-                    : o.initial_point == "centre-ray" ? gfo::InitialPointMethod::CentreRay
-                                                    : gfo::InitialPointMethod::Auto;
+  s.initial_point = *gfo::initial_point_from_string(o.initial_point);
   s.dikin_norm = o.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
   s.max_iterations = o.max_iterations;
   return s;

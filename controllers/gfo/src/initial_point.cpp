@@ -156,15 +156,19 @@ bool gradient_method(const Formulation& f, Workspace::Data& w, int budget, int& 
   return lambda > 0.0;
 }
 
-// Barrier value t s - sum w log det(P_i(x) + s I) - sum log(b - a^T x + s), with its gradient
-// and Hessian in (y, s) assembled into w.y_grad / w.y_hessian. Returns false outside the domain.
+// Han's barrier t s - sum w log det(P_i(x) + s I) - sum log(b - a^T x + s) at (x, s). With
+// `derivatives`, per contact: the gradient in x (w.gradient), the l x l Hessian in x with the
+// contact's inequalities folded in (compact, at the start of the contact's 16 slots of
+// w.hessian) and the mixed derivative in (x, s) (w.euclid_dir); the s-derivatives in `terms`.
+// Returns false outside the domain.
+struct HanTerms {
+  double value{0.0};
+  double gradient_s{0.0};  // d/ds
+  double hessian_ss{0.0};  // d2/ds2
+};
 bool han_evaluate(const Formulation& f, Workspace::Data& w, const Eigen::VectorXd& x, double s,
-                  double t, bool derivatives, double& value) {
-  const int kl = f.force_dim();
-  const int q = kl - f.wrench_rank();
-  double v = t * s;
-  double hs_s = 0.0;
-  double g_s = t;
+                  double t, bool derivatives, HanTerms& terms) {
+  terms = HanTerms{t * s, t, 0.0};
   Eigen::VectorXd& g_x = w.gradient;
   Eigen::VectorXd& h_xs = w.euclid_dir;
   int index = 0;
@@ -190,71 +194,158 @@ bool han_evaluate(const Formulation& f, Workspace::Data& w, const Eigen::VectorX
       const ConeMap<N, L> A(block.A.data());
       h_xs.segment<L>(block.x_offset).noalias() =
           block.weight * (A.transpose() * Eigen::Map<const Eigen::Matrix<double, N * N, 1>>(f_inv2.data()));
-      hs_s += block.weight * f_inv2.trace();
-      g_s -= block.weight * f_inv.trace();
+      terms.hessian_ss += block.weight * f_inv2.trace();
+      terms.gradient_s -= block.weight * f_inv.trace();
       return true;
     });
     if (!ok) return false;
-    v -= block.weight * log_det;
+    terms.value -= block.weight * log_det;
     ++index;
   }
   for (const ForceInequality& inequality : w.inequalities) {
     const double slack = inequality_slack(f, inequality, x) + s;
     if (!(slack > 0.0)) return false;
-    v -= std::log(slack);
+    terms.value -= std::log(slack);
+    if (!derivatives) continue;
+    const ContactBlock& block = f.blocks()[static_cast<std::size_t>(inequality.contact)];
+    const int l = block.force_dim;
+    const auto a = inequality.coefficients.head(l);
+    Eigen::Map<Eigen::MatrixXd> h(w.hessian.data() + 16 * inequality.contact, l, l);
+    h.noalias() += a * a.transpose() / (slack * slack);
+    g_x.segment(block.x_offset, l) += a / slack;
+    h_xs.segment(block.x_offset, l) -= a / (slack * slack);
+    terms.hessian_ss += 1.0 / (slack * slack);
+    terms.gradient_s -= 1.0 / slack;
   }
-  value = v;
-  if (!derivatives) return true;
-  // Per contact: the barrier Hessian block, with the inequalities of that contact folded in.
+  return true;
+}
+
+// The barrier's Newton step (w.x_scratch in x, `step_s` in s) on G x = w, in the paper's dense
+// reduced coordinates x = x0 + V y: the (q + 1)-square Hessian V^T H V assembled and factored,
+// O(k^3). The artificial identity of (45) can lie in the span of the other base matrices (three
+// fingers squeezing equally make P grow like I): then this Hessian is singular, the
+// "singularity problem" the paper mentions. A small Levenberg shift keeps the Newton direction
+// a descent direction there.
+bool han_step_reduced(const Formulation& f, Workspace::Data& w, const HanTerms& terms,
+                      double& step_s, double& decrement2) {
+  const int q = f.force_dim() - f.wrench_rank();
   auto V = w.q_full.rightCols(q);
   w.hv.leftCols(q + 1).setZero();
-  index = 0;
+  int index = 0;
   for (const ContactBlock& block : f.blocks()) {
     const int l = block.force_dim;
-    // The kernel stores each contact's l x l Hessian compactly at the start of its 16 slots.
-    Eigen::Matrix4d h = Eigen::Matrix4d::Zero();
-    h.topLeftCorner(l, l) = Eigen::Map<const Eigen::MatrixXd>(w.hessian.data() + 16 * index, l, l);
-    for (const ForceInequality& inequality : w.inequalities) {
-      if (inequality.contact != index) continue;
-      const double slack = inequality_slack(f, inequality, x) + s;
-      const Eigen::Vector4d a = inequality.coefficients;
-      h.noalias() += a * a.transpose() / (slack * slack);
-      g_x.segment(block.x_offset, l) += a.head(l) / slack;
-      h_xs.segment(block.x_offset, l) -= a.head(l) / (slack * slack);
-      hs_s += 1.0 / (slack * slack);
-      g_s -= 1.0 / slack;
-    }
-    w.hv.block(block.x_offset, 0, l, q).noalias() =
-        h.topLeftCorner(l, l) * V.middleRows(block.x_offset, l);
-    w.hv.block(block.x_offset, q, l, 1) = h_xs.segment(block.x_offset, l);
+    const Eigen::Map<const Eigen::MatrixXd> h(w.hessian.data() + 16 * index, l, l);
+    w.hv.block(block.x_offset, 0, l, q).noalias() = h * V.middleRows(block.x_offset, l);
+    w.hv.block(block.x_offset, q, l, 1) = w.euclid_dir.segment(block.x_offset, l);
     ++index;
   }
   auto H = w.y_hessian.topLeftCorner(q + 1, q + 1);
   H.topLeftCorner(q, q).noalias() = V.transpose() * w.hv.leftCols(q);
   H.block(0, q, q, 1).noalias() = V.transpose() * w.hv.col(q);
   H.block(q, 0, 1, q) = H.block(0, q, q, 1).transpose();
-  H(q, q) = hs_s;
-  w.y_grad.head(q).noalias() = V.transpose() * g_x;
-  w.y_grad(q) = g_s;
+  H(q, q) = terms.hessian_ss;
+  auto gradient = w.y_grad.head(q + 1);
+  gradient.head(q).noalias() = V.transpose() * w.gradient;
+  gradient(q) = terms.gradient_s;
+  auto step = w.y_step.head(q + 1);
+  w.hv.topLeftCorner(q + 1, q + 1) = H;  // H is factored in place below
+  const double scale = 1e-12 * (1.0 + H.diagonal().cwiseAbs().maxCoeff());
+  bool factored_ok = false;
+  for (double shift = 0.0; shift < 1e6 * scale && !factored_ok; shift = shift == 0.0 ? scale : 100.0 * shift) {
+    H = w.hv.topLeftCorner(q + 1, q + 1);
+    H.diagonal().array() += shift;
+    Eigen::Ref<Eigen::MatrixXd> factored(H);  // factored in place: no allocation
+    const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(factored);
+    if (llt.info() == Eigen::Success) {
+      step = -gradient;
+      llt.solveInPlace(step);
+      factored_ok = true;
+    }
+  }
+  if (!factored_ok) return false;
+  decrement2 = -gradient.dot(step);
+  w.x_scratch.noalias() = V * step.head(q);
+  step_s = step(q);
   return true;
 }
 
-// Han et al.'s phase I (43)-(45): minimize s subject to P(x0 + V y) + s I >= 0 (and the extra
-// inequalities shifted by s), by a barrier method. Ends as soon as s < 0 (then P(x) > -s I > 0),
-// or with a proof that the optimum s* >= 0 from the barrier's duality gap s - s* <= m / t.
-bool han_method(const Formulation& f, Workspace::Data& w, int budget, int& iterations,
+// The same Newton step in the block structure, O(k): with H the block-diagonal Hessian in x,
+// h the mixed derivatives and G = G~ the wrench rows, the KKT system
+//   H dx + h ds + G^T nu = -g_x,   h^T dx + h_ss ds = -g_s,   G dx = 0
+// is eliminated per contact (u = H^-1 g_x, v = H^-1 h, M = H^-1 G^T) down to the 6x6
+// Gamma = G H^-1 G^T of the solve's own Newton steps and a scalar for ds:
+//   ds = (-g_s + h.u - a^T Gamma^-1 b) / (h_ss - h.v + a^T Gamma^-1 a),  a = G v, b = G u,
+//   nu = -Gamma^-1 (b + a ds),   dx = -(u + v ds + M nu).
+// The scalar is the curvature in s on the null space of G: zero in the singularity problem of
+// the dense form, where the same Levenberg floor keeps ds a descent step.
+bool han_step_blocks(const Formulation& f, Workspace::Data& w, const HanTerms& terms,
+                     double& step_s, double& decrement2) {
+  Eigen::VectorXd& u = w.newton_dir;
+  Eigen::VectorXd& v = w.x_trial;
+  w.gamma.setZero();
+  Eigen::Matrix<double, 6, 1> a = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  double h_u = 0.0;
+  double h_v = 0.0;
+  int index = 0;
+  for (const ContactBlock& block : f.blocks()) {
+    const bool ok = with_block_shape(block, [&](auto, auto l_const) {
+      constexpr int L = decltype(l_const)::value;
+      const Eigen::Map<const Eigen::Matrix<double, L, L>> h(w.hessian.data() + 16 * index);
+      const Eigen::LLT<Eigen::Matrix<double, L, L>> llt(h);
+      if (llt.info() != Eigen::Success) return false;
+      const auto rows = f.wrench_rows().template middleCols<L>(block.x_offset);
+      const auto mixed = w.euclid_dir.segment<L>(block.x_offset);
+      auto u_i = u.segment<L>(block.x_offset);
+      auto v_i = v.segment<L>(block.x_offset);
+      u_i = llt.solve(w.gradient.segment<L>(block.x_offset));
+      v_i = llt.solve(mixed);
+      const Eigen::Matrix<double, L, 6> m = llt.solve(rows.transpose());
+      w.hinv_rows.template middleRows<L>(block.x_offset) = m;
+      w.gamma.noalias() += rows * m;
+      a.noalias() += rows * v_i;
+      b.noalias() += rows * u_i;
+      h_u += mixed.dot(u_i);
+      h_v += mixed.dot(v_i);
+      return true;
+    });
+    if (!ok) return false;
+    ++index;
+  }
+  Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt;
+  if (!factor_schur_complement(f, w.gamma, llt)) return false;
+  const Eigen::Matrix<double, 6, 1> gamma_a = llt.solve(a);
+  const Eigen::Matrix<double, 6, 1> gamma_b = llt.solve(b);
+  double curvature = terms.hessian_ss - h_v + a.dot(gamma_a);
+  const double floor = 1e-12 * (1.0 + std::abs(terms.hessian_ss));
+  if (!(curvature > floor)) curvature = floor;
+  step_s = (-terms.gradient_s + h_u - a.dot(gamma_b)) / curvature;
+  const Eigen::Matrix<double, 6, 1> nu = -(gamma_b + gamma_a * step_s);
+  w.x_scratch = -(u + step_s * v);
+  w.x_scratch.noalias() -= w.hinv_rows * nu;
+  decrement2 = -(w.gradient.dot(w.x_scratch) + terms.gradient_s * step_s);
+  return std::isfinite(decrement2);
+}
+
+// Han et al.'s phase I (43)-(45): minimize s subject to P(x) + s I >= 0 and G x = w (and the
+// extra inequalities shifted by s), by a barrier method, with the Newton steps in the reduced
+// coordinates (the paper's form) or in the block structure. Ends as soon as s < 0 (then
+// P(x) > -s I > 0), or with a proof that the optimum s* >= 0 from the barrier's duality gap
+// s - s* <= m / t.
+bool han_method(const Formulation& f, Workspace::Data& w, int budget, bool blocks, int& iterations,
                 bool& certified) {
-  const int kl = f.force_dim();
-  const int q = kl - f.wrench_rank();
   const double barrier_count = f.weighted_dim() + static_cast<double>(w.inequalities.size());
   certified = false;
   iterations = 0;
-  w.x = w.x0;
+  if (blocks) {
+    w.x.setZero();
+    project_onto_constraints(f, w.x);  // the smallest solution of G x = w in the B_i metric
+  } else {
+    w.x = w.x0;  // the minimum-norm solution, from compute_reduced_basis
+  }
   const double margin = admissibility_margin(f, w, w.x);
   if (margin > 0.0) return true;
   double s = -margin + std::max(1.0, std::abs(margin));
-  auto y = w.y.head(q);
-  y.setZero();
   double t = 1.0 / std::max(1.0, std::abs(margin));
   for (int outer = 0; outer < 60; ++outer) {
     // Only a converged centring bounds s*: a centring cut short (the barrier is unbounded below
@@ -262,57 +353,38 @@ bool han_method(const Formulation& f, Workspace::Data& w, int budget, int& itera
     // proves nothing.
     bool centred = false;
     for (int inner = 0; inner < 100; ++inner) {
-      double value = 0.0;
-      if (!han_evaluate(f, w, w.x, s, t, true, value)) return false;
-      auto H = w.y_hessian.topLeftCorner(q + 1, q + 1);
-      auto step = w.y_step.head(q + 1);
-      step = -w.y_grad.head(q + 1);
-      // The artificial identity of (45) can lie in the span of the other base matrices (three
-      // fingers squeezing equally make P grow like I): then this Hessian is singular, the
-      // "singularity problem" the paper mentions. A small Levenberg shift keeps the Newton
-      // direction a descent direction there.
-      w.hv.topLeftCorner(q + 1, q + 1) = H;  // H is rebuilt by every han_evaluate
-      const double scale = 1e-12 * (1.0 + H.diagonal().cwiseAbs().maxCoeff());
-      bool factored_ok = false;
-      for (double shift = 0.0; shift < 1e6 * scale && !factored_ok; shift = shift == 0.0 ? scale : 100.0 * shift) {
-        H = w.hv.topLeftCorner(q + 1, q + 1);
-        H.diagonal().array() += shift;
-        Eigen::Ref<Eigen::MatrixXd> factored(H);  // factored in place: no allocation
-        const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(factored);
-        if (llt.info() == Eigen::Success) {
-          llt.solveInPlace(step);
-          factored_ok = true;
-        }
-      }
-      if (!factored_ok) return false;
-      const double decrement2 = -w.y_grad.head(q + 1).dot(step);
+      HanTerms terms;
+      if (!han_evaluate(f, w, w.x, s, t, true, terms)) return false;
+      double step_s = 0.0;
+      double decrement2 = 0.0;
+      const bool stepped = blocks ? han_step_blocks(f, w, terms, step_s, decrement2)
+                                  : han_step_reduced(f, w, terms, step_s, decrement2);
+      if (!stepped) return false;
       if (decrement2 < 1e-10) {
         centred = true;
         break;
       }
       // A trust region on the force scale: where the admissible set is unbounded the barrier
       // has no minimizer and a full Newton step would jump towards infinity.
-      w.x_scratch.noalias() = w.q_full.rightCols(q) * step.head(q);
       const double reach = std::max(1.0, std::max(w.x.norm(), std::abs(s)));
-      double alpha = std::min(1.0, reach / std::max(w.x_scratch.norm(), std::abs(step(q))));
-      double trial_value = 0.0;
+      double alpha = std::min(1.0, reach / std::max(w.x_scratch.norm(), std::abs(step_s)));
       bool accepted = false;
       for (int halving = 0; halving < 60; ++halving) {
         w.x_trial.noalias() = w.x + alpha * w.x_scratch;
-        if (han_evaluate(f, w, w.x_trial, s + alpha * step(q), t, false, trial_value) &&
-            trial_value <= value - 0.25 * alpha * decrement2) {
+        HanTerms trial;
+        if (han_evaluate(f, w, w.x_trial, s + alpha * step_s, t, false, trial) &&
+            trial.value <= terms.value - 0.25 * alpha * decrement2) {
           accepted = true;
           break;
         }
         alpha *= 0.5;
       }
       if (!accepted) break;
-      y += alpha * step.head(q);
-      s += alpha * step(q);
+      s += alpha * step_s;
       std::swap(w.x, w.x_trial);
       ++iterations;
-      // Admissible once on G x = w to working precision: x0 + V y holds it only up to the
-      // rounding of V, which can exceed the cone margin of the first point with s < 0.
+      // Admissible once on G x = w to working precision: the steps hold G x = w only up to
+      // rounding, which can exceed the cone margin of the first point with s < 0.
       if (s < 0.0) {
         w.x_trial = w.x;
         project_onto_constraints(f, w.x_trial);
@@ -384,6 +456,10 @@ bool centre_ray(const Formulation& f, Workspace::Data& w) {
   return evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
 }
 
+// Below this t = n / Tr(C P) the initial point is too far from central (its forces more than
+// about 30 times the central ones) for the algorithm to start from it: follow_cost_path goes first.
+constexpr double kCentralEnough = 0.03;
+
 // Follows the central path of the cost weight, x*(t) = argmin t Tr(C P) - log det P on
 // G x = w, from the t at which the initial point is about central (in one dimension
 // x*(t) = n / (t c), so t = n / Tr(C P)) up to t = 1 by tenfold steps, centring each to a Newton
@@ -401,7 +477,12 @@ int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
   }
   if (!(linear > 0.0)) return 0;
   double t = f.weighted_dim() / linear;
-  if (!(t < 0.5)) return 0;  // close enough to central for the algorithm itself
+  // Close enough to central for the algorithm itself: its damped Newton steps with an exact line
+  // search cost less than the path's stages from a start whose forces are within about 30 times
+  // the central ones. Measured on gfo bench's random grasps (k = 3, 5, 10): Newton steps of the
+  // initial point and the solve together, 12.9 / 12.7 / 12.1 with the path from t < 0.5, and
+  // 12.0 / 11.2 / 10.2 from t < 0.03; below 0.01 the far starts cost more than they save.
+  if (!(t < kCentralEnough)) return 0;
   // Already in Newton's quadratic region of the problem itself (the centre ray often is).
   if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w) || w.decrement < 0.5) return 0;
   t = std::max(t, 1e-12);
@@ -469,6 +550,14 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
     }
     if (s.initial_point == InitialPointMethod::CentreRay) return outcome;
   }
+  // Auto: the ray failed; Han's phase I in the block structure decides, in O(k).
+  if (s.initial_point == InitialPointMethod::Auto || s.initial_point == InitialPointMethod::HanBlocks) {
+    bool certified = false;
+    outcome.method = InitialPointMethod::HanBlocks;
+    outcome.found = han_method(f, w, s.max_initial_iterations, true, outcome.iterations, certified);
+    outcome.certified_infeasible = certified;
+    return outcome;
+  }
   compute_reduced_basis(f, w);
   const bool gradient_allowed = w.inequalities.empty();
   if (gradient_allowed && s.initial_point == InitialPointMethod::Gradient) {
@@ -486,7 +575,7 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
   int han_iterations = 0;
   bool certified = false;
   outcome.method = InitialPointMethod::Han;
-  outcome.found = han_method(f, w, s.max_initial_iterations, han_iterations, certified);
+  outcome.found = han_method(f, w, s.max_initial_iterations, false, han_iterations, certified);
   outcome.certified_infeasible = certified;
   outcome.iterations = iterations + han_iterations;
   return outcome;

@@ -104,6 +104,7 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
       }
       if (!accepted) break;  // at the numerical floor of Psi
       y += alpha * step;
+      ++result.inner_iterations;
       w.x = w.x_scratch;
       last_step = alpha;
     }

@@ -31,8 +31,16 @@ std::string_view to_string(InitialPointMethod method) {
     case InitialPointMethod::Han: return "han";
     case InitialPointMethod::Gradient: return "gradient";
     case InitialPointMethod::CentreRay: return "centre-ray";
+    case InitialPointMethod::HanBlocks: return "han-blocks";
   }
   return "unknown";
+}
+
+std::optional<InitialPointMethod> initial_point_from_string(std::string_view name) {
+  for (const InitialPointMethod method : kAllInitialPointMethods) {
+    if (to_string(method) == name) return method;
+  }
+  return std::nullopt;
 }
 
 std::string_view to_string(SolveStatus status) {
@@ -214,12 +222,30 @@ bool evaluate_all(const Formulation& f, Workspace::Data& w, const Eigen::VectorX
   return true;
 }
 
+bool factor_schur_complement(const Formulation& f, Eigen::Matrix<double, 6, 6>& gamma,
+                             Eigen::LLT<Eigen::Matrix<double, 6, 6>>& llt) {
+  for (int q = f.wrench_rank(); q < 6; ++q) gamma(q, q) = 1.0;
+  llt.compute(gamma);
+  // Where the forces are huge (1e10 N after Han's phase I in the gravity repro, whose admissible
+  // forces are unbounded) Gamma's condition number reaches 1e17 and its rounding can leave it
+  // indefinite. A shift at the rounding level of its largest entries makes the direction a
+  // descent direction again (the callers project it onto the null space and search along it
+  // exactly); the certificate, not this system, decides optimality.
+  const double rounding_level = 1e-14 * gamma.diagonal().maxCoeff();
+  for (double shift = rounding_level; llt.info() != Eigen::Success && shift <= 1e4 * rounding_level;
+       shift *= 100.0) {
+    Eigen::Matrix<double, 6, 6> shifted = gamma;
+    shifted.diagonal().array() += shift;
+    llt.compute(shifted);
+  }
+  return llt.info() == Eigen::Success;
+}
+
 // The Newton direction grad_T Phi (29) in x: d = H^-1 (g - G~^T beta) with
 // Gamma beta = G~ H^-1 g, Gamma = G~ H^-1 G~^T. Rows of G~ beyond the rank are zero, so fixed
 // 6-sized algebra works for every grasp with an identity padding Gamma's unused diagonal.
 bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
                               const Eigen::Matrix<double, 6, 1>* primal_residual) {
-  const int r = f.wrench_rank();
   w.gamma.setZero();
   Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
   // From a point off G x = w the step -d must also remove the residual: G~ d = G~ x - w~.
@@ -238,21 +264,8 @@ bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
     });
     ++index;
   }
-  for (int q = r; q < 6; ++q) w.gamma(q, q) = 1.0;
-  Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(w.gamma);
-  // Where the forces are huge (1e10 N after Han's phase I in the gravity repro, whose admissible
-  // forces are unbounded) Gamma's condition number reaches 1e17 and its rounding can leave it
-  // indefinite. A shift at the rounding level of its largest entries makes the direction a
-  // descent direction again (the callers project it onto the null space and search along it
-  // exactly); the certificate, not this system, decides optimality.
-  const double rounding_level = 1e-14 * w.gamma.diagonal().maxCoeff();
-  for (double shift = rounding_level; llt.info() != Eigen::Success && shift <= 1e4 * rounding_level;
-       shift *= 100.0) {
-    Eigen::Matrix<double, 6, 6> shifted = w.gamma;
-    shifted.diagonal().array() += shift;
-    llt.compute(shifted);
-  }
-  if (llt.info() != Eigen::Success) return false;
+  Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt;
+  if (!factor_schur_complement(f, w.gamma, llt)) return false;
   w.multipliers = llt.solve(rhs);
   index = 0;
   double decrement2 = 0.0;

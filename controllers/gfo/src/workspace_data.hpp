@@ -392,6 +392,10 @@ bool compute_newton_direction(const Formulation& f, Workspace::Data& w,
                               const Eigen::Matrix<double, 6, 1>* primal_residual = nullptr);
 /// G~ x - w~ in the orthonormalized rows (zero beyond the rank).
 Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::VectorXd& x);
+/// Factors Gamma = G~ H^-1 G~^T (its unused diagonal beyond the rank set to 1), with a shift at
+/// its rounding level where rounding leaves it indefinite. False when even that fails.
+bool factor_schur_complement(const Formulation& f, Eigen::Matrix<double, 6, 6>& gamma,
+                             Eigen::LLT<Eigen::Matrix<double, 6, 6>>& llt);
 /// A certified bound on Phi(w.x) - Phi* (for the wrench G x) from the dual point built from w.multipliers (and, with
 /// extra inequalities, their multipliers 1 / (t slack) at barrier weight t): +infinity when that
 /// point is not dual feasible. Needs w.x evaluated and compute_newton_direction done there.

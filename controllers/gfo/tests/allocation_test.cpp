@@ -63,8 +63,9 @@ TEST_P(NoAllocation, ColdSolve_AllocatesNothing) {
 }
 
 // A grasp that is not symmetric, where the default initial point takes every branch: the centre
-// ray fails (the squeeze leaves a cone), Han's phase I finds a point far above the optimum, and
-// the cost-weight path brings it down (../shared/repro/gfo/gravity-3contacts-...json).
+// ray fails (the squeeze leaves a cone), Han's phase I in the block structure finds a point far
+// above the optimum, and the cost-weight path brings it down
+// (../shared/repro/gfo/gravity-3contacts-...json). The paper's dense Han allocates nothing either.
 TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
   const auto [algorithm, representation] = GetParam();
   std::vector<Contact> contacts(3);
@@ -81,19 +82,25 @@ TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
   wrench(2) = -38.52575089355499;
   Formulation f(std::vector<ContactModel>(3, ContactModel::PointWithFriction), representation);
   ASSERT_TRUE(f.update(contacts, wrench));
-  SolverSettings settings;
-  settings.algorithm = algorithm;
-  settings.max_iterations = 5000;
-  Workspace ws(f);
-  const SolveResult first = solve(f, settings, ws);
-  SolveResult cold;
-  const long count = allocations_during([&] { cold = solve(f, settings, ws); });
-  EXPECT_EQ(cold.status, first.status);
-  if (algorithm != Algorithm::DualNewton) {
-    EXPECT_EQ(cold.initial_point_method, InitialPointMethod::Han);  // the ray failed, as meant
-    EXPECT_GT(cold.initial_point_iterations, 0);
+  for (const InitialPointMethod method : {InitialPointMethod::Auto, InitialPointMethod::Han}) {
+    SCOPED_TRACE(to_string(method));
+    SolverSettings settings;
+    settings.algorithm = algorithm;
+    settings.initial_point = method;
+    settings.max_iterations = 5000;
+    Workspace ws(f);
+    const SolveResult first = solve(f, settings, ws);
+    SolveResult cold;
+    const long count = allocations_during([&] { cold = solve(f, settings, ws); });
+    EXPECT_EQ(cold.status, first.status);
+    if (algorithm != Algorithm::DualNewton) {
+      // The ray failed, as meant: auto went on to the block-structured phase I.
+      EXPECT_EQ(cold.initial_point_method,
+                method == InitialPointMethod::Auto ? InitialPointMethod::HanBlocks : InitialPointMethod::Han);
+      EXPECT_GT(cold.initial_point_iterations, 0);
+    }
+    EXPECT_EQ(count, 0);
   }
-  EXPECT_EQ(count, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -40,15 +40,37 @@ TEST(InteriorPoint, WithoutLimits_NormalForcesAreTwoNewtons) {
   EXPECT_NEAR(ws.forces()(5), 2.0, 1e-9);
 }
 
+// The pair with contact 0's normal force held at N <= 1.5, active.
+SolveResult solve_with_active_limit(const OpposingPair& pair, Workspace& ws) {
+  const ForceInequality limit = normal_force_limit(0, 1.5);
+  return solve(pair.formulation, interior_point(), ws, std::span(&limit, 1));
+}
+
 TEST(InteriorPoint, ActiveNormalForceLimit_HoldsTheForceAtTheLimit) {
   OpposingPair pair;
   Workspace ws(pair.formulation, 0, 1);
-  const ForceInequality limit = normal_force_limit(0, 1.5);
-  const SolveResult result = solve(pair.formulation, interior_point(), ws, std::span(&limit, 1));
-  ASSERT_EQ(result.status, SolveStatus::Optimal);
+  ASSERT_EQ(solve_with_active_limit(pair, ws).status, SolveStatus::Optimal);
   EXPECT_LT(ws.forces()(2), 1.5);
   EXPECT_NEAR(ws.forces()(2), 1.5, 1e-8);
   EXPECT_NEAR(ws.forces()(5), 1.5, 1e-8);
+}
+
+// Algorithm 5 counts its centrings as iterations and its Newton steps apart. With the limit
+// active the centre x*(t) moves with every tenfold t (the limit's multiplier is 1 / (t slack)),
+// so every centring after the first takes at least one Newton step; the other algorithms have
+// no inner steps to report.
+TEST(InteriorPoint, ReportsItsNewtonStepsBesideItsCentrings) {
+  OpposingPair pair;
+  Workspace ws(pair.formulation, 0, 1);
+  const SolveResult result = solve_with_active_limit(pair, ws);
+  ASSERT_EQ(result.status, SolveStatus::Optimal);
+  EXPECT_GE(result.iterations, 5);  // m / t below the tolerance 1e-10 needs t >= 1e10: 11 centrings
+  EXPECT_GE(result.inner_iterations, result.iterations - 1);
+  SolverSettings newton;
+  newton.algorithm = Algorithm::NewtonRecursive;
+  const SolveResult other = solve(pair.formulation, newton, ws);
+  ASSERT_EQ(other.status, SolveStatus::Optimal);
+  EXPECT_EQ(other.inner_iterations, 0);
 }
 
 TEST(InteriorPoint, InactiveLimit_LeavesTheOptimumUnchanged) {

@@ -90,11 +90,12 @@ INSTANTIATE_TEST_SUITE_P(
       return name;
     });
 
-TEST(ReferenceCases, InitialPointMethods_BothFindTheSameOptimum) {
+TEST(ReferenceCases, InitialPointMethods_AllFindTheSameOptimum) {
   for (const Case& c : cases()) {
     if (c.expected["hhm"]["status"] != "optimal") continue;
     SCOPED_TRACE(c.name);
-    for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::Han, gfo::InitialPointMethod::Gradient}) {
+    for (const gfo::InitialPointMethod method :
+         {gfo::InitialPointMethod::Han, gfo::InitialPointMethod::HanBlocks, gfo::InitialPointMethod::Gradient}) {
       gfo::Formulation formulation(gfo_json::models_of(c.problem), gfo::Representation::HHM);
       ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
       gfo::Workspace workspace(formulation);
@@ -107,6 +108,42 @@ TEST(ReferenceCases, InitialPointMethods_BothFindTheSameOptimum) {
       EXPECT_NEAR(result.objective, objective, 1e-9 * std::abs(objective));
     }
   }
+}
+
+// Han's phase I decides feasibility with a proof in either form: where the reference (cvxopt)
+// says no admissible force exists, the dense and the block-structured barrier both certify it;
+// where it says there is one, both find it. In both representations, every reference case.
+TEST(ReferenceCases, HanInBlocksAndHanDense_ReachTheReferenceVerdict) {
+  int infeasible = 0;
+  for (const Case& c : cases()) {
+    for (const gfo::Representation representation : {gfo::Representation::HHM, gfo::Representation::BHM}) {
+      const std::string rep = representation == gfo::Representation::HHM ? "hhm" : "bhm";
+      const std::string expected = c.expected[rep]["status"];
+      SCOPED_TRACE(c.name + " " + rep + " expected " + expected);
+      gfo::Formulation formulation(gfo_json::models_of(c.problem), representation);
+      ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
+      if (!formulation.wrench_in_range()) continue;  // decided before any initial point
+      gfo::Workspace workspace(formulation);
+      for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::Han, gfo::InitialPointMethod::HanBlocks}) {
+        SCOPED_TRACE(gfo::to_string(method));
+        gfo::SolverSettings settings;
+        settings.initial_point = method;
+        settings.max_iterations = 0;  // the initial point alone
+        const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
+        ASSERT_EQ(result.initial_point_method, method);
+        if (expected == "infeasible") {
+          EXPECT_EQ(result.status, gfo::SolveStatus::Infeasible);
+          EXPECT_EQ(result.reason, gfo::SolveReason::NoAdmissibleForce);
+          infeasible += method == gfo::InitialPointMethod::HanBlocks ? 1 : 0;
+        } else {
+          // Found: then zero iterations, unless the point is already certified optimal.
+          EXPECT_TRUE(result.status == gfo::SolveStatus::Optimal || result.reason == gfo::SolveReason::IterationLimit)
+              << gfo::to_string(result.status) << ": " << gfo::describe(result.reason);
+        }
+      }
+    }
+  }
+  EXPECT_GT(infeasible, 0);  // the set holds grasps without an admissible force
 }
 
 }  // namespace

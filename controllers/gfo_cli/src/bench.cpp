@@ -249,7 +249,7 @@ json random_cold_table(std::uint64_t seed) {
     }
     json entry = {{"contacts", k}, {"grasps", grasps}, {"repeats_per_grasp", reps}};
     auto time_cold = [&](const gfo::SolverSettings& s, std::vector<double>& medians, int& optimal, double& iterations,
-                         double& initial_iterations) {
+                         double& initial_iterations, double& inner_iterations) {
       for (int g = 0; g < grasps; ++g) {
         std::vector<gfo::ContactModel> models;
         for (const gfo::Contact& c : sample[static_cast<std::size_t>(g)]) models.push_back(c.model);
@@ -267,29 +267,32 @@ json random_cold_table(std::uint64_t seed) {
         optimal += r.status == gfo::SolveStatus::Optimal ? 1 : 0;
         iterations += r.iterations;
         initial_iterations += r.initial_point_iterations;
+        inner_iterations += r.inner_iterations;
       }
       iterations /= grasps;
       initial_iterations /= grasps;
+      inner_iterations /= grasps;
     };
     for (const gfo::Algorithm algorithm : gfo::kAllAlgorithms) {
       const gfo::SolverSettings s = settings_for(algorithm, gfo::StoppingRule::Tight);
       std::vector<double> medians;
       int optimal = 0;
-      double iterations = 0.0, initial_iterations = 0.0;
-      time_cold(s, medians, optimal, iterations, initial_iterations);
+      double iterations = 0.0, initial_iterations = 0.0, inner_iterations = 0.0;
+      time_cold(s, medians, optimal, iterations, initial_iterations, inner_iterations);
       entry[std::string(gfo::to_string(algorithm))] = {
           {"p50_us", percentile(medians, 0.5)}, {"p99_us", percentile(medians, 0.99)},
           {"optimal_share", static_cast<double>(optimal) / grasps}, {"mean_iterations", iterations},
-          {"mean_initial_iterations", initial_iterations}};
+          {"mean_inner_iterations", inner_iterations}, {"mean_initial_iterations", initial_iterations}};
     }
-    for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::Auto, gfo::InitialPointMethod::Han}) {
+    for (const gfo::InitialPointMethod method :
+         {gfo::InitialPointMethod::Auto, gfo::InitialPointMethod::HanBlocks, gfo::InitialPointMethod::Han}) {
       gfo::SolverSettings s;
       s.initial_point = method;
       s.max_iterations = 0;
       std::vector<double> medians;
       int optimal = 0;
-      double iterations = 0.0, initial_iterations = 0.0;
-      time_cold(s, medians, optimal, iterations, initial_iterations);
+      double iterations = 0.0, initial_iterations = 0.0, inner_iterations = 0.0;
+      time_cold(s, medians, optimal, iterations, initial_iterations, inner_iterations);
       entry["initial_point_" + std::string(gfo::to_string(method))] = {
           {"p50_us", percentile(medians, 0.5)}, {"p99_us", percentile(medians, 0.99)},
           {"mean_iterations", initial_iterations}};
@@ -455,11 +458,13 @@ int run_bench(const BenchOptions& options) {
     std::printf("\n");
   }
   std::printf("\nCold solves on random grasps (random_user_grasp, seed %llu; HHM, tight, default initial point):\n"
-              "p50 / p99 over the grasps of each grasp's median in-process cold solve [us], share optimal, mean iterations\n",
+              "p50 / p99 over the grasps of each grasp's median in-process cold solve [us], share optimal, mean iterations\n"
+              "(interior-point: centrings; its Newton steps in the last column, 'ip newton')\n",
               static_cast<unsigned long long>(options.seed));
   std::printf("%-4s %-7s", "k", "grasps");
   for (const gfo::Algorithm a : gfo::kAllAlgorithms) std::printf(" %27s", std::string(gfo::to_string(a)).c_str());
-  std::printf(" %20s %20s\n", "init auto (iter)", "init han (iter)");
+  for (const char* m : {"auto", "han-blocks", "han"}) std::printf(" %26s", (std::string("init ") + m + " p50/p99 (iter)").c_str());
+  std::printf(" %10s\n", "ip newton");
   for (const json& e : out["random_cold"]) {
     std::printf("%-4d %-7d", e["contacts"].get<int>(), e["grasps"].get<int>());
     for (const gfo::Algorithm a : gfo::kAllAlgorithms) {
@@ -467,10 +472,12 @@ int run_bench(const BenchOptions& options) {
       std::printf(" %7.1f / %7.1f %3.0f%% %4.0f", v["p50_us"].get<double>(), v["p99_us"].get<double>(),
                   100.0 * v["optimal_share"].get<double>(), v["mean_iterations"].get<double>());
     }
-    for (const char* m : {"initial_point_auto", "initial_point_han"}) {
+    for (const char* m : {"initial_point_auto", "initial_point_han-blocks", "initial_point_han"}) {
       const json& v = e[m];
-      std::printf(" %12.1f (%5.1f)", v["p50_us"].get<double>(), v["mean_iterations"].get<double>());
+      std::printf(" %9.1f / %7.1f (%5.1f)", v["p50_us"].get<double>(), v["p99_us"].get<double>(),
+                  v["mean_iterations"].get<double>());
     }
+    std::printf(" %10.1f", e["interior-point"]["mean_inner_iterations"].get<double>());
     std::printf("\n");
   }
   if (options.compare_cvxopt && out["cvxopt"].is_object()) {

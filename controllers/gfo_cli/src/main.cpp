@@ -70,10 +70,7 @@ int run_solve(const SolveOptions& options) {
   gfo::SolverSettings settings;
   settings.algorithm = *gfo::algorithm_from_string(options.algorithm);
   settings.stopping = options.tolerance == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
-  settings.initial_point = options.initial == "han"        ? gfo::InitialPointMethod::Han
-                           : options.initial == "gradient" ? gfo::InitialPointMethod::Gradient
-                           : options.initial == "centre-ray" ? gfo::InitialPointMethod::CentreRay
-                                                           : gfo::InitialPointMethod::Auto;
+  settings.initial_point = *gfo::initial_point_from_string(options.initial);
   settings.dikin_norm = options.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
   settings.record_history = options.history;
   if (settings.algorithm == gfo::Algorithm::DikinEuclidean) settings.max_iterations = 5000;
@@ -136,6 +133,8 @@ int main(int argc, char** argv) {
   solve->add_option("problem", solve_options.problem_path, "problem file (JSON), or - for stdin")->required();
   std::vector<std::string> algorithm_names;
   for (const gfo::Algorithm a : gfo::kAllAlgorithms) algorithm_names.emplace_back(gfo::to_string(a));
+  std::vector<std::string> initial_point_names;
+  for (const gfo::InitialPointMethod m : gfo::kAllInitialPointMethods) initial_point_names.emplace_back(gfo::to_string(m));
   solve->add_option("--algorithm", solve_options.algorithm, "optimization algorithm")
       ->check(CLI::IsMember(algorithm_names));
   solve->add_option("--representation", solve_options.representation, "friction-cone representation")
@@ -143,7 +142,7 @@ int main(int argc, char** argv) {
   solve->add_option("--tolerance", solve_options.tolerance, "stopping rule: tight (d2 < 1e-10) or paper (Table II)")
       ->check(CLI::IsMember({"tight", "paper"}));
   solve->add_option("--initial", solve_options.initial, "initial-point method")
-      ->check(CLI::IsMember({"auto", "centre-ray", "han", "gradient"}));
+      ->check(CLI::IsMember(initial_point_names));
   solve->add_option("--dikin-norm", solve_options.dikin_norm, "Dikin step normalization (Remark 1)")
       ->check(CLI::IsMember({"g", "spectral"}));
   solve->add_flag("--history", solve_options.history, "include the per-iteration history");

@@ -163,6 +163,7 @@ nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation
   out["algorithm"] = gfo::to_string(result.algorithm);
   out["representation"] = gfo::to_string(formulation.representation());
   out["iterations"] = result.iterations;
+  if (result.algorithm == gfo::Algorithm::InteriorPoint) out["inner_iterations"] = result.inner_iterations;
   // One solve, the first of its process: cold caches included (--repeat gives the steady figure).
   out["first_solve_time_us"] = solve_time_us;
   if (result.initial_point_method.has_value()) {

@@ -247,6 +247,7 @@ gfo::SolverSettings settings_of(py::handle algorithm, py::handle tolerance, py::
       initial, "initial",
       std::array{std::pair{gfo::to_string(InitialPointMethod::Auto), InitialPointMethod::Auto},
                  std::pair{gfo::to_string(InitialPointMethod::CentreRay), InitialPointMethod::CentreRay},
+                 std::pair{gfo::to_string(InitialPointMethod::HanBlocks), InitialPointMethod::HanBlocks},
                  std::pair{gfo::to_string(InitialPointMethod::Han), InitialPointMethod::Han},
                  std::pair{gfo::to_string(InitialPointMethod::Gradient), InitialPointMethod::Gradient}});
   settings.dikin_norm = choice(dikin_norm, "dikin_norm",
@@ -268,6 +269,7 @@ struct Result {
   std::string algorithm;
   std::string representation;
   int iterations{0};
+  int inner_iterations{0};
   std::string initial_point;
   int initial_point_iterations{0};
   bool warm_started{false};
@@ -322,6 +324,7 @@ Result result_of(const Outcome& out, gfo::Representation representation) {
   result.algorithm = gfo::to_string(r.algorithm);
   result.representation = gfo::to_string(representation);
   result.iterations = r.iterations;
+  result.inner_iterations = r.inner_iterations;
   // As `gfo solve`'s "initial_point": the method that ran, or "warm" / "none".
   result.initial_point = r.initial_point_method ? std::string(gfo::to_string(*r.initial_point_method))
                          : r.warm_started       ? "warm"
@@ -499,7 +502,7 @@ std::optional<Grasp> optional_grasp(py::handle contacts) {
 constexpr const char* kSettingsDoc = R"(
     algorithm: one of ALGORITHMS, default "newton-recursive" (gfo solve --algorithm)
     tolerance: "tight" (d2 < 1e-10, certified duality gap <= 1e-9) or "paper" (Table II's rules)
-    initial: initial-point method "auto", "centre-ray", "han" or "gradient"
+    initial: initial-point method "auto", "centre-ray", "han-blocks", "han" or "gradient"
     dikin_norm: "g" or "spectral" (Remark 1; Algorithms 1-2)
     max_iterations: None for gfo solve's default (200; 5000 for dikin-euclidean), or an int > 0
     history: also return the per-iteration history (phi, step, delta_p2, d2 arrays))";
@@ -530,7 +533,9 @@ PYBIND11_MODULE(handrig_gfo, m) {
       .def_readonly("reason", &Result::reason, "why, for every status but optimal (None when optimal)")
       .def_readonly("algorithm", &Result::algorithm)
       .def_readonly("representation", &Result::representation)
-      .def_readonly("iterations", &Result::iterations)
+      .def_readonly("iterations", &Result::iterations, "steps; centrings for interior-point")
+      .def_readonly("inner_iterations", &Result::inner_iterations,
+                    "interior-point: the Newton steps of all its centrings; 0 for the other algorithms")
       .def_readonly("initial_point", &Result::initial_point,
                     "the initial-point method that ran (centre-ray, han, gradient), or warm, or none")
       .def_readonly("initial_point_iterations", &Result::initial_point_iterations)

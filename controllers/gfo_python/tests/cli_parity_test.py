@@ -46,6 +46,7 @@ class CliParityTest(unittest.TestCase):
         self.assertEqual(ours.algorithm, cli["algorithm"])
         self.assertEqual(ours.representation, cli["representation"])
         self.assertEqual(ours.iterations, cli["iterations"])
+        self.assertEqual(ours.inner_iterations, cli.get("inner_iterations", 0))
         self.assertEqual(ours.initial_point, cli["initial_point"]["method"])
         self.assertEqual(ours.initial_point_iterations, cli["initial_point"]["iterations"])
         if "certificate" in cli:
@@ -108,7 +109,8 @@ class CliParityTest(unittest.TestCase):
         mixed = os.path.join(PROBLEMS, "four-soft.json")
         for path in (paper, mixed):
             for options in ({"tolerance": "paper"}, {"tolerance": "paper", "algorithm": "interior-point"},
-                            {"initial": "han"}, {"initial": "gradient"}, {"initial": "centre-ray"},
+                            {"initial": "han"}, {"initial": "han-blocks"}, {"initial": "gradient"},
+                            {"initial": "centre-ray"},
                             {"initial": "gradient", "algorithm": "dikin-euclidean", "dikin_norm": "spectral"},
                             {"initial": "gradient", "algorithm": "dikin-riemannian", "dikin_norm": "spectral"},
                             {"initial": "gradient", "algorithm": "dikin-euclidean", "max_iterations": 1},

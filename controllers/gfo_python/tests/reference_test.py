@@ -81,14 +81,16 @@ class ReferenceTest(unittest.TestCase):
         mixed = grasps.reference_case(DATA_DIR, "random_09_k5_mixed")
         # On the paper's grasp every method finds its point (auto: the centre ray).
         for initial, ran in (("auto", "centre-ray"), ("centre-ray", "centre-ray"), ("han", "han"),
-                             ("gradient", "gradient")):
+                             ("han-blocks", "han-blocks"), ("gradient", "gradient")):
             with self.subTest(grasp="paper", initial=initial):
                 result = gfo.solve(paper["problem"]["contacts"], paper["problem"]["wrench"], initial=initial)
                 self.assert_matches(result, paper["expected"]["hhm"])
                 self.assertEqual(result.initial_point, ran)
-        # On this one the centre ray leaves a cone: auto goes on to Han, and the gradient method
-        # hands over to Han too (docs/gfo.md); initial_point names the method that found the point.
-        for initial, ran in (("auto", "han"), ("han", "han"), ("gradient", "han")):
+        # On this one the centre ray leaves a cone: auto goes on to Han's phase I in the block
+        # structure, and the gradient method hands over to the paper's Han (docs/gfo.md);
+        # initial_point names the method that found the point.
+        for initial, ran in (("auto", "han-blocks"), ("han-blocks", "han-blocks"), ("han", "han"),
+                             ("gradient", "han")):
             with self.subTest(grasp="random_09_k5_mixed", initial=initial):
                 result = gfo.solve(mixed["problem"]["contacts"], mixed["problem"]["wrench"], initial=initial)
                 self.assert_matches(result, mixed["expected"]["hhm"])

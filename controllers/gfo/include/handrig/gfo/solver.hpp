@@ -48,8 +48,9 @@ enum class StoppingRule : std::uint8_t {
 
 /// How Algorithms 1-5 find a strictly admissible initial force.
 enum class InitialPointMethod : std::uint8_t {
-  /// The centre ray, and Han's phase I where it fails (Han also decides, with a proof, that a
-  /// grasp has no admissible force). The default: the fastest cold start we know.
+  /// The centre ray, and Han's phase I in the block structure where it fails (it also decides,
+  /// with a proof, that a grasp has no admissible force). O(k) throughout. The default: the
+  /// fastest cold start we know.
   Auto,
   /// Han et al.'s phase I (43)-(45), solved by a barrier method in the dense reduced
   /// coordinates of Section IV-C (O(k^3) per iteration): the paper's method.
@@ -62,8 +63,16 @@ enum class InitialPointMethod : std::uint8_t {
   /// O(k): per-contact eigenvalues and a scalar root. Fails (InitialPointNotFound) where that
   /// squeeze leaves some cone.
   CentreRay,
+  /// Han's phase I, the same barrier problem and the same proof of infeasibility, with its
+  /// Newton steps taken in the block structure (one small cone block per contact, the 6x6
+  /// Schur complement of the wrench rows): O(k) per iteration.
+  HanBlocks,
 };
+inline constexpr InitialPointMethod kAllInitialPointMethods[] = {
+    InitialPointMethod::Auto, InitialPointMethod::CentreRay, InitialPointMethod::HanBlocks,
+    InitialPointMethod::Han, InitialPointMethod::Gradient};
 std::string_view to_string(InitialPointMethod method);
+std::optional<InitialPointMethod> initial_point_from_string(std::string_view name);
 
 /// An extra linear constraint a^T x <= bound on the forces (x in contact-frame components), used
 /// by the interior-point algorithm as a diagonal block of the LMI F(y) >= 0 of (42).
@@ -152,7 +161,11 @@ struct SolveResult {
   SolveStatus status{SolveStatus::NumericalFailure};
   SolveReason reason{SolveReason::None};
   Algorithm algorithm{Algorithm::NewtonRecursive};
+  /// The algorithm's iterations: steps for Algorithms 1-4 and the dual, centrings for the
+  /// interior point (whose Newton steps are inner_iterations).
   int iterations{0};
+  /// interior-point: the Newton steps of all its centrings together; 0 for the others.
+  int inner_iterations{0};
   /// Which initial point was used: Han, Gradient, or none (warm start / dual-newton).
   bool warm_started{false};
   std::optional<InitialPointMethod> initial_point_method;
