@@ -36,6 +36,11 @@ std::string_view to_string(InitialPointMethod method) {
   return "unknown";
 }
 
+bool has_forces(const SolveResult& result) {
+  return result.status == SolveStatus::Optimal ||
+         (result.status == SolveStatus::MaxIterations && result.reason == SolveReason::IterationLimit);
+}
+
 std::optional<InitialPointMethod> initial_point_from_string(std::string_view name) {
   for (const InitialPointMethod method : kAllInitialPointMethods) {
     if (to_string(method) == name) return method;

@@ -177,9 +177,7 @@ nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation
   if (result.has_certificate) {
     out["certificate"] = std::vector<double>(result.certificate.data(), result.certificate.data() + 6);
   }
-  const bool has_forces = result.status == gfo::SolveStatus::Optimal ||
-                          result.status == gfo::SolveStatus::MaxIterations;
-  if (has_forces) {
+  if (gfo::has_forces(result)) {
     out["objective"] = result.objective;
     out["residual"] = result.residual;
     out["d2"] = result.d2;

@@ -75,6 +75,15 @@ expect repeat-zero 1 "" -- solve "$problems/paper.json" --repeat 0
 # A solve that cannot certify its answer says so, with the reason on stderr (exit 4).
 expect numerical-failure 4 "gfo: numerical_failure: " -- solve "$repro/newton-recursive-false-optimal-163x.json" --algorithm newton-recursive
 grep -q '"reason": ' "$scratch/out" || { echo "FAIL numerical-failure: no reason in the JSON"; failures=$((failures + 1)); }
+# No initial point, no forces: the centre ray alone leaves a cone on this grasp; the output says
+# why and prints no contact forces (it once printed the workspace's zeros as if they were an answer).
+expect no-initial-point 3 "gfo: max_iterations: the initial-point method" -- solve "$repro/gravity-3contacts-primal-numerical-failure.json" --initial centre-ray
+if grep -q '"contacts"' "$scratch/out" || ! grep -q '"objective": null' "$scratch/out"; then
+  echo "FAIL no-initial-point: forces printed without an initial point"; failures=$((failures + 1))
+fi
+# Auto goes on to Han's phase I in the block structure there, and says so.
+expect han-blocks 0 "" -- solve "$repro/gravity-3contacts-primal-numerical-failure.json"
+grep -q '"method": "han-blocks"' "$scratch/out" || { echo "FAIL han-blocks: initial_point.method is not han-blocks"; failures=$((failures + 1)); }
 
 echo "gfo_cli_test: $pass passed, $failures failed"
 [ "$failures" -eq 0 ]

@@ -302,14 +302,6 @@ struct Outcome {
   std::vector<gfo::IterationRecord> history;
 };
 
-// Whether a solve has forces to report: an optimum, or the last iterate of a solve that ran out
-// of iterations. Not when the initial-point method found no point: there are no forces then
-// (gfo solve prints the workspace's zeros, or the last problem's forces, as if there were).
-bool has_forces(const gfo::SolveResult& r) {
-  return r.status == gfo::SolveStatus::Optimal ||
-         (r.status == gfo::SolveStatus::MaxIterations && r.reason == gfo::SolveReason::IterationLimit);
-}
-
 py::array_t<double> array_of(const double* data, py::ssize_t size) {
   py::array_t<double> array(size);
   std::copy(data, data + size, array.mutable_data());
@@ -333,7 +325,7 @@ Result result_of(const Outcome& out, gfo::Representation representation) {
   result.warm_started = r.warm_started;
   if (std::isfinite(r.duality_gap)) result.duality_gap = py::float_(r.duality_gap);
   if (r.has_certificate) result.certificate = array_of(r.certificate.data(), 6);
-  if (has_forces(r)) {
+  if (gfo::has_forces(r)) {
     result.objective = py::float_(r.objective);
     result.residual = py::float_(r.residual);
     result.d2 = py::float_(r.d2);
@@ -470,7 +462,7 @@ class Solver {
     }
     const auto t1 = std::chrono::steady_clock::now();
     out.solve_time_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-    if (has_forces(out.result)) {
+    if (gfo::has_forces(out.result)) {
       out.x = workspace_.forces();
       const auto& blocks = formulation_.blocks();
       out.forces.resize(static_cast<Eigen::Index>(blocks.size()), 3);

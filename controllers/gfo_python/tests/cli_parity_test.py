@@ -58,9 +58,9 @@ class CliParityTest(unittest.TestCase):
             self.assertTrue(close(ours.duality_gap, cli["duality_gap"]), (ours.duality_gap, cli["duality_gap"]))
         else:
             self.assertIsNone(ours.duality_gap)
-        initial_point_failed = cli.get("reason", "").startswith("the initial-point method")
-        if cli.get("objective") is None or initial_point_failed:
-            # No forces: none printed, or (initial point not found) the command prints zeros.
+        if cli.get("objective") is None:
+            # No forces (none found, or no initial point to start from): neither prints any.
+            self.assertNotIn("contacts", cli)
             self.assertIsNone(ours.objective)
             self.assertIsNone(ours.x)
             return

@@ -182,6 +182,11 @@ struct SolveResult {
   bool has_certificate{false};
 };
 
+/// Whether the workspace's forces() are this solve's: an optimum, or the last iterate of a solve
+/// that ran out of iterations. Not when no initial point was found (nor for an infeasible or
+/// invalid problem): forces() then still hold an earlier solve's forces, or zeros.
+bool has_forces(const SolveResult& result);
+
 /// Mutable state of the algorithms for one Formulation's sizes. Construct once (allocates).
 class Workspace {
  public:
