@@ -242,9 +242,22 @@ def paper_lift(tmp):
           f"{len(frames)} frames", flush=True)
 
 
+def early_fault(tmp, name, at_s=1.0):
+    """The shipped fault experiment with its fault moved to `at_s` (1 s: in the motion, after the
+    bring-up and the 0.5 s settle), written into tmp: the reaction is the same, and the bus time
+    before the fault (5 s of ft_lost, 2 s of frame_loss) is not spent again. The shipped file stays."""
+    text = open(os.path.join(EXPERIMENTS, name + ".yaml"), encoding="utf-8").read()
+    found = re.findall(r"at_s: [0-9.]+", text)
+    check(len(found) == 1, f"{name}.yaml: expected one fault's at_s, found {found}")
+    path = os.path.join(tmp, name + ".yaml")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text.replace(found[0], f"at_s: {at_s}") if found else text)
+    return path
+
+
 def fault_experiment(tmp, name, cause):
     out = os.path.join(tmp, name)
-    finish(start_run(os.path.join(EXPERIMENTS, name + ".yaml"), out), name, 1)
+    finish(start_run(early_fault(tmp, name), out), name, 1)
     run_dir = only_run_dir(out)
     s = load_json(os.path.join(run_dir, "summary.json"))
     check(s["status"] == "aborted" and "the controller went to fault: " + cause in s.get("reason", ""),
@@ -260,6 +273,7 @@ def fault_experiment(tmp, name, cause):
     # The documented reaction: the motion stops where it is; the run goes on 1 s to show it.
     rows = rows_of(run_dir)
     t_fault = fault[0]["t_s"] if fault else 0.0
+    check(t_fault >= 1.0, f"{name}: the controller's fault at {t_fault} s precedes the injected one at 1.0 s")
     after = [r for r in rows if float(r["time_s"]) >= t_fault]
     check(len(after) >= 990, f"{name}: {len(after)} cycles after the fault, expected about 1 s")
     if after:
