@@ -1,5 +1,5 @@
 // The off-equator lift (rig/experiments/off-equator-lift.yaml, u_o = 12, -8, 15 deg) with the
-// emulator configured as `rig run` configures it on the bus (rig_run::emulator_yaml read back by
+// emulator configured as `rig run` configures it on the bus (rig_resolve::emulator_yaml read back by
 // rig emulate's parser), against the same experiment in process. Before the conversion of
 // (u_o, v_o) to a contact site had one home, the bus's emulator took u_o for the latitude and
 // grasped the mirror image of what the controller and the in-process plant assumed.
@@ -15,7 +15,6 @@
 #include "handrig/rig/control_config.hpp"
 #include "handrig/rig/emulate_config.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
-#include "handrig/rig_run/bus_runner.hpp"
 #include "lift_metrics.hpp"
 
 namespace handrig::rig::testing {
@@ -30,7 +29,8 @@ rig_experiment::ManipulationExperiment off_equator() {
 TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProcess) {
   const rig_experiment::ManipulationExperiment e = off_equator();
   const ControlConfig config = control_config(e);
-  const EmulateConfig emulate = parse_emulate_config(rig_run::emulator_yaml(e, {"vcan0"}, true), "emulator.yaml");
+  const EmulateConfig emulate = parse_emulate_config(
+      rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, {"vcan0"}, true)), "emulator.yaml");
   BusHand hand{config, emulate.emulator};
 
   // By hand: the file lists the contacts in the fingers' order; contact i's fingertip centre lies
@@ -89,7 +89,8 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
   e.max_duration_s = 3.0;
   const ControlConfig config = control_config(e);
   ASSERT_EQ(config.node.controller.manipulation.command_mode, manip::CommandMode::Velocity);
-  const EmulateConfig emulate = parse_emulate_config(rig_run::emulator_yaml(e, {"vcan0"}, true), "emulator.yaml");
+  const EmulateConfig emulate = parse_emulate_config(
+      rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, {"vcan0"}, true)), "emulator.yaml");
   BusHand hand{config, emulate.emulator};
   control::FaultCause bus_cause{control::FaultCause::none};
   const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const control::CycleRecord& rec, bool stepped) {

@@ -2,6 +2,8 @@
 
 #include "handrig/gfo/solver.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <numbers>
 
 namespace handrig::rig_resolve {
@@ -61,6 +63,78 @@ rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   c.max_duration_s = e.max_duration_s;
   c.run_on_after_fault_s = e.run_on_after_fault_s;
   return c;
+}
+
+EmulatorDescription emulator_description(const ManipulationExperiment& e, const std::vector<std::string>& interfaces,
+                                         bool lockstep) {
+  const rig_loop::InProcessConfig start = in_process_config(e);
+  EmulatorDescription d{};
+  d.source = e.source;
+  d.lockstep = lockstep;
+  d.sync_period_s = start.plant.sync_period_s;
+  d.bus_layout = e.bus_layout;
+  d.interfaces = interfaces;
+  d.object_radius_m = start.plant.world.object_radius_m;
+  d.object_mass_kg = start.plant.world.object_mass_kg;
+  d.object_position_m = start.grasp.object_center_w_m;
+  d.squeeze_depth_m = start.grasp.squeeze_depth_m;
+  for (std::size_t i = 0; i < hand::kFingers; ++i)
+    d.sites[i] = hand::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
+  d.friction_coefficient = start.plant.world.surface.friction_coefficient;
+  for (const rig_experiment::ScheduledFault& f : e.faults) {
+    const std::string finger = std::to_string(f.finger);
+    if (f.type == "ft_lost") {
+      d.faults.push_back({.device = "ft" + finger, .kind = "silent", .start_s = f.at_s});
+      continue;
+    }
+    for (const char* device : {"joint", "ft", "tactile"}) {
+      d.faults.push_back({.device = device + finger,
+                          .kind = "drop",
+                          .start_s = f.at_s,
+                          .fraction = f.fraction,
+                          .duration_s = f.duration_s});
+    }
+  }
+  return d;
+}
+
+std::string emulator_yaml(const EmulatorDescription& d) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::Comment("rig emulate's configuration, derived by rig run from " + d.source);
+  out << YAML::BeginMap;
+  out << YAML::Key << "time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "mode" << YAML::Value
+      << (d.lockstep ? "lockstep" : "realtime") << YAML::Key << "sync_period_s" << YAML::Value << d.sync_period_s
+      << YAML::EndMap;
+  out << YAML::Key << "bus" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "layout" << YAML::Value
+      << d.bus_layout << YAML::Key << "interfaces" << YAML::Value << YAML::Flow << d.interfaces << YAML::EndMap;
+  out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "radius_m" << YAML::Value << d.object_radius_m << YAML::Key << "mass_kg" << YAML::Value
+      << d.object_mass_kg << YAML::Key << "position_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << d.object_position_m.x() << d.object_position_m.y() << d.object_position_m.z() << YAML::EndSeq
+      << YAML::EndMap;
+  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "depth_m" << YAML::Value << d.squeeze_depth_m;
+  out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
+  for (const hand::ContactSite& site : d.sites) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site.longitude_rad
+        << YAML::Key << "latitude_rad" << YAML::Value << site.latitude_rad << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
+      << YAML::Value << d.friction_coefficient << YAML::EndMap;
+  out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap << YAML::Key << "schedule" << YAML::Value
+      << YAML::BeginSeq;
+  for (const EmulatorFault& f : d.faults) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << f.device << YAML::Key << "kind"
+        << YAML::Value << f.kind;
+    if (f.kind == "drop") out << YAML::Key << "fraction" << YAML::Value << f.fraction;
+    out << YAML::Key << "start_s" << YAML::Value << f.start_s;
+    if (f.duration_s > 0.0) out << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace handrig::rig_resolve

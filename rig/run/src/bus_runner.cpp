@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <yaml-cpp/yaml.h>
-
 #include <array>
 #include <chrono>
 #include <csignal>
@@ -142,7 +140,8 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   const auto wall_start = std::chrono::steady_clock::now();
   const std::vector<std::string>& ifaces = o.interfaces;
   record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
-  record::write_new_file(run.file("emulator.yaml"), emulator_yaml(e, ifaces, o.lockstep));
+  record::write_new_file(run.file("emulator.yaml"),
+                         rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, ifaces, o.lockstep)));
 
   const rig::StopSignals signals;
   const bool progress = progress_wanted(o.progress);
@@ -393,53 +392,6 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
 }
 
 }  // namespace
-
-std::string emulator_yaml(const ManipulationExperiment& e, const std::vector<std::string>& interfaces, bool lockstep) {
-  const rig_loop::InProcessConfig start = rig_resolve::in_process_config(e);
-  YAML::Emitter out;
-  out.SetDoublePrecision(15);
-  out << YAML::Comment("rig emulate's configuration, derived by rig run from " + e.source);
-  out << YAML::BeginMap;
-  out << YAML::Key << "time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "mode" << YAML::Value
-      << (lockstep ? "lockstep" : "realtime") << YAML::Key << "sync_period_s" << YAML::Value << e.control_period_s
-      << YAML::EndMap;
-  out << YAML::Key << "bus" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "layout" << YAML::Value
-      << e.bus_layout << YAML::Key << "interfaces" << YAML::Value << YAML::Flow << interfaces << YAML::EndMap;
-  out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg" << YAML::Value
-      << e.object_mass_kg << YAML::Key << "position_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << e.object_center_m[0] << e.object_center_m[1] << e.object_center_m[2] << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "depth_m" << YAML::Value << e.squeeze_depth_m;
-  out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
-  for (const manip::Vec2& alpha_o : start.grasp.alpha_o) {
-    const hand::ContactSite site = hand::object_chart_site(alpha_o(0), alpha_o(1));
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site.longitude_rad
-        << YAML::Key << "latitude_rad" << YAML::Value << site.latitude_rad << YAML::EndMap;
-  }
-  out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
-      << YAML::Value << e.plant_mu << YAML::EndMap;
-  out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap << YAML::Key << "schedule" << YAML::Value
-      << YAML::BeginSeq;
-  for (const ScheduledFault& f : e.faults) {
-    if (f.type == "ft_lost") {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << device_name("ft", f.finger)
-          << YAML::Key << "kind" << YAML::Value << "silent" << YAML::Key << "start_s" << YAML::Value << f.at_s
-          << YAML::EndMap;
-      continue;
-    }
-    for (const char* kind : {"joint", "ft", "tactile"}) {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << device_name(kind, f.finger)
-          << YAML::Key << "kind" << YAML::Value << "drop" << YAML::Key << "fraction" << YAML::Value << f.fraction
-          << YAML::Key << "start_s" << YAML::Value << f.at_s;
-      if (f.duration_s > 0.0) out << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
-      out << YAML::EndMap;
-    }
-  }
-  out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
-}
 
 int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
   const std::size_t wanted = e.bus_layout == "one_bus" ? 1 : 3;

@@ -1,15 +1,18 @@
 #pragma once
 // A manipulation experiment resolved into the configurations of what runs it. Every setting of
-// the experiment file that the controller or the plant uses is translated here, once: `rig run
-// --in-process` (in_process_config), `rig control` (its node configuration starts from
-// controller_config) and the bus runner's emulator file (from in_process_config's grasp) all
-// start from these functions, so the bus and the in-process run cannot read one key two ways.
+// the experiment file that the controller, the plant or the emulator uses is translated here,
+// once: `rig run --in-process` (in_process_config), `rig control` (its node configuration starts
+// from controller_config) and the bus runner's emulator file (emulator_description, from
+// in_process_config's plant and grasp, written by emulator_yaml) all start from these functions,
+// so the bus and the in-process run cannot read one key two ways.
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 #include "handrig/rig_loop/in_process.hpp"
 
 #include <array>
+#include <string>
+#include <vector>
 
 namespace handrig::rig_resolve {
 
@@ -28,5 +31,41 @@ std::array<manip::Vec2, hand::kFingers> initial_contacts_rad(const rig_experimen
 /// The in-process run's configuration: the plant (object, friction, SYNC period), the
 /// controller (controller_config), the initial grasp and the run's limits.
 rig_loop::InProcessConfig in_process_config(const rig_experiment::ManipulationExperiment& experiment);
+
+/// One fault the emulator injects (an entry of rig emulate's faults.schedule, docs/emulator.md).
+struct EmulatorFault {
+  std::string device{};     ///< "ft0", "joint1", "tactile2"
+  std::string kind{};       ///< "silent" or "drop"
+  double start_s{0.0};      ///< [s]
+  double fraction{0.0};     ///< drop: the probability a frame is lost
+  double duration_s{0.0};   ///< drop: how long [s]; 0 = to the end (the key is then left out)
+};
+
+/// `rig emulate`'s configuration as the experiment resolves it: the plant and grasp of
+/// in_process_config (so the emulator runs the plant the in-process run steps), the bus, and the
+/// experiment's faults as emulator faults (ft_lost: silent on ft<f>; frame_loss: drop on the
+/// finger's three devices).
+struct EmulatorDescription {
+  std::string source{};  ///< the experiment file, for the emitted file's comment
+  bool lockstep{true};
+  double sync_period_s{0.001};
+  std::string bus_layout{"one_bus"};
+  std::vector<std::string> interfaces{};
+  double object_radius_m{0.0};
+  double object_mass_kg{0.0};
+  kin::Vec3 object_position_m{kin::Vec3::Zero()};  ///< W [m]
+  double squeeze_depth_m{0.0};
+  /// Each finger's contact site on the object: the one (u_o, v_o) -> site conversion,
+  /// hand::object_chart_site, of in_process_config's grasp.
+  std::array<hand::ContactSite, hand::kFingers> sites{};
+  double friction_coefficient{0.5};
+  std::vector<EmulatorFault> faults{};
+};
+
+EmulatorDescription emulator_description(const rig_experiment::ManipulationExperiment& experiment,
+                                         const std::vector<std::string>& interfaces, bool lockstep);
+
+/// The description as rig emulate's YAML file (the keys of rig/emulate/examples/hand.yaml).
+std::string emulator_yaml(const EmulatorDescription& description);
 
 }  // namespace handrig::rig_resolve

@@ -58,11 +58,4 @@ struct BusRunOptions {
 /// errors before the run directory exists.
 int run_on_bus(const ManipulationExperiment& experiment, const BusRunOptions& options);
 
-/// The emulator's configuration (rig emulate's YAML) for an experiment on `interfaces`: the
-/// object and its start, each finger's contact site, the plant's friction, and the experiment's
-/// faults as emulator faults (ft_lost: silent on ft<f>; frame_loss: drop on the finger's three
-/// devices).
-std::string emulator_yaml(const ManipulationExperiment& experiment, const std::vector<std::string>& interfaces,
-                          bool lockstep);
-
 }  // namespace handrig::rig_run
