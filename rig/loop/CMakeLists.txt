@@ -5,7 +5,7 @@ add_library(handrig::rig_loop ALIAS handrig_rig_loop)
 target_include_directories(handrig_rig_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_loop
   PUBLIC handrig::grasp_controller handrig::hand_plant handrig::run_record
-  PRIVATE handrig::canopen_codec handrig::build_options)
+  PRIVATE handrig::build_options)
 target_compile_features(handrig_rig_loop PUBLIC cxx_std_20)
 
 # Expected values: the paper's reported limits (force error < 1 N, object error < 1 mm) and the

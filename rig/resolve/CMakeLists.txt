@@ -8,5 +8,5 @@ add_library(handrig::rig_resolve ALIAS handrig_rig_resolve)
 target_include_directories(handrig_rig_resolve PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_resolve
   PUBLIC handrig::rig_experiment handrig::rig_loop handrig::grasp_controller
-  PRIVATE handrig::gfo yaml-cpp handrig::build_options)
+  PRIVATE handrig::gfo handrig::canopen_codec yaml-cpp handrig::build_options)
 target_compile_features(handrig_rig_resolve PUBLIC cxx_std_20)

@@ -23,7 +23,9 @@ control::GraspControllerConfig bus_controller_config(const ControllerNodeConfig&
   if (config.tactile_period_sync_cycles < canopen::kTactileFramesPerScan)
     throw std::invalid_argument{"ControllerNodeConfig.tactile_period_sync_cycles must be >= 5"};
   control::GraspControllerConfig c{config.controller};
-  // The bus carries 8-bit taxel codes of kTactilePressureKpaPerCount (docs/protocol.md).
+  // The bus carries 8-bit taxel codes of kTactilePressureKpaPerCount (docs/protocol.md). This
+  // layer may not link rig/, so it takes the bus's scale from drivers/canopen, the same constant
+  // rig_resolve::bus_tactile_scale() gives the in-process run: the scale's one definition.
   c.manipulation.tactile.pascal_per_count = canopen::kTactilePressureKpaPerCount * 1e3;
   c.manipulation.joints.cycle_s = static_cast<double>(config.period.count()) * 1e-6;
   return c;

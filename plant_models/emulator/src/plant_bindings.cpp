@@ -7,6 +7,9 @@ namespace handrig::emulator {
 
 namespace {
 constexpr std::size_t kJoints = canopen::kJointsPerFinger;
+// The bus's taxel count (docs/protocol.md), from drivers/canopen, which defines it: this layer
+// may not link rig/ (rig_resolve::bus_tactile_scale() gives the same constant to the in-process
+// run). The plant's own codes are re-encoded in it.
 constexpr double kPascalPerBusCount = canopen::kTactilePressureKpaPerCount * 1e3;
 }  // namespace
 

@@ -1,11 +1,10 @@
 #include "handrig/rig_loop/in_process.hpp"
 
-#include "handrig/canopen/tactile.hpp"
-
 #include <chrono>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace handrig::rig_loop {
 namespace {
@@ -38,24 +37,61 @@ InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
   return grasp;
 }
 
+namespace {
+
+void require_same(bool same, const char* field, const char* plant_field) {
+  if (!same) {
+    throw std::invalid_argument{std::string{"InProcessConfig.controller."} + field + " differs from InProcessConfig." +
+                                plant_field +
+                                ": the controller must model the plant it runs (rig_resolve::in_process_config "
+                                "sets both)"};
+  }
+}
+
+bool same_geometry(const hand::HandGeometry& a, const hand::HandGeometry& b) {
+  return a.links.shoulder_height_m == b.links.shoulder_height_m && a.links.upper_arm_m == b.links.upper_arm_m &&
+         a.links.forearm_m == b.links.forearm_m && a.links.wrist_to_tip_m == b.links.wrist_to_tip_m &&
+         a.links.sensor_to_tip_m == b.links.sensor_to_tip_m && a.base_radius_m == b.base_radius_m &&
+         a.base_angles_rad == b.base_angles_rad && a.lower_limits_rad == b.lower_limits_rad &&
+         a.upper_limits_rad == b.upper_limits_rad;
+}
+
+// The controller's model of the hand and the object against the plant: taken as given, never
+// patched here (one place sets them: rig_resolve::in_process_config).
+void check_controller_models_plant(const InProcessConfig& c) {
+  const control::GraspControllerConfig& k = c.controller;
+  const plant::HandPlantConfig& p = c.plant;
+  require_same(same_geometry(k.geometry, p.geometry), "geometry", "plant.geometry");
+  require_same(k.manipulation.object_radius_m == p.world.object_radius_m, "manipulation.object_radius_m",
+               "plant.world.object_radius_m");
+  require_same(k.manipulation.fingertip_radius_m == p.world.fingertip_radius_m, "manipulation.fingertip_radius_m",
+               "plant.world.fingertip_radius_m");
+  require_same(k.object_mass_kg == p.world.object_mass_kg, "object_mass_kg", "plant.world.object_mass_kg");
+  require_same(k.gravity_m_s2 == p.world.gravity_m_per_s2, "gravity_m_s2", "plant.world.gravity_m_per_s2");
+  require_same(k.manipulation.joints.cycle_s == p.sync_period_s, "manipulation.joints.cycle_s", "plant.sync_period_s");
+  require_same(k.motion.object_start_w.translation == c.grasp.object_center_w_m &&
+                   k.motion.object_start_w.rotation == kin::Mat3::Identity(),
+               "motion.object_start_w", "grasp.object_center_w_m (identity orientation)");
+  // The plant's codes are p.tactile.bits wide over full_scale_pressure_pa; the estimator reads
+  // them at pascal_per_count. Equal to rounding (the scale is a quotient on one side).
+  const double plant_pa_per_code =
+      p.tactile.full_scale_pressure_pa / static_cast<double>((1U << static_cast<unsigned>(p.tactile.bits)) - 1U);
+  require_same(std::abs(k.manipulation.tactile.pascal_per_count - plant_pa_per_code) <= 1e-12 * plant_pa_per_code,
+               "manipulation.tactile.pascal_per_count", "plant.tactile (full_scale_pressure_pa / (2^bits - 1))");
+}
+
+}  // namespace
+
 InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config} {
   if (config.tactile_period_cycles <= 0) throw std::invalid_argument{"InProcessConfig.tactile_period_cycles must be > 0"};
   if (!(config.max_duration_s > 0.0)) throw std::invalid_argument{"InProcessConfig.max_duration_s must be > 0"};
-  plant::HandPlantConfig plant_config{config.plant};
-  control::GraspControllerConfig controller_config{config.controller};
-  if (config.bus_tactile_codes) {
-    // The bus carries 8-bit codes of kTactilePressureKpaPerCount: make the plant's array produce
-    // exactly those, and tell the estimator their scale.
-    plant_config.tactile.bits = 8;
-    plant_config.tactile.full_scale_pressure_pa = 255.0 * canopen::kTactilePressureKpaPerCount * 1e3;
-    controller_config.manipulation.tactile.pascal_per_count = canopen::kTactilePressureKpaPerCount * 1e3;
-  }
-  plant_ = std::make_unique<plant::HandPlant>(plant_config);
+  check_controller_models_plant(config);
+  plant_ = std::make_unique<plant::HandPlant>(config.plant);
 
   std::array<hand::ContactSite, hand::kFingers> sites{};
   for (std::size_t i{0}; i < hand::kFingers; ++i)
     sites[i] = hand::object_chart_site(config.grasp.alpha_o[i](0), config.grasp.alpha_o[i](1));
-  const auto& world{plant_config.world};
+  const auto& world{config.plant.world};
   const std::array<hand::FingerJoints, hand::kFingers> q0{
       hand::solve_grasp(plant_->model(), config.grasp.object_center_w_m, world.object_radius_m,
                         world.fingertip_radius_m, sites, config.grasp.squeeze_depth_m)};
@@ -63,16 +99,7 @@ InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config} {
   object.position_m = config.grasp.object_center_w_m;
   plant_->reset(object, q0);
   command_ = plant::hold(q0);
-
-  controller_config.motion.object_start_w.rotation = kin::Mat3::Identity();
-  controller_config.motion.object_start_w.translation = config.grasp.object_center_w_m;
-  controller_config.manipulation.object_radius_m = world.object_radius_m;
-  controller_config.manipulation.fingertip_radius_m = world.fingertip_radius_m;
-  controller_config.geometry = plant_config.geometry;
-  controller_config.manipulation.joints.cycle_s = plant_config.sync_period_s;
-  controller_config.object_mass_kg = world.object_mass_kg;
-  controller_config.gravity_m_s2 = world.gravity_m_per_s2;
-  controller_ = std::make_unique<control::GraspController>(controller_config);
+  controller_ = std::make_unique<control::GraspController>(config.controller);
 }
 
 InProcessRun::~InProcessRun() = default;

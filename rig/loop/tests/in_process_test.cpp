@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace handrig::rig_loop {
 namespace {
@@ -15,6 +17,20 @@ namespace {
 InProcessConfig paper_lift_config() {
   InProcessConfig c{};
   c.grasp = paper_initial_grasp(c.plant.geometry);
+  // The controller models the plant it runs (InProcessRun refuses a config that does not; from an
+  // experiment rig_resolve::in_process_config sets these).
+  c.controller.geometry = c.plant.geometry;
+  c.controller.manipulation.object_radius_m = c.plant.world.object_radius_m;
+  c.controller.manipulation.fingertip_radius_m = c.plant.world.fingertip_radius_m;
+  c.controller.object_mass_kg = c.plant.world.object_mass_kg;
+  c.controller.gravity_m_s2 = c.plant.world.gravity_m_per_s2;
+  c.controller.manipulation.joints.cycle_s = c.plant.sync_period_s;
+  c.controller.motion.object_start_w.rotation = kin::Mat3::Identity();
+  c.controller.motion.object_start_w.translation = c.grasp.object_center_w_m;
+  // The bus's tactile codes (docs/protocol.md: 8 bits, 0.4 kPa a count).
+  c.plant.tactile.bits = 8;
+  c.plant.tactile.full_scale_pressure_pa = 255 * 400.0;
+  c.controller.manipulation.tactile.pascal_per_count = 400.0;
   c.controller.supervisor.grasp_settle_s = 0.5;
   c.controller.supervisor.motion_duration_s = 10.0;
   c.controller.supervisor.hold_s = 0.5;
@@ -103,6 +119,26 @@ TEST(InProcess, ForceSensorLostMidLift_MotionStopsAndTheOtherFingersHold) {
   // The motion stopped: a second later the object is where the fault found it, not dropped and
   // not lifted on (a quintic lift moves ~10 mm/s at t = 5 s).
   EXPECT_NEAR(r.plant().state().object.position_m.z(), z_at_fault, 2e-3);
+}
+
+// The message InProcessRun refuses `c` with ("" if it takes it).
+std::string refusal(const InProcessConfig& c) {
+  try {
+    InProcessRun r{c};
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(InProcess, ControllerModelDiffersFromThePlant_IsRefusedNamingTheField) {
+  EXPECT_EQ(refusal(paper_lift_config()), "");
+  InProcessConfig c{paper_lift_config()};
+  c.controller.object_mass_kg = c.plant.world.object_mass_kg + 0.1;
+  EXPECT_NE(refusal(c).find("InProcessConfig.controller.object_mass_kg"), std::string::npos) << refusal(c);
+  InProcessConfig t{paper_lift_config()};
+  t.controller.manipulation.tactile.pascal_per_count = 4.0e5 / 4095.0;  // 12-bit codes, the plant's are 8-bit
+  EXPECT_NE(refusal(t).find("manipulation.tactile.pascal_per_count"), std::string::npos) << refusal(t);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "handrig/rig_resolve/resolve.hpp"
 
+#include "handrig/canopen/tactile.hpp"
 #include "handrig/gfo/solver.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -47,18 +48,32 @@ std::array<manip::Vec2, hand::kFingers> initial_contacts_rad(const ManipulationE
   return rig_loop::nearest_finger_grasp(geometry, contacts).alpha_o;
 }
 
+TactileScale bus_tactile_scale() noexcept {
+  return TactileScale{.bits = 8, .pascal_per_count = canopen::kTactilePressureKpaPerCount * 1e3};
+}
+
 rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   rig_loop::InProcessConfig c{};
   c.plant.sync_period_s = e.control_period_s;
   c.plant.world.object_radius_m = e.object_radius_m;
   c.plant.world.object_mass_kg = e.object_mass_kg;
   c.plant.world.surface.friction_coefficient = e.plant_mu;
+  // The plant's tactile array produces the bus's codes.
+  const TactileScale tactile = bus_tactile_scale();
+  c.plant.tactile.bits = tactile.bits;
+  c.plant.tactile.full_scale_pressure_pa = tactile.full_scale_pressure_pa();
 
   c.grasp.alpha_o = initial_contacts_rad(e, c.plant.geometry);
   c.grasp.object_center_w_m = kin::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
   c.grasp.squeeze_depth_m = e.squeeze_depth_m;
 
   c.controller = controller_config(e);
+  // The controller models the plant it runs (InProcessRun refuses a config that does not).
+  c.controller.geometry = c.plant.geometry;
+  c.controller.manipulation.fingertip_radius_m = c.plant.world.fingertip_radius_m;
+  c.controller.gravity_m_s2 = c.plant.world.gravity_m_per_s2;
+  c.controller.manipulation.joints.cycle_s = c.plant.sync_period_s;
+  c.controller.manipulation.tactile.pascal_per_count = tactile.pascal_per_count;
   c.tactile_period_cycles = e.tactile_period_cycles;
   c.max_duration_s = e.max_duration_s;
   c.run_on_after_fault_s = e.run_on_after_fault_s;

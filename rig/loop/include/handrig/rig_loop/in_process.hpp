@@ -7,8 +7,13 @@
 // controller against the emulators (`rig run`).
 //
 // The readings are what the devices would send: joint positions, the F/T sample in the sensor
-// frame, and a tactile scan every `tactile_period_cycles` cycles, converted to the bus's 8-bit
-// taxel codes when `bus_tactile_codes` is set.
+// frame, and a tactile scan every `tactile_period_cycles` cycles, in the plant's tactile codes
+// (rig_resolve::in_process_config makes them the bus's 8-bit codes).
+//
+// The configuration is taken as given: the controller's model of the hand and the object (its
+// geometry, the object's radius, mass and start, the fingertip's radius, gravity, the cycle, the
+// tactile codes' scale) must be the plant's, and the constructor refuses one that is not, naming
+// the field; rig_resolve::in_process_config is the one place that sets both from an experiment.
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/plant/hand_plant.hpp"
@@ -44,8 +49,6 @@ struct InProcessConfig {
   control::GraspControllerConfig controller{};
   InitialGrasp grasp{};
   int tactile_period_cycles{10};
-  /// Quantize the tactile image as the bus carries it (canopen 8-bit codes, 0.4 kPa/count).
-  bool bus_tactile_codes{true};
   /// Stop after this much time [s] even if the controller has not finished.
   double max_duration_s{30.0};
   /// In fault, keep running this long [s] to show the reaction, then stop.

@@ -19,8 +19,9 @@ namespace handrig::rig_resolve {
 /// The grasp controller as the experiment configures it: the optimizer, the compliance, the
 /// assumed friction, the phases, the motion and its start (the object's centre, identity
 /// orientation), the command mode, the grasp-loss rule, and the object's radius and mass as the
-/// controller models them. What depends on the transport (the tactile codes' scale, the cycle
-/// length of the joint mapping) is set by the loop that runs it.
+/// controller models them. What depends on how it meets the hand is set for each: in process by
+/// in_process_config (the plant's geometry, fingertip, gravity, cycle and tactile scale), on the
+/// bus by controller_node::ControllerNode (the bus's tactile scale and the SYNC period).
 control::GraspControllerConfig controller_config(const rig_experiment::ManipulationExperiment& experiment);
 
 /// The experiment's contacts (u_o, v_o) [rad], each given to the finger whose base is nearest in
@@ -28,8 +29,25 @@ control::GraspControllerConfig controller_config(const rig_experiment::Manipulat
 std::array<manip::Vec2, hand::kFingers> initial_contacts_rad(const rig_experiment::ManipulationExperiment& experiment,
                                                              const hand::HandGeometry& geometry);
 
-/// The in-process run's configuration: the plant (object, friction, SYNC period), the
-/// controller (controller_config), the initial grasp and the run's limits.
+/// The scale of the tactile codes the bus carries (docs/protocol.md: 8-bit taxel codes of
+/// canopen::kTactilePressureKpaPerCount): the in-process plant produces exactly these codes and
+/// the controller reads them at this scale. On the bus the same constant of drivers/canopen is
+/// used by the layers that speak CAN and may not link rig/: the controller node
+/// (controllers/controller_node sets the controller's pascal_per_count) and the emulator's
+/// tactile binding (plant_models/emulator encodes the plant's pressure in bus counts).
+struct TactileScale {
+  int bits{0};                  ///< code width (bus_tactile_scale(): 8)
+  double pascal_per_count{0.0};  ///< [Pa] a count
+  [[nodiscard]] double full_scale_pressure_pa() const noexcept {
+    return pascal_per_count * static_cast<double>((1U << static_cast<unsigned>(bits)) - 1U);
+  }
+};
+TactileScale bus_tactile_scale() noexcept;
+
+/// The in-process run's configuration: the plant (object, friction, SYNC period, the bus's
+/// tactile codes), the controller (controller_config, with its model of the hand and the object
+/// set from the plant's: geometry, fingertip radius, gravity, cycle, tactile scale), the initial
+/// grasp and the run's limits.
 rig_loop::InProcessConfig in_process_config(const rig_experiment::ManipulationExperiment& experiment);
 
 /// One fault the emulator injects (an entry of rig emulate's faults.schedule, docs/emulator.md).
