@@ -255,11 +255,38 @@ def early_fault(tmp, name, at_s=1.0):
     return path
 
 
+# What only the bus run's summary has: the supervisor's own fields (docs/run-directory.md). The
+# rest, the end rule's fields included, is one schema on the bus and in process.
+BUS_ONLY = {"time", "wall_time_s", "processes", "emulator_events", "bus_note"}
+NODE_COUNTERS = {"cycles", "incomplete_cycles", "receive_errors", "held_setpoints"}
+
+
+def same_schema_in_process(tmp, name, experiment, bus):
+    """The same experiment in process: the same keys, and the same end by the same rule."""
+    out = os.path.join(tmp, name + "-in-process")
+    subprocess.run([RIG, "run", experiment, "--in-process", "--out", out], check=True, capture_output=True,
+                   text=True, timeout=600)
+    ip = load_json(os.path.join(only_run_dir(out), "summary.json"))
+    check(set(bus) - set(ip) == BUS_ONLY and set(ip) <= set(bus),
+          f"{name}: keys only on the bus {sorted(set(bus) - set(ip))}, only in process {sorted(set(ip) - set(bus))}")
+    check(set(ip["end"]) == set(bus["end"]), f"{name}: end keys {sorted(ip['end'])} in process, {sorted(bus['end'])} on the bus")
+    check(set(bus["controller"]) - set(ip["controller"]) == NODE_COUNTERS and set(ip["controller"]) <= set(bus["controller"]),
+          f"{name}: controller keys {sorted(ip['controller'])} in process, {sorted(bus['controller'])} on the bus")
+    for key in ("status", "reason"):
+        check(ip.get(key) == bus.get(key), f"{name}: {key} {ip.get(key)!r} in process, {bus.get(key)!r} on the bus")
+    # The bus's end is joined with the emulator's truth, as the in-process run has it.
+    check(all(isinstance(v, float) for v in bus["end"]["object_position_m"])
+          and isinstance(bus["end"].get("object_z_at_fault_m"), float), f"{name}: the bus's end without truth {bus['end']}")
+
+
 def fault_experiment(tmp, name, cause):
     out = os.path.join(tmp, name)
-    finish(start_run(early_fault(tmp, name), out), name, 1)
+    experiment = early_fault(tmp, name)
+    finish(start_run(experiment, out), name, 1)
     run_dir = only_run_dir(out)
     s = load_json(os.path.join(run_dir, "summary.json"))
+    if name == "fault-ft-lost":  # frame_loss needs the bus
+        same_schema_in_process(tmp, name, experiment, s)
     check(s["status"] == "aborted" and "the controller went to fault: " + cause in s.get("reason", ""),
           f"{name}: {s.get('status')}: {s.get('reason')}")
     check(s["controller"]["phase"] == "fault" and s["controller"]["fault_finger"] == 0, f"{name}: {s['controller']}")

@@ -1,6 +1,6 @@
 # handrig_rig_loop: the controller and the plant stepped in one process, without the bus
 # (in_process.hpp), and the controller's cycle record as a signals.csv row (signals.hpp). Links the controller and the plant, which know nothing of each other.
-add_library(handrig_rig_loop src/in_process.cpp src/signals.cpp)
+add_library(handrig_rig_loop src/in_process.cpp src/signals.cpp src/run_end.cpp)
 add_library(handrig::rig_loop ALIAS handrig_rig_loop)
 target_include_directories(handrig_rig_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_loop
@@ -11,3 +11,6 @@ target_compile_features(handrig_rig_loop PUBLIC cxx_std_20)
 # Expected values: the paper's reported limits (force error < 1 N, object error < 1 mm) and the
 # documented reactions to faults.
 handrig_add_gtest(in_process_test SOURCES tests/in_process_test.cpp LIBS handrig::rig_loop)
+# The end-of-run rule and the summary's common part on hand-made decision sequences (the rule of
+# docs/run-directory.md), and the fault event's text.
+handrig_add_gtest(run_end_test SOURCES tests/run_end_test.cpp LIBS handrig::rig_loop)

@@ -21,6 +21,7 @@
 #include "handrig/record/summary.hpp"
 #include "handrig/rig/control_config.hpp"
 #include "handrig/rig/stop_signals.hpp"
+#include "handrig/rig_loop/run_end.hpp"
 #include "handrig/rig_loop/signals.hpp"
 
 namespace handrig::rig {
@@ -70,15 +71,10 @@ class EventWatch {
     if (!stepped) return;
     const control::Phase phase = rec.decision.phase;
     if (phase != phase_) {
-      std::snprintf(text.data(), text.size(), "%s -> %s", control::to_string(phase_), control::to_string(phase));
+      rig_loop::format_phase_change(phase_, phase, text);
       push(recorder, record::make_event(t, record::EventKind::StateChange, "controller", text.data()));
       if (phase == control::Phase::fault) {
-        std::snprintf(text.data(), text.size(), "fault: %s, finger %d%s%s", control::to_string(rec.decision.cause),
-                      rec.decision.fault_finger,
-                      rec.decision.cause == control::FaultCause::grasp_lost ? ", evidence " : "",
-                      rec.decision.cause == control::FaultCause::grasp_lost
-                          ? control::to_string(rec.decision.lost_evidence)
-                          : "");
+        rig_loop::format_fault_event(rec.decision, text);
         push(recorder, record::make_event(t, record::EventKind::Fault, "controller", text.data()));
       }
       phase_ = phase;
@@ -177,9 +173,10 @@ int run_control(const ControlOptions& options) {
   clock_gettime(CLOCK_MONOTONIC, &next);
   std::uint64_t cycle = 0;
   std::uint64_t recorded = 0;
-  double fault_since = -1.0;
-  bool ended = false;
-  bool faulted = false;
+  // The end of the run: the rule every loop of the rig applies (rig_loop::EndRule).
+  rig_loop::EndRule end{rig_loop::EndRuleConfig{.period_s = static_cast<double>(period.count()) * 1e-6,
+                                                .max_duration_s = config.max_duration_s,
+                                                .run_on_after_fault_s = config.run_on_after_fault_s}};
   while (stop_signal_received() == 0) {
     ++cycle;
     const std::chrono::microseconds now = lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0;
@@ -204,19 +201,16 @@ int run_control(const ControlOptions& options) {
         record::pack(sample, row);
         (void)recorder->push(row);
       }
-      const control::Phase phase = rec.decision.phase;
-      if (phase == control::Phase::releasing || phase == control::Phase::done) {
-        ended = true;
-        break;
-      }
-      if (phase == control::Phase::fault) {
-        faulted = true;
-        if (fault_since < 0.0) fault_since = t;
-        if (t - fault_since >= config.run_on_after_fault_s) break;
-      }
+      if (end.observe(t, cycle, rec.decision)) break;
     }
-    if (options.cycles != 0 && cycle >= options.cycles) break;
-    if (t >= config.max_duration_s) break;
+    if (options.cycles != 0 && cycle >= options.cycles) {
+      end.stop("the cycle limit (--cycles) reached");
+      break;
+    }
+    if (t >= config.max_duration_s) {
+      end.stop("run.max_duration_s reached");  // cycles the controller did not step count too
+      break;
+    }
     if (!lockstep) {
       // Real time: the next SYNC at an absolute time of the monotonic clock.
       next.tv_nsec += static_cast<long>(period.count()) * 1000L;
@@ -230,7 +224,7 @@ int run_control(const ControlOptions& options) {
   }
   node.stop(true);  // NMT stop, then reset node, to every device
   const int signal_number = stop_signal_received();
-  const std::string status = ended ? "completed" : (faulted ? "aborted" : "stopped");
+  if (signal_number != 0) end.stop("stopped by a signal");
   if (recorder) {
     recorder->push(record::make_event(node.time_s(lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0),
                                       record::EventKind::Info, "rig",
@@ -243,7 +237,6 @@ int run_control(const ControlOptions& options) {
   const control::CycleRecord& last = node.record();
   if (!options.summary.empty()) {
     nlohmann::json done = record::incomplete_summary(config.experiment, "manipulation", started_utc);
-    done["status"] = status == "stopped" ? "aborted" : status;
     done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
     done["duration_s"] = node.time_s(lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0);
     done.update(summary.metrics_json(std::string{gfo::to_string(config.node.controller.solver.algorithm)}));
@@ -255,18 +248,18 @@ int run_control(const ControlOptions& options) {
       bus.push_back({std::string{s->name()}, c.frames_received, c.error_frames, c.receive_drops});
     }
     done["bus"] = record::bus_json(bus);
-    done["controller"] = {{"phase", control::to_string(last.decision.phase)},
-                          {"cause", control::to_string(last.decision.cause)},
-                          {"fault_finger", last.decision.fault_finger},
-                          {"lost_evidence", control::to_string(last.decision.lost_evidence)},
-                          {"cycles", k.cycles},
-                          {"incomplete_cycles", k.incomplete_cycles},
-                          {"receive_errors", k.receive_errors},
-                          {"held_setpoints", k.held_setpoints},
-                          {"stale_joint_cycles", node.controller().counters().stale_joint_cycles},
-                          {"unused_force_readings", node.controller().counters().unused_force_readings}};
-    done["record"] = {{"rows_written", stats.rows_written}, {"rows_dropped", stats.rows_dropped},
-                      {"events_written", stats.events_written}, {"write_errors", stats.write_errors}};
+    done["deadline_rule"] = lockstep ? "on the bus in lockstep: no deadline (each cycle waits for its frames)"
+                                     : "on the bus in real time: a cycle misses its deadline when its computation, "
+                                       "receive to send, takes longer than the period (cycle_compute_us)";
+    // The end as every loop of the rig summarizes it; the truth is the emulator's (plant.csv).
+    done.update(rig_loop::end_summary(end, node.stepped() ? &last : nullptr, rig_loop::EndTruth{}));
+    nlohmann::json& counters = done["controller"];
+    counters.update(rig_loop::controller_counters_json(node.controller()));
+    counters["cycles"] = k.cycles;
+    counters["incomplete_cycles"] = k.incomplete_cycles;
+    counters["receive_errors"] = k.receive_errors;
+    counters["held_setpoints"] = k.held_setpoints;
+    done["record"] = rig_loop::record_json(stats);
     record::replace_file_atomically(options.summary, done.dump(2) + "\n");
   }
   std::fprintf(stderr,
@@ -276,8 +269,8 @@ int run_control(const ControlOptions& options) {
                control::to_string(last.decision.cause), summary.force_error_n().max(),
                static_cast<unsigned long long>(k.incomplete_cycles), static_cast<unsigned long long>(k.held_setpoints),
                signal_number != 0 ? ", stopped by a signal" : "");
-  if (ended) return 0;
-  if (faulted || !node.stepped()) return 1;
+  if (end.outcome() == rig_loop::RunOutcome::completed) return 0;
+  if (end.outcome() == rig_loop::RunOutcome::faulted || !node.stepped()) return 1;
   return 3;
 }
 

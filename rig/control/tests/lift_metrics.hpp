@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "bus_hand.hpp"
+#include "handrig/rig_loop/run_end.hpp"
 
 namespace handrig::rig::testing {
 
@@ -53,12 +54,16 @@ struct LiftMetrics {
   }
 };
 
-/// Runs until the controller releases or is done, the fault has been shown for
-/// `run_on_after_fault_s`, or `max_s` of controller time; `each` sees every cycle.
+/// Runs until the rig's end rule (rig_loop::EndRule, as `rig control` applies it) ends the run:
+/// the controller releases or is done, the fault has been shown for `run_on_after_fault_s`, or
+/// `max_s` of controller time; `each` sees every cycle.
 template <typename Each>
 LiftMetrics run(BusHand& hand, double max_s, double run_on_after_fault_s, Each&& each) {
   LiftMetrics m{};
-  for (;;) {
+  rig_loop::EndRule end{rig_loop::EndRuleConfig{.period_s = static_cast<double>(hand.period.count()) * 1e-6,
+                                                .max_duration_s = max_s,
+                                                .run_on_after_fault_s = run_on_after_fault_s}};
+  for (std::uint64_t sync = 1;; ++sync) {
     const control::CycleRecord& rec = hand.cycle();
     const bool stepped = hand.node->stepped();
     m.add(rec, hand.emulator->state(), stepped);
@@ -67,10 +72,7 @@ LiftMetrics run(BusHand& hand, double max_s, double run_on_after_fault_s, Each&&
       if (m.cycles > 100) break;
       continue;
     }
-    const control::Phase phase = rec.decision.phase;
-    if (phase == control::Phase::releasing || phase == control::Phase::done) break;
-    if (phase == control::Phase::fault && rec.time_s - m.fault_at_s >= run_on_after_fault_s) break;
-    if (rec.time_s >= max_s) break;
+    if (end.observe(rec.time_s, sync, rec.decision)) break;
   }
   return m;
 }

@@ -39,6 +39,16 @@ InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
 
 namespace {
 
+EndRuleConfig end_rule_config(const InProcessConfig& config) {
+  if (config.tactile_period_cycles <= 0) throw std::invalid_argument{"InProcessConfig.tactile_period_cycles must be > 0"};
+  if (!(config.max_duration_s > 0.0)) throw std::invalid_argument{"InProcessConfig.max_duration_s must be > 0"};
+  if (!(config.run_on_after_fault_s >= 0.0))
+    throw std::invalid_argument{"InProcessConfig.run_on_after_fault_s must be >= 0"};
+  return EndRuleConfig{.period_s = config.plant.sync_period_s,
+                       .max_duration_s = config.max_duration_s,
+                       .run_on_after_fault_s = config.run_on_after_fault_s};
+}
+
 void require_same(bool same, const char* field, const char* plant_field) {
   if (!same) {
     throw std::invalid_argument{std::string{"InProcessConfig.controller."} + field + " differs from InProcessConfig." +
@@ -82,9 +92,7 @@ void check_controller_models_plant(const InProcessConfig& c) {
 
 }  // namespace
 
-InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config} {
-  if (config.tactile_period_cycles <= 0) throw std::invalid_argument{"InProcessConfig.tactile_period_cycles must be > 0"};
-  if (!(config.max_duration_s > 0.0)) throw std::invalid_argument{"InProcessConfig.max_duration_s must be > 0"};
+InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config}, end_{end_rule_config(config)} {
   check_controller_models_plant(config);
   plant_ = std::make_unique<plant::HandPlant>(config.plant);
 
@@ -116,6 +124,7 @@ bool InProcessRun::step() noexcept {
     // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
     if (plant_->step(command_) != plant::PlantStatus::kOk) {
       plant_failed_ = true;
+      end_.stop("the plant's integration failed");
       return false;
     }
   }
@@ -173,13 +182,8 @@ bool InProcessRun::step() noexcept {
   }
   ++cycle_;
 
-  const control::Phase phase{record_->decision.phase};
-  if (phase == control::Phase::fault) {
-    if (fault_since_s_ < 0.0) fault_since_s_ = inputs_.time_s;
-    if (inputs_.time_s - fault_since_s_ >= config_.run_on_after_fault_s) return false;
-  }
-  if (phase == control::Phase::releasing || phase == control::Phase::done) return false;
-  return inputs_.time_s + period < config_.max_duration_s;
+  // Cycle k read the plant after k steps: its sync is k.
+  return !end_.observe(inputs_.time_s, static_cast<std::uint64_t>(cycle_ - 1), record_->decision);
 }
 
 InProcessSample InProcessRun::sample() const noexcept { return InProcessSample{record_, &plant_->state()}; }

@@ -16,8 +16,10 @@
 #include "child_process.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 #include "handrig/can/interfaces.hpp"
+#include "handrig/record/plant_truth.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/record/summary.hpp"
+#include "handrig/record/table_reader.hpp"
 #include "handrig/rig/stop_signals.hpp"
 #include "run_progress.hpp"
 #include "run_watchdog.hpp"
@@ -107,6 +109,33 @@ json faults_json(const ManipulationExperiment& e) {
     out.push_back(j);
   }
   return out;
+}
+
+// The end's truth, as the in-process run gives it (rig_loop::end_summary): the object's true
+// position at the last cycle's sync and its height at the fault's, from the emulator's
+// plant.csv. Left null where plant.csv has no such row (the summary's "truth" says why).
+void join_end_truth(const std::filesystem::path& plant, json& end) {
+  const record::CsvSchema& schema = record::plant_truth_schema();
+  const record::TableRead table = record::read_table(plant, schema);
+  const std::size_t sync = schema.index_of("sync");
+  const std::size_t x = schema.index_of("object_x_m");
+  const std::size_t y = schema.index_of("object_y_m");
+  const std::size_t z = schema.index_of("object_z_m");
+  auto row_at = [&](const json& key) -> const record::Row* {
+    if (!key.is_number_unsigned()) return nullptr;
+    const std::uint64_t wanted = key.get<std::uint64_t>();
+    for (const record::Row& row : table.rows) {
+      if (record::row_count(row.values[sync], ~std::uint64_t{0}) == wanted) return &row;
+    }
+    return nullptr;
+  };
+  if (const record::Row* last = row_at(end.value("sync", json(nullptr)))) {
+    end["object_position_m"] = {record::number_or_null(last->values[x]), record::number_or_null(last->values[y]),
+                                record::number_or_null(last->values[z])};
+  }
+  if (end.contains("fault_sync")) {
+    if (const record::Row* at_fault = row_at(end["fault_sync"])) end["object_z_at_fault_m"] = record::number_or_null(at_fault->values[z]);
+  }
 }
 
 std::vector<std::string> interface_arguments(const std::vector<std::string>& interfaces) {
@@ -258,12 +287,13 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     }
   }
   if (ending.status == "completed" && control && control->exit_code() != 0) {
-    const json& end = summary["controller"];
+    // The controller ended the run by the end rule it applies (rig_loop::EndRule) and said why
+    // in its summary; without a reason there it died.
+    const bool said = summary.value("status", "") == "aborted" && summary.contains("reason") &&
+                      summary["reason"].is_string();
     ending = {"aborted",
-              control->exit_code() == 1 && end.is_object() && end.value("phase", "") == "fault"
-                  ? "the controller went to fault: " + end.value("cause", std::string{"?"}) + ", finger " +
-                        std::to_string(end.value("fault_finger", -1))
-                  : "rig control " + control->describe() + ": " + tail_of(run.file("controller.out"), 3),
+              said ? summary["reason"].get<std::string>()
+                   : "rig control " + control->describe() + ": " + tail_of(run.file("controller.out"), 3),
               kExitAborted};
   }
   // The metrics against the truth: the controller's record joined with the emulator's plant.csv,
@@ -274,7 +304,11 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
                                       ? summary["gfo"].value("algorithm", e.algorithm)
                                       : e.algorithm;
     summary.update(record::joined_metrics(run.file("signals.csv"), run.file("plant.csv"), algorithm));
+    if (summary.contains("end") && summary["end"].is_object()) join_end_truth(run.file("plant.csv"), summary["end"]);
   }
+  if (summary.contains("end") && summary["end"].is_object() && summary["end"]["time_s"].is_number())
+    summary["simulated_s"] = summary["end"]["time_s"].get<double>() + e.control_period_s;
+  summary["contact_plan"] = e.regrasp ? "regrasp" : "hold";
   const json controller_bus = summary.contains("bus") ? summary["bus"] : json::object();
   summary["status"] = ending.status;
   if (!ending.reason.empty()) summary["reason"] = ending.reason;

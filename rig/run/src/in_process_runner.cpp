@@ -4,6 +4,7 @@
 #include "handrig/record/run_directory.hpp"
 #include "handrig/record/run_recorder.hpp"
 #include "handrig/record/summary.hpp"
+#include "handrig/rig_loop/run_end.hpp"
 #include "handrig/rig_loop/signals.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 
@@ -65,15 +66,15 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   control::Phase phase = control::Phase::bring_up;
   std::array<char, 104> text{};
   double z_at_fault = std::nan("");
-  double fault_time_s = std::nan("");
   while (true) {
     const double t_next = static_cast<double>(loop.cycles()) * period;
     while (next_fault < e.faults.size() && e.faults[next_fault].at_s <= t_next + 1e-9) {
       const ScheduledFault& f = e.faults[next_fault];
       loop.set_force_sensor_silent(f.finger, true, true);
       std::snprintf(text.data(), text.size(), "ft_lost: F/T sensor silent, devices reported lost");
+      // The device as the bus names it (the emulator's ft<finger>, 0-based like faults[].finger).
       std::array<char, 24> source{};
-      std::snprintf(source.data(), source.size(), "finger%zu", f.finger + 1);
+      std::snprintf(source.data(), source.size(), "ft%zu", f.finger);
       push_waiting(recorder,
                    record::make_event(t_next, record::EventKind::FaultInjected, source.data(), text.data()));
       ++next_fault;
@@ -94,47 +95,33 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
     push_waiting(truth_recorder, row);
     summary.add(sample, &truth);
     if (rec.decision.phase != phase) {
-      std::snprintf(text.data(), text.size(), "%s -> %s", control::to_string(phase),
-                    control::to_string(rec.decision.phase));
+      rig_loop::format_phase_change(phase, rec.decision.phase, text);
       push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::StateChange, "controller", text.data()));
       if (rec.decision.phase == control::Phase::fault) {
-        std::snprintf(text.data(), text.size(), "cause %s, finger %d%s%s: motion stopped, other fingers hold",
-                      control::to_string(rec.decision.cause), rec.decision.fault_finger + 1,
-                      rec.decision.cause == control::FaultCause::grasp_lost ? ", evidence " : "",
-                      rec.decision.cause == control::FaultCause::grasp_lost
-                          ? control::to_string(rec.decision.lost_evidence)
-                          : "");
+        rig_loop::format_fault_event(rec.decision, text);
         push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::Fault, "controller", text.data()));
         z_at_fault = s.plant->object.position_m.z();
-        fault_time_s = rec.time_s;
       }
       phase = rec.decision.phase;
     }
     if (!more) break;
   }
 
-  // The end.
+  // The end, by the rule the loop applied (rig_loop::EndRule), summarized as on the bus.
   const bool plant_failed = loop.plant_failed();
   const control::CycleRecord* last = loop.sample().controller;
-  const bool reached_hold = phase == control::Phase::holding || phase == control::Phase::releasing ||
-                            phase == control::Phase::done;
-  const char* status = !plant_failed && reached_hold ? "completed" : "aborted";
-  std::string why;
-  if (plant_failed) {
-    why = "the plant's integration failed";
-  } else if (phase == control::Phase::fault) {
-    why = std::string("the controller went to fault: ") + control::to_string(last->decision.cause);
-  } else if (!reached_hold) {
-    why = "run.max_duration_s reached in phase " + std::string(control::to_string(phase));
-  }
+  const rig_loop::EndTruth end_truth{.known = true,
+                                     .object_position_m = loop.plant().state().object.position_m,
+                                     .object_z_at_fault_m = z_at_fault};
+  const json end = rig_loop::end_summary(loop.end_rule(), last, end_truth);
+  const std::string status = end["status"].get<std::string>();
+  const std::string why = end.value("reason", std::string{});
   recorder.push(record::make_event(last != nullptr ? last->time_s : 0.0, record::EventKind::Info, "rig",
-                                   std::string("run ended: ") + status + (why.empty() ? "" : ": " + why)));
+                                   "run ended: " + status + (why.empty() ? "" : ": " + why)));
   const record::RecorderStats stats = recorder.finish();
   const record::RecorderStats truth_stats = truth_recorder.finish();
 
   json done = record::incomplete_summary(e.name, "manipulation", started);
-  done["status"] = status;
-  if (!why.empty()) done["reason"] = why;
   done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
   done["duration_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   done["mode"] = "in-process";
@@ -147,35 +134,9 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
                           "the control period (cycle_compute_us); the plant's time is simulated";
   done["faults_injected"] = faults_json(e);
   done["contact_plan"] = e.regrasp ? "regrasp" : "hold";
-  if (last != nullptr) {
-    const plant::HandState& end_state = loop.plant().state();
-    done["end"] = {{"phase", control::to_string(last->decision.phase)},
-                   {"cause", control::to_string(last->decision.cause)},
-                   {"fault_finger", last->decision.fault_finger},
-                   {"lost_evidence", control::to_string(last->decision.lost_evidence)},
-                   {"time_s", last->time_s},
-                   {"object_position_m",
-                    {end_state.object.position_m.x(), end_state.object.position_m.y(), end_state.object.position_m.z()}}};
-    if (!std::isnan(fault_time_s)) {
-      done["end"]["fault_at_s"] = fault_time_s;
-      done["end"]["object_z_at_fault_m"] = z_at_fault;
-    }
-  }
-  const control::SupervisorCounters& sup = loop.controller().supervisor().counters();
-  const control::ControllerCounters& ctl = loop.controller().counters();
-  done["controller"] = {{"infeasible_cycles", sup.infeasible_cycles},
-                        {"unsolved_cycles", sup.unsolved_cycles},
-                        {"contact_doubt_cycles", sup.contact_doubt_cycles},
-                        {"budget_exhausted_solves", ctl.budget_exhausted_solves},
-                        {"unused_force_readings", ctl.unused_force_readings},
-                        {"stale_joint_cycles", ctl.stale_joint_cycles},
-                        {"velocity_clamps", ctl.velocity_clamps},
-                        {"position_clamps", ctl.position_clamps}};
-  done["record"] = {{"rows_written", stats.rows_written},
-                    {"rows_dropped", stats.rows_dropped},
-                    {"events_written", stats.events_written},
-                    {"events_dropped", stats.events_dropped},
-                    {"write_errors", stats.write_errors}};
+  done.update(end);
+  done["controller"].update(rig_loop::controller_counters_json(loop.controller()));
+  done["record"] = rig_loop::record_json(stats);
   record::replace_file_atomically(run.file("summary.json"), done.dump(2) + "\n");
 
   const json& force = done["force_tracking_error_n"];
@@ -183,7 +144,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   const json& estimate = done["object_estimate_error_mm"];
   std::printf("  %s: %llu cycles, force error max %s N rms %s N, object error (true) max %s mm rms %s mm, "
               "estimate error max %s mm%s%s\n",
-              status, static_cast<unsigned long long>(summary.cycles()), force["max"].dump().c_str(),
+              status.c_str(), static_cast<unsigned long long>(summary.cycles()), force["max"].dump().c_str(),
               force["rms"].dump().c_str(), position["max"].dump().c_str(), position["rms"].dump().c_str(),
               estimate["max"].dump().c_str(), why.empty() ? "" : "; ", why.c_str());
 

@@ -251,8 +251,10 @@ try:
             # Caught while the ball is still near the fingers, not metres below (it started at z = 0.40 m).
             check(end.get("object_z_at_fault_m", 0) > 0.40 - 0.03, f"slip: object z at the fault {end.get('object_z_at_fault_m')}")
             faults = [e for e in events_of(slip_dir) if e["kind"] == "fault"]
-            check(len(faults) == 1 and "grasp_lost" in faults[0]["text"] and f"finger {finger}" in faults[0]["text"],
-                  f"slip: fault events {faults}")
+            # The event names the finger 0-based, as summary.json's fault_finger and the
+            # experiment's faults[].finger do (signals.csv's columns count from 1).
+            check(len(faults) == 1 and "grasp_lost" in faults[0]["text"]
+                  and f"finger {finger - 1}," in faults[0]["text"], f"slip: fault events {faults}")
 
             # The rule's time is the experiment's key controller.grasp_lost.after_s: the same slip
             # with 50 ms instead of 20 ms is declared lost 30 ms later (the run is deterministic up
@@ -356,10 +358,10 @@ try:
     check(s["status"] == "aborted", f"fault-ft-lost: status {s['status']}")
     events = events_of(fault)
     injected = [e for e in events if e["kind"] == "fault_injected"]
-    check(len(injected) == 1 and injected[0]["source"] == "finger1" and abs(injected[0]["t_s"] - 5.0) < 1e-6,
+    check(len(injected) == 1 and injected[0]["source"] == "ft0" and abs(injected[0]["t_s"] - 5.0) < 1e-6,
           f"fault-ft-lost: injected {injected}")
     to_fault = [e for e in events if e["kind"] == "state_change" and e["text"].endswith("-> fault")]
-    declared = [e for e in events if e["kind"] == "fault" and "device_lost" in e["text"]]
+    declared = [e for e in events if e["kind"] == "fault" and "device_lost, finger 0:" in e["text"]]
     check(len(to_fault) == 1 and len(declared) == 1, f"fault-ft-lost: events {events}")
     if to_fault:
         t_fault = to_fault[0]["t_s"]

@@ -17,6 +17,7 @@
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/plant/hand_plant.hpp"
+#include "handrig/rig_loop/run_end.hpp"
 
 #include <array>
 #include <memory>
@@ -49,9 +50,9 @@ struct InProcessConfig {
   control::GraspControllerConfig controller{};
   InitialGrasp grasp{};
   int tactile_period_cycles{10};
-  /// Stop after this much time [s] even if the controller has not finished.
+  /// Stop after this much time [s] even if the controller has not finished (EndRule).
   double max_duration_s{30.0};
-  /// In fault, keep running this long [s] to show the reaction, then stop.
+  /// In fault, keep running this long [s] to show the reaction, then stop (EndRule).
   double run_on_after_fault_s{1.0};
 };
 
@@ -70,9 +71,11 @@ class InProcessRun {
   InProcessRun(const InProcessRun&) = delete;
   InProcessRun& operator=(const InProcessRun&) = delete;
 
-  /// One cycle. Returns false once the run is over (the hold has ended, the controller is done,
-  /// the fault has been shown, or max_duration_s) or the plant failed.
+  /// One cycle. Returns false once the run is over by the end rule (end_rule(): releasing
+  /// reached, the fault shown for run_on_after_fault_s, or max_duration_s) or the plant failed
+  /// (then the rule is stopped with that reason, and the cycle has no new record).
   bool step() noexcept;
+  [[nodiscard]] const EndRule& end_rule() const noexcept { return end_; }
   [[nodiscard]] InProcessSample sample() const noexcept;
   [[nodiscard]] const control::GraspController& controller() const noexcept;
   [[nodiscard]] const plant::HandPlant& plant() const noexcept;
@@ -94,8 +97,8 @@ class InProcessRun {
   const control::CycleRecord* record_{nullptr};
   std::array<bool, hand::kFingers> ft_silent_{};
   std::array<bool, hand::kFingers> ft_lost_{};
+  EndRule end_;
   long cycle_{0};
-  double fault_since_s_{-1.0};
   double controller_compute_us_{0.0};
   bool plant_failed_{false};
 };
