@@ -248,7 +248,8 @@ int run_control(const ControlOptions& options) {
       bus.push_back({std::string{s->name()}, c.frames_received, c.error_frames, c.receive_drops});
     }
     done["bus"] = record::bus_json(bus);
-    done["deadline_rule"] = lockstep ? "on the bus in lockstep: no deadline (each cycle waits for its frames)"
+    done["deadline_rule"] = lockstep ? "on the bus in lockstep: no deadline (each cycle waits for its frames, up to "
+                                       "--lockstep-wait-ms, then goes on without them)"
                                      : "on the bus in real time: a cycle misses its deadline when its computation, "
                                        "receive to send, takes longer than the period (cycle_compute_us)";
     // The end as every loop of the rig summarizes it; the truth is the emulator's (plant.csv).
