@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <yaml-cpp/yaml.h>
-
 #include <array>
 #include <chrono>
 #include <csignal>
@@ -18,8 +16,10 @@
 #include "child_process.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 #include "handrig/can/interfaces.hpp"
+#include "handrig/record/plant_truth.hpp"
 #include "handrig/record/run_directory.hpp"
 #include "handrig/record/summary.hpp"
+#include "handrig/record/table_reader.hpp"
 #include "handrig/rig/stop_signals.hpp"
 #include "run_progress.hpp"
 #include "run_watchdog.hpp"
@@ -111,6 +111,33 @@ json faults_json(const ManipulationExperiment& e) {
   return out;
 }
 
+// The end's truth, as the in-process run gives it (rig_loop::end_summary): the object's true
+// position at the last cycle's sync and its height at the fault's, from the emulator's
+// plant.csv. Left null where plant.csv has no such row (the summary's "truth" says why).
+void join_end_truth(const std::filesystem::path& plant, json& end) {
+  const record::CsvSchema& schema = record::plant_truth_schema();
+  const record::TableRead table = record::read_table(plant, schema);
+  const std::size_t sync = schema.index_of("sync");
+  const std::size_t x = schema.index_of("object_x_m");
+  const std::size_t y = schema.index_of("object_y_m");
+  const std::size_t z = schema.index_of("object_z_m");
+  auto row_at = [&](const json& key) -> const record::Row* {
+    if (!key.is_number_unsigned()) return nullptr;
+    const std::uint64_t wanted = key.get<std::uint64_t>();
+    for (const record::Row& row : table.rows) {
+      if (record::row_count(row.values[sync], ~std::uint64_t{0}) == wanted) return &row;
+    }
+    return nullptr;
+  };
+  if (const record::Row* last = row_at(end.value("sync", json(nullptr)))) {
+    end["object_position_m"] = {record::number_or_null(last->values[x]), record::number_or_null(last->values[y]),
+                                record::number_or_null(last->values[z])};
+  }
+  if (end.contains("fault_sync")) {
+    if (const record::Row* at_fault = row_at(end["fault_sync"])) end["object_z_at_fault_m"] = record::number_or_null(at_fault->values[z]);
+  }
+}
+
 std::vector<std::string> interface_arguments(const std::vector<std::string>& interfaces) {
   std::vector<std::string> out;
   for (const std::string& name : interfaces) {
@@ -142,7 +169,8 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   const auto wall_start = std::chrono::steady_clock::now();
   const std::vector<std::string>& ifaces = o.interfaces;
   record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
-  record::write_new_file(run.file("emulator.yaml"), emulator_yaml(e, ifaces, o.lockstep));
+  record::write_new_file(run.file("emulator.yaml"),
+                         rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, ifaces, o.lockstep)));
 
   const rig::StopSignals signals;
   const bool progress = progress_wanted(o.progress);
@@ -259,12 +287,13 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     }
   }
   if (ending.status == "completed" && control && control->exit_code() != 0) {
-    const json& end = summary["controller"];
+    // The controller ended the run by the end rule it applies (rig_loop::EndRule) and said why
+    // in its summary; without a reason there it died.
+    const bool said = summary.value("status", "") == "aborted" && summary.contains("reason") &&
+                      summary["reason"].is_string();
     ending = {"aborted",
-              control->exit_code() == 1 && end.is_object() && end.value("phase", "") == "fault"
-                  ? "the controller went to fault: " + end.value("cause", std::string{"?"}) + ", finger " +
-                        std::to_string(end.value("fault_finger", -1))
-                  : "rig control " + control->describe() + ": " + tail_of(run.file("controller.out"), 3),
+              said ? summary["reason"].get<std::string>()
+                   : "rig control " + control->describe() + ": " + tail_of(run.file("controller.out"), 3),
               kExitAborted};
   }
   // The metrics against the truth: the controller's record joined with the emulator's plant.csv,
@@ -275,7 +304,11 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
                                       ? summary["gfo"].value("algorithm", e.algorithm)
                                       : e.algorithm;
     summary.update(record::joined_metrics(run.file("signals.csv"), run.file("plant.csv"), algorithm));
+    if (summary.contains("end") && summary["end"].is_object()) join_end_truth(run.file("plant.csv"), summary["end"]);
   }
+  if (summary.contains("end") && summary["end"].is_object() && summary["end"]["time_s"].is_number())
+    summary["simulated_s"] = summary["end"]["time_s"].get<double>() + e.control_period_s;
+  summary["contact_plan"] = e.regrasp ? "regrasp" : "hold";
   const json controller_bus = summary.contains("bus") ? summary["bus"] : json::object();
   summary["status"] = ending.status;
   if (!ending.reason.empty()) summary["reason"] = ending.reason;
@@ -393,53 +426,6 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
 }
 
 }  // namespace
-
-std::string emulator_yaml(const ManipulationExperiment& e, const std::vector<std::string>& interfaces, bool lockstep) {
-  const rig_loop::InProcessConfig start = rig_resolve::in_process_config(e);
-  YAML::Emitter out;
-  out.SetDoublePrecision(15);
-  out << YAML::Comment("rig emulate's configuration, derived by rig run from " + e.source);
-  out << YAML::BeginMap;
-  out << YAML::Key << "time" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "mode" << YAML::Value
-      << (lockstep ? "lockstep" : "realtime") << YAML::Key << "sync_period_s" << YAML::Value << e.control_period_s
-      << YAML::EndMap;
-  out << YAML::Key << "bus" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "layout" << YAML::Value
-      << e.bus_layout << YAML::Key << "interfaces" << YAML::Value << YAML::Flow << interfaces << YAML::EndMap;
-  out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg" << YAML::Value
-      << e.object_mass_kg << YAML::Key << "position_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << e.object_center_m[0] << e.object_center_m[1] << e.object_center_m[2] << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "depth_m" << YAML::Value << e.squeeze_depth_m;
-  out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
-  for (const manip::Vec2& alpha_o : start.grasp.alpha_o) {
-    const hand::ContactSite site = hand::object_chart_site(alpha_o(0), alpha_o(1));
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site.longitude_rad
-        << YAML::Key << "latitude_rad" << YAML::Value << site.latitude_rad << YAML::EndMap;
-  }
-  out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
-      << YAML::Value << e.plant_mu << YAML::EndMap;
-  out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap << YAML::Key << "schedule" << YAML::Value
-      << YAML::BeginSeq;
-  for (const ScheduledFault& f : e.faults) {
-    if (f.type == "ft_lost") {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << device_name("ft", f.finger)
-          << YAML::Key << "kind" << YAML::Value << "silent" << YAML::Key << "start_s" << YAML::Value << f.at_s
-          << YAML::EndMap;
-      continue;
-    }
-    for (const char* kind : {"joint", "ft", "tactile"}) {
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "device" << YAML::Value << device_name(kind, f.finger)
-          << YAML::Key << "kind" << YAML::Value << "drop" << YAML::Key << "fraction" << YAML::Value << f.fraction
-          << YAML::Key << "start_s" << YAML::Value << f.at_s;
-      if (f.duration_s > 0.0) out << YAML::Key << "duration_s" << YAML::Value << f.duration_s;
-      out << YAML::EndMap;
-    }
-  }
-  out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
-}
 
 int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
   const std::size_t wanted = e.bus_layout == "one_bus" ? 1 : 3;

@@ -7,11 +7,17 @@
 // controller against the emulators (`rig run`).
 //
 // The readings are what the devices would send: joint positions, the F/T sample in the sensor
-// frame, and a tactile scan every `tactile_period_cycles` cycles, converted to the bus's 8-bit
-// taxel codes when `bus_tactile_codes` is set.
+// frame, and a tactile scan every `tactile_period_cycles` cycles, in the plant's tactile codes
+// (rig_resolve::in_process_config makes them the bus's 8-bit codes).
+//
+// The configuration is taken as given: the controller's model of the hand and the object (its
+// geometry, the object's radius, mass and start, the fingertip's radius, gravity, the cycle, the
+// tactile codes' scale) must be the plant's, and the constructor refuses one that is not, naming
+// the field; rig_resolve::in_process_config is the one place that sets both from an experiment.
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/plant/hand_plant.hpp"
+#include "handrig/rig_loop/run_end.hpp"
 
 #include <array>
 #include <memory>
@@ -44,11 +50,9 @@ struct InProcessConfig {
   control::GraspControllerConfig controller{};
   InitialGrasp grasp{};
   int tactile_period_cycles{10};
-  /// Quantize the tactile image as the bus carries it (canopen 8-bit codes, 0.4 kPa/count).
-  bool bus_tactile_codes{true};
-  /// Stop after this much time [s] even if the controller has not finished.
+  /// Stop after this much time [s] even if the controller has not finished (EndRule).
   double max_duration_s{30.0};
-  /// In fault, keep running this long [s] to show the reaction, then stop.
+  /// In fault, keep running this long [s] to show the reaction, then stop (EndRule).
   double run_on_after_fault_s{1.0};
 };
 
@@ -67,9 +71,11 @@ class InProcessRun {
   InProcessRun(const InProcessRun&) = delete;
   InProcessRun& operator=(const InProcessRun&) = delete;
 
-  /// One cycle. Returns false once the run is over (the hold has ended, the controller is done,
-  /// the fault has been shown, or max_duration_s) or the plant failed.
+  /// One cycle. Returns false once the run is over by the end rule (end_rule(): releasing
+  /// reached, the fault shown for run_on_after_fault_s, or max_duration_s) or the plant failed
+  /// (then the rule is stopped with that reason, and the cycle has no new record).
   bool step() noexcept;
+  [[nodiscard]] const EndRule& end_rule() const noexcept { return end_; }
   [[nodiscard]] InProcessSample sample() const noexcept;
   [[nodiscard]] const control::GraspController& controller() const noexcept;
   [[nodiscard]] const plant::HandPlant& plant() const noexcept;
@@ -91,8 +97,8 @@ class InProcessRun {
   const control::CycleRecord* record_{nullptr};
   std::array<bool, hand::kFingers> ft_silent_{};
   std::array<bool, hand::kFingers> ft_lost_{};
+  EndRule end_;
   long cycle_{0};
-  double fault_since_s_{-1.0};
   double controller_compute_us_{0.0};
   bool plant_failed_{false};
 };
