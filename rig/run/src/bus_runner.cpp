@@ -40,11 +40,13 @@ constexpr int kExitNoBus = 2;
 constexpr int kExitStopped = 3;
 /// How long a lockstep cycle of the controller waits for a frame that does not come [ms]. The
 /// emulator answers a SYNC within its step (well under 1 ms natively, ~5 ms under User-Mode
-/// Linux); a frame the bus lost (fault-frame-loss) never comes, and each such cycle costs this
-/// much wall time, so it is short - 20x UML's cycle - yet long enough that a frame merely
-/// delayed by a loaded machine is not taken for lost (then it counts as late, and the cycle goes
-/// on with the previous reading).
-constexpr const char* kLockstepWaitMs = "100";
+/// Linux). A frame the bus lost (fault-frame-loss) never comes and costs this much wall time
+/// once (a device that missed its frame is not waited for again until it sends). A frame merely
+/// delayed past it by a loaded machine is counted late and the cycle goes on with the previous
+/// reading, which makes the lockstep result depend on the load: at 100 ms that happened with
+/// two builds beside a bus run (9 of 127,692 frames late, the lift's errors up 10-fold). 500 ms
+/// is five times that margin for a few seconds more in the fault experiments.
+constexpr const char* kLockstepWaitMs = "500";
 
 std::string device_name(const char* kind, std::size_t finger) { return kind + std::to_string(finger); }
 
