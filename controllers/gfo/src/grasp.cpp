@@ -99,4 +99,12 @@ Eigen::Matrix3d contact_frame(const Contact& contact) {
   return frame;
 }
 
+double cone_margin(const Contact& contact, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  double tangential = (x(0) * x(0) + x(1) * x(1)) / (contact.mu * contact.mu);
+  if (contact.model == ContactModel::SoftFinger) {
+    tangential += x(3) * x(3) / (contact.mu_torsion_m * contact.mu_torsion_m);
+  }
+  return x(2) - std::sqrt(tangential);
+}
+
 }  // namespace handrig::gfo

@@ -728,14 +728,15 @@ SolveResult solve_warm(const Formulation& f, const SolverSettings& s, Workspace&
   return finish(f, w, result);
 }
 
-SolveResult solve_warm(const Formulation& f, const SolverSettings& s, Workspace& workspace) {
+SolveResult solve_warm(const Formulation& f, const SolverSettings& s, Workspace& workspace,
+                       std::span<const ForceInequality> inequalities) {
   Workspace::Data& w = workspace.data();
-  if (!w.has_solution) return solve(f, s, workspace);
+  if (!w.has_solution) return solve(f, s, workspace, inequalities);
   // The dual restarts from its last multipliers when they are still dual feasible (not when a
   // contact frame jumped, which moves its structure constraints' multipliers off).
   if (s.algorithm == Algorithm::DualNewton && dual_multipliers_admissible(f, w)) {
     bool stop = false;
-    SolveResult early = begin(f, s, w, {}, stop);
+    SolveResult early = begin(f, s, w, inequalities, stop);
     if (stop) return early;
     return run_dual_newton(f, s, w, DualStart::FromMultipliers);
   }
@@ -749,7 +750,7 @@ SolveResult solve_warm(const Formulation& f, const SolverSettings& s, Workspace&
     w.solution_frames[i] = block.frame;
   }
   w.x_trial = w.solution;
-  return solve_warm(f, s, workspace, w.x_trial);
+  return solve_warm(f, s, workspace, w.x_trial, inequalities);
 }
 
 bool evaluate_objective(const Formulation& f, Workspace& workspace,

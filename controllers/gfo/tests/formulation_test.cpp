@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <complex>
 
 namespace {
@@ -263,6 +264,23 @@ TEST(Formulation, MoreContactsThanTheLimit_ThrowsNamingIt) {
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("kMaxContacts"), std::string::npos) << error.what();
   }
+}
+
+}  // namespace
+
+namespace {
+
+// By hand: mu = 0.5, tangential (0.3, 0.4) N has |t| / mu = 1 N, so 2 N of normal force is 1 N
+// inside; a torsion of 0.02 N m at mu_t = 0.01 m adds (0.02 / 0.01)^2 = 4 under the root:
+// 2 - sqrt(5) N, outside.
+TEST(ConeMargin, PointAndSoftContacts_ByHand) {
+  handrig::gfo::Contact point;
+  point.mu = 0.5;
+  EXPECT_NEAR(handrig::gfo::cone_margin(point, Eigen::Vector3d(0.3, 0.4, 2.0)), 1.0, 1e-15);
+  handrig::gfo::Contact soft = point;
+  soft.model = handrig::gfo::ContactModel::SoftFinger;
+  soft.mu_torsion_m = 0.01;
+  EXPECT_NEAR(handrig::gfo::cone_margin(soft, Eigen::Vector4d(0.3, 0.4, 2.0, 0.02)), 2.0 - std::sqrt(5.0), 1e-15);
 }
 
 }  // namespace

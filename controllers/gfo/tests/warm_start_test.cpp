@@ -57,6 +57,39 @@ TEST_P(WarmStart, InadmissiblePreviousForces_FallBackToAColdStart) {
   EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * std::abs(cold.objective));
 }
 
+// The cycle's warm start keeps the interior point's force limits. The limit is 99 % of contact
+// 0's unconstrained normal force, so it is active: Phi is strictly convex, its constrained
+// optimum lies on the limit. (At 90 % the interior point ends uncertified, gap 3.3e-8 against
+// 1e-9, from every initial point: an open defect, docs/gfo.md.) After a 1 mm move the warm solve starts from the last forces (still
+// strictly inside the limit) and ends at the limited cold optimum.
+TEST(WarmStartWithLimits, InteriorPoint_KeepsTheLimitAndMatchesTheColdSolve) {
+  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  Formulation f(models, Representation::HHM);
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+  SolverSettings settings;
+  settings.algorithm = Algorithm::InteriorPoint;
+  Workspace free_ws(f);
+  ASSERT_EQ(solve(f, settings, free_ws).status, SolveStatus::Optimal);
+  const double limit_n = 0.99 * free_ws.forces()(2);
+  const ForceInequality limit = normal_force_limit(0, limit_n);
+  const std::span<const ForceInequality> limits(&limit, 1);
+  Workspace ws(f, 0, 1);
+  ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::Optimal);
+  EXPECT_NEAR(ws.forces()(2), limit_n, 1e-7 * limit_n);
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.110, 1e-3 / 0.110), test_grasps::paper_wrench()));
+  Workspace cold_ws(f, 0, 1);
+  const SolveResult cold = solve(f, settings, cold_ws, limits);
+  ASSERT_EQ(cold.status, SolveStatus::Optimal);
+  const SolveResult warm = solve_warm(f, settings, ws, limits);
+  ASSERT_EQ(warm.status, SolveStatus::Optimal);
+  EXPECT_TRUE(warm.warm_started);
+  EXPECT_NEAR(ws.forces()(2), limit_n, 1e-7 * limit_n);
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * std::abs(cold.objective));
+  // Another algorithm cannot take the limits, warm or cold: refused, not ignored.
+  settings.algorithm = Algorithm::NewtonRecursive;
+  EXPECT_EQ(solve_warm(f, settings, ws, limits).status, SolveStatus::InvalidInput);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     AllAlgorithms, WarmStart,
     ::testing::Combine(::testing::ValuesIn(kAllAlgorithms),

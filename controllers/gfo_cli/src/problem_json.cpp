@@ -147,14 +147,6 @@ std::vector<gfo::ContactModel> models_of(const ProblemSpec& problem) {
   return models;
 }
 
-double cone_margin(const gfo::Contact& contact, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  double tangential = (x(0) * x(0) + x(1) * x(1)) / (contact.mu * contact.mu);
-  if (contact.model == gfo::ContactModel::SoftFinger) {
-    tangential += x(3) * x(3) / (contact.mu_torsion_m * contact.mu_torsion_m);
-  }
-  return x(2) - std::sqrt(tangential);
-}
-
 nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation& formulation,
                               const gfo::Workspace& workspace, const gfo::SolveResult& result,
                               double solve_time_us, bool with_history) {
@@ -192,7 +184,7 @@ nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation
       c["components"] = std::vector<double>(xi.data(), xi.data() + xi.size());
       c["normal_force"] = xi(2);
       c["torsion"] = block.force_dim == 4 ? xi(3) : 0.0;
-      c["cone_margin"] = cone_margin(problem.contacts[i], xi);
+      c["cone_margin"] = gfo::cone_margin(problem.contacts[i], xi);
       contacts.push_back(c);
     }
     out["contacts"] = contacts;

@@ -32,9 +32,6 @@ ProblemSpec parse_problem_text(std::string_view text);
 
 std::vector<gfo::ContactModel> models_of(const ProblemSpec& problem);
 
-/// cone_margin = x3 - sqrt((x1^2 + x2^2) / mu^2 + x4^2 / mu_t^2) [N]: > 0 strictly inside.
-double cone_margin(const gfo::Contact& contact, const Eigen::Ref<const Eigen::VectorXd>& x);
-
 /// The result object printed by `gfo solve` (see docs/gfo.md for the fields).
 nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation& formulation,
                               const gfo::Workspace& workspace, const gfo::SolveResult& result,

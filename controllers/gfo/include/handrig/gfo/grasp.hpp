@@ -104,4 +104,10 @@ InputError check_contact(const Contact& contact);
 /// first tangent (see Contact::tangent), t2 = n x t1. Requires check_contact(contact) == None.
 Eigen::Matrix3d contact_frame(const Contact& contact);
 
+/// How far a contact force lies inside its friction cone [N]: x3 - sqrt((x1^2 + x2^2) / mu^2)
+/// for a point contact, x3 - sqrt((x1^2 + x2^2) / mu^2 + x4^2 / mu_t^2) for a soft one, with x
+/// the contact-frame components (t1, t2, normal [N], torsion [N m]) as Workspace::forces() holds
+/// them. > 0 strictly inside: what a solver's answer must satisfy at every contact.
+double cone_margin(const Contact& contact, const Eigen::Ref<const Eigen::VectorXd>& components);
+
 }  // namespace handrig::gfo

@@ -232,8 +232,10 @@ SolveResult solve_warm(const Formulation& formulation, const SolverSettings& set
 
 /// Solves warm-started from this workspace's last solution, whose forces are re-expressed in the
 /// new contact frames first (the usual call in a cyclic controller). Cold when there is none.
+/// With `inequalities` (interior-point only), the last solution is used where it is still
+/// strictly inside them.
 SolveResult solve_warm(const Formulation& formulation, const SolverSettings& settings,
-                       Workspace& workspace);
+                       Workspace& workspace, std::span<const ForceInequality> inequalities = {});
 
 /// Phi and d2 at forces x (for analysis): returns false when P(x) is not positive definite.
 bool evaluate_objective(const Formulation& formulation, Workspace& workspace,
