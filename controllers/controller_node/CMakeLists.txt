@@ -1,10 +1,10 @@
-# handrig_controller_node: the grasp controller on the bus. BusMaster (NMT master, SYNC and
-# heartbeat producer) per channel, the nine device proxies of drivers/nodes and the
-# GraspController of grasp_controller/, in one cycle: SYNC, wait for this SYNC's TPDOs, readings
-# with their freshness, GraspController::step, RPDOs. Built only with drivers/ (the caller's
+# handrig_controller_node: the hand on the bus as the grasp controller meets it (BusHand, a
+# control::HandInterface): BusMaster (NMT master, SYNC and heartbeat producer) per channel and
+# the nine device proxies of drivers/nodes; read = SYNC, wait for this SYNC's TPDOs, readings
+# with their freshness; write = the set-points as RPDOs. Built only with drivers/ (the caller's
 # CMakeLists checks it). Its tests against the emulated hand live in rig/control/tests (rig/
 # links the plant models; controllers/ never does).
-add_library(handrig_controller_node src/controller_node.cpp)
+add_library(handrig_controller_node src/bus_hand.cpp)
 add_library(handrig::controller_node ALIAS handrig_controller_node)
 target_include_directories(handrig_controller_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_controller_node

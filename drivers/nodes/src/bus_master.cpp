@@ -100,4 +100,15 @@ void BusMaster::end_cycle(std::chrono::microseconds now, can::Channel& channel) 
   for (DeviceProxy* proxy : proxies_) proxy->write_commands(now, channel);
 }
 
+bool BusMaster::cycle_complete() const noexcept {
+  for (const DeviceProxy* proxy : proxies_) {
+    if (proxy->owes_data() && !proxy->delivered()) return false;
+  }
+  return true;
+}
+
+void BusMaster::settle_cycle() noexcept {
+  for (DeviceProxy* proxy : proxies_) proxy->settle_cycle();
+}
+
 }  // namespace handrig::nodes

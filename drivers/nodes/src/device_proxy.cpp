@@ -69,6 +69,9 @@ bool DeviceProxy::handle(const can::Frame& frame, std::chrono::microseconds rece
     case MessageKind::force_torque_command:
       return true;  // the master's own receive PDOs (a replayed log): not input for the controller
     default:
+      // Process data, even one the profile's decoder will refuse: the device is answering.
+      data_seen_this_cycle_ = true;
+      answering_ = true;
       on_process_data(frame, kind, received_at);
       return true;
   }
@@ -103,6 +106,19 @@ void DeviceProxy::begin_cycle(std::uint8_t sync_counter, std::chrono::microsecon
   ++cycles_;
   sync_history_[cycles_ % kSyncHistoryLength] = sync_counter;
   on_cycle_begin(now);
+  data_seen_this_cycle_ = false;
+  const DeviceState s = state();
+  owes_data_ = s != DeviceState::lost && s != DeviceState::unconfigured && data_due();
+}
+
+bool DeviceProxy::data_due() const noexcept { return answering_ && nmt_state_ != NmtState::stopped; }
+
+void DeviceProxy::on_data_missed() noexcept {
+  if (!data_seen_this_cycle_) answering_ = false;
+}
+
+void DeviceProxy::settle_cycle() noexcept {
+  if (owes_data_ && !delivered()) on_data_missed();
 }
 
 bool DeviceProxy::find_sync_cycle(std::uint8_t sync_counter, std::uint64_t& cycle) const noexcept {

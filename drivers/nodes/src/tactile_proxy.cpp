@@ -33,6 +33,12 @@ void TactileProxy::on_cycle_begin(std::chrono::microseconds /*now*/) noexcept {
 
 void TactileProxy::on_process_data(const can::Frame& frame, canopen::MessageKind /*kind*/,
                                    std::chrono::microseconds received_at) noexcept {
+  if (frame.len > 0) {
+    const std::uint8_t index = frame.data[0];
+    frame_due_cycle_ = index + 1U < canopen::kTactileFramesPerScan
+                           ? cycle_number() + 1
+                           : cycle_number() + schedule_.period_sync_cycles - (canopen::kTactileFramesPerScan - 1);
+  }
   const bool was_in_progress = assembler_.scan_in_progress();
   const canopen::TactileAssemblyReport report = assembler_.add(frame, node());
   switch (report.status) {
@@ -73,5 +79,9 @@ void TactileProxy::on_process_data(const can::Frame& frame, canopen::MessageKind
       return;
   }
 }
+
+bool TactileProxy::data_due() const noexcept { return frame_due_cycle_ == cycle_number(); }
+
+void TactileProxy::on_data_missed() noexcept { frame_due_cycle_ = 0; }
 
 }  // namespace handrig::nodes

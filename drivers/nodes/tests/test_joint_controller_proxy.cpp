@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include "dbc_frames.hpp"
 #include "handrig/nodes/joint_controller_proxy.hpp"
 
 namespace handrig::nodes::testing {
@@ -15,23 +16,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-/// JointFeedback_J0: Statusword 0|16 = 0x0237 (operation enabled) -> 37 02, ModeDisplay 16|8 = 8,
-/// SyncCounter 24|8 = `sync_counter`, Position_q0 32|32 = `q0_urad` (1e-6 rad per count, little
-/// endian); every other signal 0.
-can::Frame feedback(std::uint8_t sync_counter, std::int32_t q0_urad) {
-  can::Frame f{};
-  f.id = 0x190;
-  f.fd = true;
-  f.bitrate_switch = true;
-  f.len = 64;
-  f.data[0] = 0x37;
-  f.data[1] = 0x02;
-  f.data[2] = 0x08;
-  f.data[3] = sync_counter;
-  const auto raw = static_cast<std::uint32_t>(q0_urad);
-  for (std::size_t b = 0; b < 4; ++b) f.data[4 + b] = static_cast<std::uint8_t>(raw >> (8 * b));
-  return f;
-}
+can::Frame feedback(std::uint8_t sync_counter, std::int32_t q0_urad) { return joint_feedback(sync_counter, q0_urad); }
 
 class JointProxySync : public ::testing::Test {
  protected:

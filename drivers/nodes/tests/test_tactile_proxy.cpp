@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 
+#include "dbc_frames.hpp"
 #include "handrig/nodes/tactile_proxy.hpp"
 
 namespace handrig::nodes::testing {
@@ -14,21 +15,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
-/// Frame `index` of scan `scan_counter`: FrameIndex 0|8, ScanCounter 8|8, every taxel of the
-/// frame = `taxel`; frame 4 also Status 80|16 = 0 and SyncCounter 96|8 = `sync_counter`.
 can::Frame scan_frame(std::uint8_t index, std::uint8_t scan_counter, std::uint8_t taxel,
                       std::uint8_t sync_counter = 0) {
-  can::Frame f{};
-  f.id = 0x1B0;
-  f.fd = true;
-  f.bitrate_switch = true;
-  f.len = index < 4 ? 64 : 16;
-  f.data[0] = index;
-  f.data[1] = scan_counter;
-  const std::size_t taxels = index < 4 ? 62 : 8;
-  for (std::size_t k = 0; k < taxels; ++k) f.data[2 + k] = taxel;
-  if (index == 4) f.data[12] = sync_counter;
-  return f;
+  return tactile_scan_frame(index, scan_counter, taxel, sync_counter);
 }
 
 class TactileProxySync : public ::testing::Test {

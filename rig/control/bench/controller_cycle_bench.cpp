@@ -13,7 +13,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "bus_hand.hpp"
+#include "virtual_bus_rig.hpp"
 #include "handrig/rig/control_config.hpp"
 
 namespace {
@@ -28,35 +28,29 @@ double percentile(std::vector<double> v, double p) {
 
 int main(int argc, char** argv) {
   using namespace handrig;
-  const rig::ControlConfig config =
-      rig::load_control_config(argc > 1 ? argv[1] : HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
-  rig::testing::BusHand hand{config, rig::testing::emulator_for(config)};
+  const rig::testing::ResolvedExperiment x =
+      rig::testing::load_experiment(argc > 1 ? argv[1] : HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
+  const rig::ControlConfig& config = x.control;
+  rig::testing::VirtualBusRig hand{config, x.emulator};
   std::vector<double> compute_us;
   std::vector<double> solve_us;
   compute_us.reserve(20000);
   solve_us.reserve(20000);
   for (;;) {
-    hand.node->begin_cycle(hand.now);
-    hand.deliver();
-    hand.emulator->step(hand.now);
-    hand.deliver();
-    hand.node->receive(hand.now, std::chrono::nanoseconds{0});
-    const auto t0 = std::chrono::steady_clock::now();
-    const control::CycleRecord& rec = hand.node->compute(hand.now);
-    const auto t1 = std::chrono::steady_clock::now();
-    hand.node->end_cycle(hand.now);
-    hand.deliver();
-    hand.emulator->step(hand.now);
-    hand.deliver();
-    hand.now += hand.period;
-    for (auto& b : hand.buses) b->advance_time(hand.period);
-    if (!hand.node->stepped()) continue;
-    compute_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    const bool more = hand.cycle();
+    if (!hand.stepped()) {
+      if (!more) break;
+      continue;
+    }
+    // The loop's own measure: GraspController::step and BusHand::write (set-points to RPDOs).
+    compute_us.push_back(hand.loop->last_compute_us());
+    const control::CycleRecord& rec = hand.record();
     if (rec.solved_this_cycle) solve_us.push_back(rec.solve_time_us);
     const control::Phase phase = rec.decision.phase;
-    if (phase == control::Phase::releasing || phase == control::Phase::done || phase == control::Phase::fault) break;
+    if (!more || phase == control::Phase::releasing || phase == control::Phase::done || phase == control::Phase::fault)
+      break;
   }
-  std::printf("controller compute per cycle (ControllerNode::compute: readings + GraspController::step + set-points),\n"
+  std::printf("controller compute per cycle (rig_loop::ControlLoop: GraspController::step + BusHand::write),\n"
               "%s on the in-process bus, lockstep, %zu cycles:\n",
               config.experiment.c_str(), compute_us.size());
   std::printf("  compute: median %.2f us, p99 %.2f us, max %.2f us\n", percentile(compute_us, 50),
@@ -64,6 +58,6 @@ int main(int argc, char** argv) {
   std::printf("  of which the optimizer's solve: median %.2f us, p99 %.2f us, max %.2f us (%zu solves)\n",
               percentile(solve_us, 50), percentile(solve_us, 99), *std::max_element(solve_us.begin(), solve_us.end()),
               solve_us.size());
-  std::printf("  final phase %s\n", control::to_string(hand.node->record().decision.phase));
+  std::printf("  final phase %s\n", control::to_string(hand.record().decision.phase));
   return 0;
 }

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bus_hand.hpp"
+#include "virtual_bus_rig.hpp"
 #include "handrig/rig_loop/run_end.hpp"
 
 namespace handrig::rig::testing {
@@ -58,21 +58,22 @@ struct LiftMetrics {
 /// the controller releases or is done, the fault has been shown for `run_on_after_fault_s`, or
 /// `max_s` of controller time; `each` sees every cycle.
 template <typename Each>
-LiftMetrics run(BusHand& hand, double max_s, double run_on_after_fault_s, Each&& each) {
+LiftMetrics run(VirtualBusRig& hand, double max_s, double run_on_after_fault_s, Each&& each) {
   LiftMetrics m{};
   rig_loop::EndRule end{rig_loop::EndRuleConfig{.period_s = static_cast<double>(hand.period.count()) * 1e-6,
                                                 .max_duration_s = max_s,
                                                 .run_on_after_fault_s = run_on_after_fault_s}};
   for (std::uint64_t sync = 1;; ++sync) {
-    const control::CycleRecord& rec = hand.cycle();
-    const bool stepped = hand.node->stepped();
+    const bool more = hand.cycle();
+    const control::CycleRecord& rec = hand.record();
+    const bool stepped = hand.stepped();
     m.add(rec, hand.emulator->state(), stepped);
     each(rec, stepped);
     if (!stepped) {
       if (m.cycles > 100) break;
       continue;
     }
-    if (end.observe(rec.time_s, sync, rec.decision)) break;
+    if (end.observe(rec.time_s, sync, rec.decision) || !more) break;
   }
   return m;
 }

@@ -13,7 +13,7 @@
 namespace handrig::rig::testing {
 namespace {
 
-ControlConfig paper_lift() { return load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
+ResolvedExperiment paper_lift() { return load_experiment(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
 
 emulator::FaultSpec fault(emulator::DeviceKind kind, std::uint8_t finger, emulator::FaultKind what) {
   emulator::FaultSpec spec{};
@@ -23,8 +23,9 @@ emulator::FaultSpec fault(emulator::DeviceKind kind, std::uint8_t finger, emulat
 }
 
 TEST(ControllerNodeFaults, ForceSensorSilentMidLift_LostThenFaultMotionStopsOtherFingersHold) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   bool injected = false;
   double trajectory_at_fault = -1.0;
   bool used_stale = false;
@@ -37,14 +38,14 @@ TEST(ControllerNodeFaults, ForceSensorSilentMidLift_LostThenFaultMotionStopsOthe
                                 injected = true;
                               }
                               // Never a reading that did not answer this SYNC.
-                              if (rec.force_reading_used[0] && !hand.node->inputs().fingers[0].wrench_fresh) used_stale = true;
+                              if (rec.force_reading_used[0] && !hand.inputs().fingers[0].wrench_fresh) used_stale = true;
                               if (rec.decision.phase == control::Phase::fault && trajectory_at_fault < 0.0)
                                 trajectory_at_fault = rec.decision.trajectory_time_s;
                             });
   m.print("ft0 silent at 5 s");
-  const control::CycleRecord& last = hand.node->record();
+  const control::CycleRecord& last = hand.record();
   EXPECT_FALSE(used_stale);
-  EXPECT_EQ(hand.node->finger(0).force_torque->state(), nodes::DeviceState::lost);
+  EXPECT_EQ(hand.bus->finger(0).force_torque->state(), nodes::DeviceState::lost);
   EXPECT_EQ(last.decision.phase, control::Phase::fault);
   EXPECT_EQ(last.decision.cause, control::FaultCause::device_lost);
   EXPECT_EQ(last.decision.fault_finger, 0);
@@ -62,13 +63,14 @@ TEST(ControllerNodeFaults, ForceSensorSilentMidLift_LostThenFaultMotionStopsOthe
   EXPECT_LT(m.force_max_n, 1.0);
   EXPECT_LT(m.position_max_mm, 1.0);
   // The silent sensor cost one incomplete wait, not one per cycle.
-  EXPECT_EQ(hand.node->counters().incomplete_cycles, 1U);
-  EXPECT_GT(hand.node->controller().counters().unused_force_readings, 0U);
+  EXPECT_EQ(hand.bus->counters().incomplete_cycles, 1U);
+  EXPECT_GT(hand.controller.counters().unused_force_readings, 0U);
 }
 
 TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_LostHeartbeatIsAFault) {
-  const ControlConfig config = paper_lift();
-  emulator::EmulatorConfig e = emulator_for(config);
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  emulator::EmulatorConfig e = x.emulator;
   for (const emulator::DeviceKind kind :
        {emulator::DeviceKind::joint_controller, emulator::DeviceKind::force_torque, emulator::DeviceKind::tactile}) {
     emulator::FaultSpec spec = fault(kind, 1, emulator::FaultKind::drop);
@@ -76,32 +78,32 @@ TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_Los
     spec.start_cycle = 1000;  // from t = 1 s, during the lift
     e.faults.push_back(spec);
   }
-  BusHand hand{config, e};
+  VirtualBusRig hand{config, e};
   bool used_stale_force = false;
   bool commanded_on_stale_joints = false;
   long cycles_with_loss = 0;
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
                             [&](const control::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
-                              const control::FingerReadings& r = hand.node->inputs().fingers[1];
+                              const control::FingerReadings& r = hand.inputs().fingers[1];
                               if (rec.force_reading_used[1] && !r.wrench_fresh) used_stale_force = true;
                               if (rec.commands[1].send && !r.joints_fresh) commanded_on_stale_joints = true;
                               if (!r.wrench_fresh || !r.joints_fresh) ++cycles_with_loss;
                             });
   m.print("5 % frame loss on finger 1");
-  const controller_node::FingerProxies& p = hand.node->finger(1);
+  const controller_node::FingerProxies& p = hand.bus->finger(1);
   // Counted where the protocol counts them, and never used as this cycle's data.
   EXPECT_FALSE(used_stale_force);
   EXPECT_FALSE(commanded_on_stale_joints);
   EXPECT_GT(cycles_with_loss, 0);
   EXPECT_GT(p.force_torque->lost_samples(), 0U);
   EXPECT_GT(p.joint->counters().cycles_without_data, 0U);
-  EXPECT_GT(hand.node->counters().incomplete_cycles, 0U);
-  EXPECT_GT(hand.node->counters().held_setpoints, 0U);  // stale joints: the set-point held, re-sent
+  EXPECT_GT(hand.bus->counters().incomplete_cycles, 0U);
+  EXPECT_GT(hand.bus->counters().held_setpoints, 0U);  // stale joints: the set-point held, re-sent
   // docs/controller.md: the heartbeat consumer's 150 ms is 1.5 heartbeat periods, so one lost
   // heartbeat of finger 1's devices makes that device lost: at 5 % loss of ~30 heartbeats a
   // second that comes within the lift, and the reaction is the fault's.
-  const control::CycleRecord& last = hand.node->record();
+  const control::CycleRecord& last = hand.record();
   ASSERT_EQ(last.decision.phase, control::Phase::fault);
   EXPECT_EQ(last.decision.cause, control::FaultCause::device_lost);
   EXPECT_EQ(last.decision.fault_finger, 1);
@@ -114,8 +116,9 @@ TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_Los
 }
 
 TEST(ControllerNodeFaults, JointControllerEmcyFault_DeviceFaultMotionStopsOtherFingersCommanded) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   bool injected = false;
   double trajectory_at_fault = -1.0;
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
@@ -130,11 +133,11 @@ TEST(ControllerNodeFaults, JointControllerEmcyFault_DeviceFaultMotionStopsOtherF
                                 trajectory_at_fault = rec.decision.trajectory_time_s;
                             });
   m.print("joint2 EMCY at 5 s");
-  const nodes::JointControllerProxy& joint = *hand.node->finger(2).joint;
+  const nodes::JointControllerProxy& joint = *hand.bus->finger(2).joint;
   EXPECT_GE(joint.counters().emergencies, 1U);
   EXPECT_NE(joint.last_emergency().error_register, 0U);  // a fault, not an event
   EXPECT_EQ(joint.state(), nodes::DeviceState::fault);
-  const control::CycleRecord& last = hand.node->record();
+  const control::CycleRecord& last = hand.record();
   EXPECT_EQ(last.decision.phase, control::Phase::fault);
   EXPECT_EQ(last.decision.cause, control::FaultCause::device_fault);
   EXPECT_EQ(last.decision.fault_finger, 2);

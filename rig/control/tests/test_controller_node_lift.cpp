@@ -12,11 +12,12 @@
 namespace handrig::rig::testing {
 namespace {
 
-ControlConfig paper_lift() { return load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
+ResolvedExperiment paper_lift() { return load_experiment(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
 
 TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
   m.print("paper-lift on the bus");
   // Bring-up: NMT start with SYNC 1, the CiA 402 sequence one step a cycle: operational at the
@@ -28,11 +29,11 @@ TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
   // 100 mm above the start: the reference's end point, independently of the controller.
   EXPECT_NEAR(m.final_height_m, config.object_position_m.z() + 0.1, 1e-3);
 
-  const controller_node::ControllerNode& node = *hand.node;
+  const controller_node::BusHand& node = *hand.bus;
   EXPECT_EQ(node.counters().incomplete_cycles, 0U);
   EXPECT_EQ(node.counters().receive_errors, 0U);
-  EXPECT_EQ(node.controller().counters().stale_joint_cycles, 0U);
-  EXPECT_EQ(node.controller().supervisor().counters().infeasible_cycles, 0U);
+  EXPECT_EQ(hand.controller.counters().stale_joint_cycles, 0U);
+  EXPECT_EQ(hand.controller.supervisor().counters().infeasible_cycles, 0U);
   for (std::size_t f = 0; f < control::kFingers; ++f) {
     const controller_node::FingerProxies& p = node.finger(f);
     EXPECT_EQ(p.joint->counters().late_frames, 0U) << f;
@@ -52,18 +53,21 @@ namespace handrig::rig::testing {
 namespace {
 
 TEST(ControllerNodeOnBus, PaperLiftBusPerFinger_ThreeMastersSameLimits) {
-  ControlConfig config = load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
-  config.node.layout = controller_node::BusLayout::bus_per_finger;  // the protocol's default layout
-  BusHand hand{config, emulator_for(config)};
-  ASSERT_EQ(hand.node->channel_count(), 3U);
+  rig_experiment::ManipulationExperiment e =
+      rig_experiment::parse_manipulation(YAML::LoadFile(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"), "paper-lift.yaml");
+  e.bus_layout = "bus_per_finger";  // the protocol's default layout
+  const ResolvedExperiment x = resolve_experiment(e);
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
+  ASSERT_EQ(hand.bus->channel_count(), 3U);
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
   m.print("paper-lift, one bus per finger");
   EXPECT_EQ(m.bring_up_cycles, 4);
   EXPECT_EQ(m.final_phase, control::Phase::releasing);
   EXPECT_LT(m.force_max_n, 1.0);
   EXPECT_LT(m.position_max_mm, 1.0);
-  EXPECT_EQ(hand.node->counters().incomplete_cycles, 0U);
-  for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(hand.node->master(c).counters().frames_unclaimed, 0U) << c;
+  EXPECT_EQ(hand.bus->counters().incomplete_cycles, 0U);
+  for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(hand.bus->master(c).counters().frames_unclaimed, 0U) << c;
 }
 
 }  // namespace

@@ -17,7 +17,7 @@
 namespace handrig::rig::testing {
 namespace {
 
-ControlConfig paper_lift() { return load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
+ResolvedExperiment paper_lift() { return load_experiment(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
 
 constexpr double kInjectAtS = 5.0;  // mid-lift: the object moves up at ~10 mm/s
 
@@ -61,15 +61,15 @@ struct Outcome {
 /// The paper's lift with `spec` injected at kInjectAtS on finger f's device; `each` sees the cycles
 /// of the fault's window (spec.duration_cycles, or the rest of the run if 0).
 template <typename Each>
-Outcome lift_with(const ControlConfig& config, BusHand& hand, std::size_t f, const emulator::FaultSpec& spec, Each&& each) {
+Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec, Each&& each) {
   Outcome o{};
   bool injected = false;
   long window_left = -1;
   o.m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [&](const control::CycleRecord& rec, bool stepped) {
     if (!stepped) return;
     if (!injected && rec.time_s >= kInjectAtS) {
-      o.unused_before = hand.node->controller().counters().unused_force_readings;
-      o.stale_before = hand.node->controller().counters().stale_joint_cycles;
+      o.unused_before = hand.controller.counters().unused_force_readings;
+      o.stale_before = hand.controller.counters().stale_joint_cycles;
       ASSERT_TRUE(hand.emulator->inject(spec, hand.now));
       injected = true;
       window_left = spec.duration_cycles == 0 ? -2 : static_cast<long>(spec.duration_cycles) + 1;
@@ -77,7 +77,7 @@ Outcome lift_with(const ControlConfig& config, BusHand& hand, std::size_t f, con
     }
     if (rec.decision.phase == control::Phase::fault && o.trajectory_at_fault < 0.0)
       o.trajectory_at_fault = rec.decision.trajectory_time_s;
-    const control::FingerReadings& r = hand.node->inputs().fingers[f];
+    const control::FingerReadings& r = hand.inputs().fingers[f];
     if (window_left == 0) ++o.cycles_after_window;
     if (rec.time_s >= 0.5 && rec.decision.phase != control::Phase::fault) {
       double& slot = !injected ? o.force_before_n : (o.cycles_after_window > 100 ? o.force_after_n : o.force_during_n);
@@ -106,14 +106,14 @@ Outcome lift_with(const ControlConfig& config, BusHand& hand, std::size_t f, con
   return o;
 }
 
-Outcome lift_with(const ControlConfig& config, BusHand& hand, std::size_t f, const emulator::FaultSpec& spec) {
+Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec) {
   return lift_with(config, hand, f, spec, [](const control::CycleRecord&, const control::FingerReadings&) {});
 }
 
-void print(const char* what, const Outcome& o, const BusHand& hand) {
+void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
   o.m.print(what);
-  const control::ControllerCounters& c = hand.node->controller().counters();
-  const controller_node::ControllerNodeCounters& n = hand.node->counters();
+  const control::ControllerCounters& c = hand.controller.counters();
+  const controller_node::BusHandCounters& n = hand.bus->counters();
   std::printf("  window %ld cycles: wrench not fresh %ld, joints not fresh %ld, saturated %ld, force used %ld, "
               "not commanded %ld; run: used stale %ld, used saturated %ld, commanded stale %ld\n",
               o.w.cycles, o.w.wrench_not_fresh, o.w.joints_not_fresh, o.w.saturated, o.w.force_used,
@@ -127,7 +127,7 @@ void print(const char* what, const Outcome& o, const BusHand& hand) {
   std::printf("  force error max: before %.3f N, during (to 100 cycles after the window) %.3f N, after %.3f N\n",
               o.force_before_n, o.force_during_n, o.force_after_n);
   for (std::size_t f = 0; f < control::kFingers; ++f) {
-    const controller_node::FingerProxies& p = hand.node->finger(f);
+    const controller_node::FingerProxies& p = hand.bus->finger(f);
     for (const nodes::DeviceProxy* d : {static_cast<const nodes::DeviceProxy*>(p.joint.get()),
                                         static_cast<const nodes::DeviceProxy*>(p.force_torque.get())}) {
       const nodes::ProxyCounters& k = d->counters();
@@ -153,34 +153,36 @@ void expect_completed_within_limits(const Outcome& o) {
 }
 
 TEST(ControllerNodeMoreFaults, ForceSensorLateTwoCycles_LateCountedNeverFreshForceTermOff) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 1, emulator::FaultKind::late, 200);
   spec.late_cycles = 2;
   const Outcome o = lift_with(config, hand, 1, spec);
   print("ft1 late by 2 cycles for 200 cycles at 5 s", o, hand);
-  const nodes::ForceTorqueProxy& ft = *hand.node->finger(1).force_torque;
+  const nodes::ForceTorqueProxy& ft = *hand.bus->finger(1).force_torque;
   EXPECT_GE(ft.counters().late_frames, 200U - 2U);
   EXPECT_EQ(o.w.used_not_fresh, 0);
   EXPECT_GE(o.w.wrench_not_fresh, 200);
-  EXPECT_GE(hand.node->controller().counters().unused_force_readings - o.unused_before, 200U);
+  EXPECT_GE(hand.controller.counters().unused_force_readings - o.unused_before, 200U);
   EXPECT_EQ(ft.state(), nodes::DeviceState::operational);
   expect_completed_within_limits(o);
 }
 
 TEST(ControllerNodeMoreFaults, JointControllerLateTwoCycles_FingerNotCommandedOnLateFeedback) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::joint_controller, 1, emulator::FaultKind::late, 100);
   spec.late_cycles = 2;
   const Outcome o = lift_with(config, hand, 1, spec);
   print("joint1 late by 2 cycles for 100 cycles at 5 s", o, hand);
-  const nodes::JointControllerProxy& joint = *hand.node->finger(1).joint;
+  const nodes::JointControllerProxy& joint = *hand.bus->finger(1).joint;
   EXPECT_GE(joint.counters().late_frames, 100U - 2U);
   EXPECT_EQ(o.w.commanded_stale, 0);
   EXPECT_GE(o.w.joints_not_fresh, 100);
-  EXPECT_GE(hand.node->controller().counters().stale_joint_cycles - o.stale_before, 100U);
-  EXPECT_GE(hand.node->counters().held_setpoints, 100U);  // the set-point re-sent: the CSP drive holds it
+  EXPECT_GE(hand.controller.counters().stale_joint_cycles - o.stale_before, 100U);
+  EXPECT_GE(hand.bus->counters().held_setpoints, 100U);  // the set-point re-sent: the CSP drive holds it
   EXPECT_EQ(joint.state(), nodes::DeviceState::operational);
   // The lift completes without a fault, the object within 1 mm throughout, the force error within
   // 1 N before the fault and from 100 cycles after it. While finger 1 holds its set-point the
@@ -196,9 +198,10 @@ TEST(ControllerNodeMoreFaults, JointControllerLateTwoCycles_FingerNotCommandedOn
 }
 
 TEST(ControllerNodeMoreFaults, DuplicateFramesOfOneFinger_CountedNoEffect) {
-  const ControlConfig config = paper_lift();
-  emulator::EmulatorConfig e = emulator_for(config);
-  BusHand hand{config, e};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  emulator::EmulatorConfig e = x.emulator;
+  VirtualBusRig hand{config, e};
   // Both the F/T sensor and the joint controller of finger 0: every fifth frame twice for 2 s.
   emulator::FaultSpec ft = fault(emulator::DeviceKind::force_torque, 0, emulator::FaultKind::duplicate, 2000);
   ft.fraction = 0.2;
@@ -212,28 +215,29 @@ TEST(ControllerNodeMoreFaults, DuplicateFramesOfOneFinger_CountedNoEffect) {
     }
   });
   print("ft0 + joint0 duplicate 20 % for 2 s at 5 s", o, hand);
-  const controller_node::FingerProxies& p = hand.node->finger(0);
+  const controller_node::FingerProxies& p = hand.bus->finger(0);
   EXPECT_GT(p.force_torque->counters().duplicate_frames, 2000U * 2 / 10 / 2);
   EXPECT_GT(p.joint->counters().duplicate_frames, 2000U * 2 / 10 / 2);
   EXPECT_EQ(o.w.wrench_not_fresh, 0);
   EXPECT_EQ(o.w.joints_not_fresh, 0);
-  EXPECT_EQ(hand.node->controller().counters().unused_force_readings, o.unused_before);
+  EXPECT_EQ(hand.controller.counters().unused_force_readings, o.unused_before);
   expect_completed_within_limits(o);
 }
 
 TEST(ControllerNodeMoreFaults, ForceSensorCorruptLength_MalformedNeverUsed) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 2, emulator::FaultKind::corrupt, 50);
   spec.fraction = 1.0;
   spec.corrupt_mode = emulator::CorruptMode::length;
   const Outcome o = lift_with(config, hand, 2, spec);
   print("ft2 corrupt (length) for 50 cycles at 5 s", o, hand);
-  const nodes::ForceTorqueProxy& ft = *hand.node->finger(2).force_torque;
+  const nodes::ForceTorqueProxy& ft = *hand.bus->finger(2).force_torque;
   EXPECT_GE(ft.counters().malformed_frames, 50U - 1U);
   EXPECT_EQ(o.w.used_not_fresh, 0);
   EXPECT_GE(o.w.wrench_not_fresh, 50);
-  EXPECT_GE(hand.node->controller().counters().unused_force_readings - o.unused_before, 50U);
+  EXPECT_GE(hand.controller.counters().unused_force_readings - o.unused_before, 50U);
   EXPECT_EQ(ft.state(), nodes::DeviceState::operational);
   expect_completed_within_limits(o);
 }
@@ -243,7 +247,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorCorruptLength_MalformedNeverUsed) {
 /// a sample counter and status bits that are random.
 /// `garbage_used` counts the window's cycles answered by garbage (the first 50: a frame fault
 /// acts from the SYNC after the injection) whose reading the controller used.
-Outcome corrupt_payload(BusHand& hand, const ControlConfig& config, long* garbage_used = nullptr) {
+Outcome corrupt_payload(VirtualBusRig& hand, const ControlConfig& config, long* garbage_used = nullptr) {
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 2, emulator::FaultKind::corrupt, 50);
   spec.fraction = 1.0;
   spec.corrupt_mode = emulator::CorruptMode::payload;
@@ -255,12 +259,13 @@ Outcome corrupt_payload(BusHand& hand, const ControlConfig& config, long* garbag
 }
 
 TEST(ControllerNodeMoreFaults, ForceSensorCorruptPayload_GarbageNeverUsedLimitsHold) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   long garbage_used = 0;
   const Outcome o = corrupt_payload(hand, config, &garbage_used);
   print("ft2 corrupt (payload) for 50 cycles at 5 s", o, hand);
-  const nodes::ProxyCounters& k = hand.node->finger(2).force_torque->counters();
+  const nodes::ProxyCounters& k = hand.bus->finger(2).force_torque->counters();
   // Each garbage frame is refused somewhere: wrong SYNC echo (late), bad value (malformed), a
   // second frame in the cycle (duplicate, ambiguous), or a sample counter behind (stale).
   EXPECT_GE(k.late_frames + k.malformed_frames + k.duplicate_frames + k.ambiguous_cycles + k.stale_frames, 50U - 1U);
@@ -275,44 +280,48 @@ TEST(ControllerNodeMoreFaults, ForceSensorCorruptPayload_GarbageNeverUsedLimitsH
 // its own SYNC, and follows the device after three consistent ones (ForceTorqueProxy). Before
 // that fix finger 2's F/T reading stayed unused for the rest of the lift (4020 cycles).
 TEST(ControllerNodeMoreFaults, ForceSensorCorruptPayload_FreshAgainAfterTheFault) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   const Outcome o = corrupt_payload(hand, config);
-  EXPECT_LE(hand.node->controller().counters().unused_force_readings - o.unused_before, 50U + 10U);
-  EXPECT_LE(hand.node->finger(2).force_torque->counters().stale_frames, 10U);
+  EXPECT_LE(hand.controller.counters().unused_force_readings - o.unused_before, 50U + 10U);
+  EXPECT_LE(hand.bus->finger(2).force_torque->counters().stale_frames, 10U);
 }
 
 TEST(ControllerNodeMoreFaults, BabblingIdiotAtLowerId_ControllerKeepsRunning) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::tactile, 0, emulator::FaultKind::babble, 1000);
   spec.babble_id = 0x050;
   spec.babble_frames_per_cycle = 8;
   const Outcome o = lift_with(config, hand, 0, spec);
   print("babble 8 frames/SYNC at 0x050 for 1 s at 5 s", o, hand);
-  EXPECT_GE(hand.node->master(0).counters().frames_unclaimed, 1000U * 8U);
+  EXPECT_GE(hand.bus->master(0).counters().frames_unclaimed, 1000U * 8U);
   EXPECT_EQ(o.w.wrench_not_fresh, 0);
   EXPECT_EQ(o.w.joints_not_fresh, 0);
-  EXPECT_EQ(hand.node->counters().incomplete_cycles, 0U);
+  EXPECT_EQ(hand.bus->counters().incomplete_cycles, 0U);
   expect_completed_within_limits(o);
 }
 
 TEST(ControllerNodeMoreFaults, ForceSensorSaturated_ReadingsNotUsed) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   const emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 1, emulator::FaultKind::saturate, 100);
   const Outcome o = lift_with(config, hand, 1, spec);
   print("ft1 saturated (all axes) for 100 cycles at 5 s", o, hand);
   EXPECT_GE(o.w.saturated, 100);
   EXPECT_EQ(o.w.used_saturated, 0);
-  EXPECT_GE(hand.node->controller().counters().unused_force_readings - o.unused_before, 100U);
-  EXPECT_EQ(hand.node->finger(1).force_torque->state(), nodes::DeviceState::operational);  // not a fault
+  EXPECT_GE(hand.controller.counters().unused_force_readings - o.unused_before, 100U);
+  EXPECT_EQ(hand.bus->finger(1).force_torque->state(), nodes::DeviceState::operational);  // not a fault
   expect_completed_within_limits(o);
 }
 
 TEST(ControllerNodeMoreFaults, ForceSensorStuck_ReadingUsedTheControllerCannotKnow) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   const emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 0, emulator::FaultKind::stuck, 1000);
   // The fault starts at the next SYNC: the window's first reading answers the SYNC before it, the
   // second is the stuck value, and from then on every reading equals it.
@@ -333,13 +342,14 @@ TEST(ControllerNodeMoreFaults, ForceSensorStuck_ReadingUsedTheControllerCannotKn
   std::printf("  stuck reading change %.6f, |truth - reading| max %.4f N\n", max_change, max_truth_dev);
   EXPECT_EQ(max_change, 0.0);  // the value, exactly
   EXPECT_EQ(o.w.force_used, o.w.cycles);  // fresh, not saturated, not faulty: used
-  EXPECT_EQ(hand.node->controller().counters().unused_force_readings, o.unused_before);
+  EXPECT_EQ(hand.controller.counters().unused_force_readings, o.unused_before);
   expect_completed_within_limits(o);
 }
 
 TEST(ControllerNodeMoreFaults, ForceSensorBiased_UsedMeasuredErrorSmallTruthOffByTheBias) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   constexpr double kBiasN = 0.5;  // on the sensor's z (its normal axis)
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 0, emulator::FaultKind::bias, 1000);
   spec.values = {0.0, 0.0, kBiasN, 0.0, 0.0, 0.0};
@@ -368,7 +378,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorBiased_UsedMeasuredErrorSmallTruthOffB
   std::printf("  |reading - truth| %.4f..%.4f N, |reading - truth - bias| max %.4f N; measured error max %.4f N\n",
               offset_min, offset_max, offset_dev_max, measured_max);
   EXPECT_EQ(o.w.force_used, o.w.cycles);
-  EXPECT_EQ(hand.node->controller().counters().unused_force_readings, o.unused_before);
+  EXPECT_EQ(hand.controller.counters().unused_force_readings, o.unused_before);
   // The controller regulates what it reads: the measured force error stays within the paper's
   // 1 N (the whole run, the bias's step included). The plant's true force is off by the bias: the
   // reading minus the truth is b on the sensor's z within the noise and quantization (0.1 N), so
@@ -381,16 +391,17 @@ TEST(ControllerNodeMoreFaults, ForceSensorBiased_UsedMeasuredErrorSmallTruthOffB
 }
 
 TEST(ControllerNodeMoreFaults, JointStopsFollowing_FollowingErrorEmcyFaultOtherFingersCommanded) {
-  const ControlConfig config = paper_lift();
-  BusHand hand{config, emulator_for(config)};
+  const ResolvedExperiment x = paper_lift();
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::joint_controller, 0, emulator::FaultKind::stop_following, 0);
   spec.joint = 1;
   double emcy_at_s = -1.0;
   const Outcome o = lift_with(config, hand, 0, spec, [&](const control::CycleRecord& rec, const control::FingerReadings&) {
-    if (emcy_at_s < 0.0 && hand.node->finger(0).joint->counters().emergencies > 0) emcy_at_s = rec.time_s;
+    if (emcy_at_s < 0.0 && hand.bus->finger(0).joint->counters().emergencies > 0) emcy_at_s = rec.time_s;
   });
   print("joint0 joint 1 stops following at 5 s", o, hand);
-  const nodes::JointControllerProxy& joint = *hand.node->finger(0).joint;
+  const nodes::JointControllerProxy& joint = *hand.bus->finger(0).joint;
   std::printf("  last EMCY 0x%04x reg 0x%02x at %.3f s; fault at %.3f s\n",
               static_cast<unsigned>(joint.last_emergency().error_code),
               static_cast<unsigned>(joint.last_emergency().error_register), emcy_at_s, o.m.fault_at_s);
@@ -405,7 +416,7 @@ TEST(ControllerNodeMoreFaults, JointStopsFollowing_FollowingErrorEmcyFaultOtherF
   EXPECT_EQ(joint.last_emergency().error_code, 0x8611U);  // following error (docs/emulator.md)
   EXPECT_EQ(joint.last_emergency().manufacturer[0], 1U);  // byte 0: the joint that stopped
   EXPECT_EQ(joint.state(), nodes::DeviceState::fault);
-  const control::CycleRecord& last = hand.node->record();
+  const control::CycleRecord& last = hand.record();
   ASSERT_EQ(last.decision.phase, control::Phase::fault);
   EXPECT_EQ(last.decision.cause, control::FaultCause::device_fault);
   EXPECT_EQ(last.decision.fault_finger, 0);

@@ -28,10 +28,9 @@ rig_experiment::ManipulationExperiment off_equator() {
 
 TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProcess) {
   const rig_experiment::ManipulationExperiment e = off_equator();
-  const ControlConfig config = control_config(e);
-  const EmulateConfig emulate = parse_emulate_config(
-      rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, {"vcan0"}, true)), "emulator.yaml");
-  BusHand hand{config, emulate.emulator};
+  const ResolvedExperiment x = resolve_experiment(e);
+  const ControlConfig& config = x.control;
+  VirtualBusRig hand{config, x.emulator};
 
   // By hand: the file lists the contacts in the fingers' order; contact i's fingertip centre lies
   // on the outward normal at R + r_f - depth, with z = z_c - (R + r_f - depth) sin u_o (u_o > 0
@@ -87,11 +86,10 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
   e.command_mode = "velocity";
   e.motion_duration_s = 1.0;
   e.max_duration_s = 3.0;
-  const ControlConfig config = control_config(e);
-  ASSERT_EQ(config.node.controller.manipulation.command_mode, manip::CommandMode::Velocity);
-  const EmulateConfig emulate = parse_emulate_config(
-      rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, {"vcan0"}, true)), "emulator.yaml");
-  BusHand hand{config, emulate.emulator};
+  const ResolvedExperiment x = resolve_experiment(e);
+  const ControlConfig& config = x.control;
+  ASSERT_EQ(config.controller.manipulation.command_mode, manip::CommandMode::Velocity);
+  VirtualBusRig hand{config, x.emulator};
   control::FaultCause bus_cause{control::FaultCause::none};
   const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const control::CycleRecord& rec, bool stepped) {
     if (stepped && rec.decision.phase == control::Phase::fault && bus_cause == control::FaultCause::none)

@@ -1,6 +1,7 @@
 #include "handrig/rig_loop/in_process.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -92,102 +93,32 @@ void check_controller_models_plant(const InProcessConfig& c) {
 
 }  // namespace
 
-InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config}, end_{end_rule_config(config)} {
+InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config} {
+  const EndRuleConfig end{end_rule_config(config)};
   check_controller_models_plant(config);
-  plant_ = std::make_unique<plant::HandPlant>(config.plant);
-
-  std::array<hand::ContactSite, hand::kFingers> sites{};
-  for (std::size_t i{0}; i < hand::kFingers; ++i)
-    sites[i] = hand::object_chart_site(config.grasp.alpha_o[i](0), config.grasp.alpha_o[i](1));
-  const auto& world{config.plant.world};
-  const std::array<hand::FingerJoints, hand::kFingers> q0{
-      hand::solve_grasp(plant_->model(), config.grasp.object_center_w_m, world.object_radius_m,
-                        world.fingertip_radius_m, sites, config.grasp.squeeze_depth_m)};
-  plant::RigidBodyState object{};
-  object.position_m = config.grasp.object_center_w_m;
-  plant_->reset(object, q0);
-  command_ = plant::hold(q0);
+  hand_ = std::make_unique<PlantHand>(config.plant, config.grasp, config.tactile_period_cycles);
   controller_ = std::make_unique<control::GraspController>(config.controller);
+  const double period_s{config.plant.sync_period_s};
+  const ControlLoopConfig loop{
+      .end = end,
+      // A controller step longer than the control period would miss the bus's deadline.
+      .deadline_us = period_s * 1e6,
+      .planned_cycles = static_cast<std::uint64_t>(std::ceil(config.max_duration_s / period_s)) + 2,
+      .max_cycles = 0};
+  loop_ = std::make_unique<ControlLoop>(loop, *hand_, *controller_, LoopRecord{}, hand_.get());
 }
 
 InProcessRun::~InProcessRun() = default;
 
-void InProcessRun::set_force_sensor_silent(std::size_t finger, bool silent, bool lost) noexcept {
-  if (finger >= hand::kFingers) return;
-  ft_silent_[finger] = silent;
-  ft_lost_[finger] = silent && lost;
-}
-
 bool InProcessRun::step() noexcept {
-  const double period{plant_->config().sync_period_s};
-  if (cycle_ > 0) {
-    // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
-    if (plant_->step(command_) != plant::PlantStatus::kOk) {
-      plant_failed_ = true;
-      end_.stop("the plant's integration failed");
-      return false;
-    }
-  }
-  const plant::HandState& state{plant_->state()};
-  inputs_.time_s = static_cast<double>(cycle_) * period;
-  const bool new_scan{cycle_ % config_.tactile_period_cycles == 0};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
-    const plant::FingerState& f{state.fingers[i]};
-    control::FingerReadings& r{inputs_.fingers[i]};
-    r.q_rad = f.position_rad;
-    r.joints_fresh = true;
-    r.wrench_fresh = !ft_silent_[i];
-    if (!ft_silent_[i]) {
-      r.wrench_s = f.ft.wrench;
-      r.wrench_saturated = f.ft.saturated_mask != 0;
-    }
-    r.wrench_fault = false;
-    if (new_scan) {
-      r.tactile = f.tactile;
-      r.tactile_valid = true;
-    }
-    r.health.operational = !ft_lost_[i];
-    r.health.lost = ft_lost_[i];
-    r.health.faulted = false;
-  }
-  const auto compute_start{std::chrono::steady_clock::now()};
-  record_ = &controller_->step(inputs_);
-  controller_compute_us_ =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - compute_start).count();
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
-    const control::FingerCommandOut& out{record_->commands[i]};
-    plant::FingerCommand& cmd{command_.fingers[i]};
-    if (!out.send) {
-      // No command: a CSP drive holds its last set-point; a CSV drive's RPDO watchdog stops it.
-      if (out.mode == manip::CommandMode::Velocity) {
-        for (auto& j : cmd.joints) {
-          j.mode = plant::JointCommandMode::kVelocity;
-          j.velocity_rad_per_s = 0.0;
-        }
-      }
-      continue;
-    }
-    for (int j{0}; j < hand::kFingerJoints; ++j) {
-      plant::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
-      if (out.mode == manip::CommandMode::Velocity) {
-        jc.mode = plant::JointCommandMode::kVelocity;
-        jc.velocity_rad_per_s = out.velocity_rad_s(j);
-      } else {
-        // CSP carries positions only: no velocity feed-forward, as on the bus.
-        jc.mode = plant::JointCommandMode::kPosition;
-        jc.position_rad = out.position_rad(j);
-        jc.velocity_rad_per_s = 0.0;
-      }
-    }
-  }
-  ++cycle_;
-
-  // Cycle k read the plant after k steps: its sync is k.
-  return !end_.observe(inputs_.time_s, static_cast<std::uint64_t>(cycle_ - 1), record_->decision);
+  // The plant keeps its own time; the loop's is the same cycles x period.
+  const auto now = std::chrono::microseconds{
+      std::llround(static_cast<double>(loop_->cycles()) * config_.plant.sync_period_s * 1e6)};
+  return loop_->cycle(now);
 }
 
-InProcessSample InProcessRun::sample() const noexcept { return InProcessSample{record_, &plant_->state()}; }
-const control::GraspController& InProcessRun::controller() const noexcept { return *controller_; }
-const plant::HandPlant& InProcessRun::plant() const noexcept { return *plant_; }
+InProcessSample InProcessRun::sample() const noexcept {
+  return InProcessSample{loop_->last_record(), &hand_->plant().state()};
+}
 
 }  // namespace handrig::rig_loop

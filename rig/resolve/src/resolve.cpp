@@ -96,6 +96,7 @@ EmulatorDescription emulator_description(const ManipulationExperiment& e, const 
   for (std::size_t i = 0; i < hand::kFingers; ++i)
     d.sites[i] = hand::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
   d.friction_coefficient = start.plant.world.surface.friction_coefficient;
+  d.tactile_period_cycles = start.tactile_period_cycles;
   for (const rig_experiment::ScheduledFault& f : e.faults) {
     const std::string finger = std::to_string(f.finger);
     if (f.type == "ft_lost") {
@@ -138,6 +139,9 @@ std::string emulator_yaml(const EmulatorDescription& d) {
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
       << YAML::Value << d.friction_coefficient << YAML::EndMap;
+  // The scan schedule the controller's proxies expect (ControlConfig's tactile period).
+  out << YAML::Key << "nodes" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "tactile_period_cycles"
+      << YAML::Value << d.tactile_period_cycles << YAML::EndMap;
   out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap << YAML::Key << "schedule" << YAML::Value
       << YAML::BeginSeq;
   for (const EmulatorFault& f : d.faults) {

@@ -24,13 +24,6 @@ using nlohmann::json;
 /// What the in-process run records in place of the bus counters: there is no bus.
 constexpr const char* kBus = "in-process (none): controller and plant in one process, no CAN frames";
 
-// In-process time is simulated: a full ring makes the loop wait for the writer (no row lost, no
-// deadline at stake). The wait does not allocate.
-template <typename Record>
-void push_waiting(record::RunRecorder& recorder, const Record& r) {
-  while (!recorder.push(r)) std::this_thread::sleep_for(std::chrono::microseconds(200));
-}
-
 json faults_json(const ManipulationExperiment& e) {
   json out = json::array();
   for (const ScheduledFault& f : e.faults) {
@@ -43,7 +36,7 @@ json faults_json(const ManipulationExperiment& e) {
 }
 
 // The recorded loop and the summary, once the run directory exists.
-InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InProcessRun& loop,
+InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InProcessRun& run_loop,
                                   const record::RunDirectory& run, std::chrono::system_clock::time_point started,
                                   std::chrono::steady_clock::time_point wall_start) {
   const double period = e.control_period_s;
@@ -53,67 +46,38 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   record::RunRecorder recorder(run, "signals.csv", record::manipulation_schema(), options);
   // The plant's truth beside the controller's record, as the emulator writes it on the bus.
   record::RunRecorder truth_recorder(run.file("plant.csv"), {}, record::plant_truth_schema(), options);
-  const rig_loop::TruthCharts charts = rig_loop::TruthCharts::of(loop.plant().config());
-  record::ManipulationSummary summary(planned);
-  record::ManipulationSample sample;
-  record::PlantTruthSample truth;
-  record::Row row;
-  push_waiting(recorder, record::make_event(0.0, record::EventKind::Info, "rig",
-                                            "run started in process (controller and plant, no bus)"));
+  // In-process time is simulated: a full ring makes the loop wait for the writer (no row lost,
+  // no deadline at stake).
+  rig_loop::ControlLoop& loop = run_loop.loop();
+  loop.set_record(rig_loop::LoopRecord{.signals = &recorder, .truth = &truth_recorder, .wait_when_full = true});
+  const auto push_waiting = [&recorder](const record::Event& event) {
+    while (!recorder.push(event)) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  };
+  push_waiting(record::make_event(0.0, record::EventKind::Info, "rig",
+                                  "run started in process (controller and plant, no bus)"));
 
   // The loop: nothing below allocates until it ends.
   std::size_t next_fault = 0;
-  control::Phase phase = control::Phase::bring_up;
   std::array<char, 104> text{};
-  double z_at_fault = std::nan("");
   while (true) {
-    const double t_next = static_cast<double>(loop.cycles()) * period;
+    const double t_next = static_cast<double>(run_loop.cycles()) * period;
     while (next_fault < e.faults.size() && e.faults[next_fault].at_s <= t_next + 1e-9) {
       const ScheduledFault& f = e.faults[next_fault];
-      loop.set_force_sensor_silent(f.finger, true, true);
+      run_loop.set_force_sensor_silent(f.finger, true, true);
       std::snprintf(text.data(), text.size(), "ft_lost: F/T sensor silent, devices reported lost");
       // The device as the bus names it (the emulator's ft<finger>, 0-based like faults[].finger).
       std::array<char, 24> source{};
       std::snprintf(source.data(), source.size(), "ft%zu", f.finger);
-      push_waiting(recorder,
-                   record::make_event(t_next, record::EventKind::FaultInjected, source.data(), text.data()));
+      push_waiting(record::make_event(t_next, record::EventKind::FaultInjected, source.data(), text.data()));
       ++next_fault;
     }
-    const bool more = loop.step();
-    if (loop.plant_failed()) break;  // the last record is the previous cycle's: not repeated
-    const rig_loop::InProcessSample s = loop.sample();
-    const control::CycleRecord& rec = *s.controller;
-    // Cycle k read the plant after k steps (InProcessRun: SYNC k steps it, then it is sampled).
-    const std::uint64_t cycle = static_cast<std::uint64_t>(loop.cycles() - 1);
-    rig_loop::fill_sample(rec, cycle, cycle, sample);
-    sample.cycle_compute_us = loop.last_controller_compute_us();
-    sample.deadline_missed = sample.cycle_compute_us > period * 1e6;
-    record::pack(sample, row);
-    push_waiting(recorder, row);
-    rig_loop::fill_plant_truth(*s.plant, charts, cycle, truth);
-    record::pack(truth, row);
-    push_waiting(truth_recorder, row);
-    summary.add(sample, &truth);
-    if (rec.decision.phase != phase) {
-      rig_loop::format_phase_change(phase, rec.decision.phase, text);
-      push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::StateChange, "controller", text.data()));
-      if (rec.decision.phase == control::Phase::fault) {
-        rig_loop::format_fault_event(rec.decision, text);
-        push_waiting(recorder, record::make_event(rec.time_s, record::EventKind::Fault, "controller", text.data()));
-        z_at_fault = s.plant->object.position_m.z();
-      }
-      phase = rec.decision.phase;
-    }
-    if (!more) break;
+    if (!run_loop.step()) break;
   }
 
   // The end, by the rule the loop applied (rig_loop::EndRule), summarized as on the bus.
-  const bool plant_failed = loop.plant_failed();
-  const control::CycleRecord* last = loop.sample().controller;
-  const rig_loop::EndTruth end_truth{.known = true,
-                                     .object_position_m = loop.plant().state().object.position_m,
-                                     .object_z_at_fault_m = z_at_fault};
-  const json end = rig_loop::end_summary(loop.end_rule(), last, end_truth);
+  const bool plant_failed = run_loop.plant_failed();
+  const control::CycleRecord* last = loop.last_record();
+  const json end = rig_loop::end_summary(loop.end_rule(), last, loop.end_truth());
   const std::string status = end["status"].get<std::string>();
   const std::string why = end.value("reason", std::string{});
   recorder.push(record::make_event(last != nullptr ? last->time_s : 0.0, record::EventKind::Info, "rig",
@@ -125,7 +89,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
   done["duration_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   done["mode"] = "in-process";
-  done.update(summary.metrics_json(e.algorithm));
+  done.update(loop.summary_json(e.algorithm, stats));
   done["truth"]["source"] = "plant.csv (the plant stepped in this process)";
   done["truth"]["rows_written"] = truth_stats.rows_written;
   done["simulated_s"] = last != nullptr ? last->time_s + period : 0.0;
@@ -134,9 +98,6 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
                           "the control period (cycle_compute_us); the plant's time is simulated";
   done["faults_injected"] = faults_json(e);
   done["contact_plan"] = e.regrasp ? "regrasp" : "hold";
-  done.update(end);
-  done["controller"].update(rig_loop::controller_counters_json(loop.controller()));
-  done["record"] = rig_loop::record_json(stats);
   record::replace_file_atomically(run.file("summary.json"), done.dump(2) + "\n");
 
   const json& force = done["force_tracking_error_n"];
@@ -144,7 +105,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   const json& estimate = done["object_estimate_error_mm"];
   std::printf("  %s: %llu cycles, force error max %s N rms %s N, object error (true) max %s mm rms %s mm, "
               "estimate error max %s mm%s%s\n",
-              status.c_str(), static_cast<unsigned long long>(summary.cycles()), force["max"].dump().c_str(),
+              status.c_str(), static_cast<unsigned long long>(loop.summary().cycles()), force["max"].dump().c_str(),
               force["rms"].dump().c_str(), position["max"].dump().c_str(), position["rms"].dump().c_str(),
               estimate["max"].dump().c_str(), why.empty() ? "" : "; ", why.c_str());
 

@@ -5,6 +5,8 @@
 //   master.begin_cycle(now, channel);   // NMT starts that are due, SYNC k, heartbeat if due
 //   ... the devices answer (TPDOs of SYNC k) ...
 //   master.receive(now, channel);       // every frame now pending -> its proxy; heartbeat checks
+//   (or: dispatch each frame while !master.cycle_complete(), for a master that waits on the
+//   channel; then master.settle_cycle())
 //   ... the control law reads proxy readings, sets proxy commands ...
 //   master.end_cycle(now, channel);     // every proxy's RPDOs for SYNC k+1
 //
@@ -54,6 +56,12 @@ class BusMaster {
   /// Heartbeat supervision of every proxy.
   void poll(std::chrono::microseconds now) noexcept;
   void end_cycle(std::chrono::microseconds now, can::Channel& channel) noexcept;
+
+  /// Every device of this bus delivered what it owes the current SYNC (DeviceProxy::owes_data,
+  /// delivered): the cycle's feedback is complete.
+  [[nodiscard]] bool cycle_complete() const noexcept;
+  /// The cycle's receiving is over (DeviceProxy::settle_cycle on every proxy).
+  void settle_cycle() noexcept;
 
   /// Sends an NMT command now (0 = all nodes).
   void send_nmt(canopen::NmtCommand command, std::uint8_t target_node, can::Channel& channel) noexcept;

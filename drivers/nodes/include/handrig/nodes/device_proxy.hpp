@@ -4,6 +4,14 @@
 // of its node (handle), told when a cycle starts (begin_cycle: the master sent SYNC) and asked
 // for its receive PDOs (write_commands); BusMaster does all three for a set of proxies.
 //
+// Each proxy also keeps the per-SYNC arrival book of its device (what a lockstep or real-time
+// master waits for): owes_data() says, from begin_cycle on, whether the device owes process
+// data to this SYNC (reachable, not NMT-stopped, and it answered the last SYNC it owed; a
+// tactile array only in the cycles its scan schedule puts a frame in), delivered() whether it
+// came, and settle_cycle() ends the cycle's book: a device that owed and sent nothing is not
+// waited for again until it sends, so a silent device costs one wait, not one per cycle, before
+// its heartbeat timeout calls it lost.
+//
 // Every reading carries the counter of the SYNC it was sampled at (the device echoes it in its
 // TPDO), its receive time and a `fresh` flag that is true only for the answer to the current
 // cycle's SYNC: a frame echoing an older SYNC is late (counted, never fresh), and a frame that
@@ -127,6 +135,15 @@ class DeviceProxy {
   void begin_cycle(std::uint8_t sync_counter, std::chrono::microseconds now) noexcept;
   /// Heartbeat supervision: call once a cycle with the current time.
   void poll(std::chrono::microseconds now) noexcept;
+
+  /// The device owes process data to the current SYNC (fixed at begin_cycle).
+  [[nodiscard]] bool owes_data() const noexcept { return owes_data_; }
+  /// What it owed this SYNC has come: the reading answering it (joint controller, F/T), or any
+  /// process data frame (tactile: one frame of a scan a SYNC).
+  [[nodiscard]] virtual bool delivered() const noexcept { return data_seen_this_cycle_; }
+  /// The cycle's receiving is over: a device that owed and did not deliver is not waited for
+  /// until it sends again.
+  void settle_cycle() noexcept;
   /// Sends this cycle's receive PDOs (after the control law). The base sends none.
   virtual void write_commands(std::chrono::microseconds now, can::Channel& channel) noexcept;
 
@@ -161,6 +178,15 @@ class DeviceProxy {
   virtual void on_cycle_begin(std::chrono::microseconds /*now*/) noexcept {}
   /// The device restarted (boot-up message): forget its application state.
   virtual void on_device_reset() noexcept {}
+  /// Whether a reachable device owes process data to the SYNC of the cycle just begun (called
+  /// by begin_cycle after on_cycle_begin). The base: it is not NMT-stopped and it answered the
+  /// last SYNC it owed (every SYNC, as a joint controller or an F/T sensor sends).
+  [[nodiscard]] virtual bool data_due() const noexcept;
+  /// It owed this SYNC and delivered nothing (settle_cycle). The base stops waiting for it if
+  /// it sent no process data at all this cycle.
+  virtual void on_data_missed() noexcept;
+  /// Any process data frame of the device arrived in the current cycle (used or not).
+  [[nodiscard]] bool data_seen_this_cycle() const noexcept { return data_seen_this_cycle_; }
   /// Beyond NMT operational, what the profile needs to call the device operational.
   [[nodiscard]] virtual bool application_ready() const noexcept { return true; }
   [[nodiscard]] virtual bool application_fault() const noexcept { return false; }
@@ -198,6 +224,10 @@ class DeviceProxy {
   canopen::EmergencyMessage last_emergency_{};
   std::uint8_t cycle_sync_counter_{0};
   std::uint64_t cycles_{0};
+  // The arrival book of the current SYNC.
+  bool owes_data_{false};
+  bool data_seen_this_cycle_{false};
+  bool answering_{true};  ///< sent what it owed the last time it owed something
   /// Counters of the last SYNCs; cycle c's at index c % kSyncHistoryLength.
   std::array<std::uint8_t, kSyncHistoryLength> sync_history_{};
   ProxyCounters counters_{};

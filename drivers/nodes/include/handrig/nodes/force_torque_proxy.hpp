@@ -33,6 +33,8 @@ class ForceTorqueProxy final : public DeviceProxy {
   void write_commands(std::chrono::microseconds now, can::Channel& channel) noexcept override;
 
   [[nodiscard]] const ForceTorqueReading& reading() const noexcept { return reading_; }
+  /// The reading answering the current SYNC has come (reading().stamp.fresh).
+  [[nodiscard]] bool delivered() const noexcept override { return reading_.stamp.fresh; }
   /// Samples the counter says were never received (gaps between accepted samples).
   [[nodiscard]] std::uint64_t lost_samples() const noexcept { return lost_samples_; }
 

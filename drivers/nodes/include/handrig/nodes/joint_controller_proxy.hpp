@@ -50,6 +50,8 @@ class JointControllerProxy final : public DeviceProxy {
   void write_commands(std::chrono::microseconds now, can::Channel& channel) noexcept override;
 
   [[nodiscard]] const JointReading& reading() const noexcept { return reading_; }
+  /// The reading answering the current SYNC has come (reading().stamp.fresh).
+  [[nodiscard]] bool delivered() const noexcept override { return reading_.stamp.fresh; }
   /// The drive state from the last statusword received.
   [[nodiscard]] canopen::DriveState drive_state() const noexcept { return reading_.drive_state; }
   [[nodiscard]] bool enable_wanted() const noexcept { return enable_wanted_; }

@@ -43,6 +43,12 @@ class TactileProxy final : public DeviceProxy {
                        std::chrono::microseconds received_at) noexcept override;
   void on_cycle_begin(std::chrono::microseconds now) noexcept override;
   void on_device_reset() noexcept override;
+  /// A frame is owed only in the cycles the scan schedule puts one in, learnt from the frame
+  /// indices the array sent: frame i of a scan answers the i-th SYNC after the scan's, and frame
+  /// 4 is followed by the next scan's frame 0 at the scan period (docs/protocol.md "The scan
+  /// protocol"). Until a frame has been seen, and after a frame owed did not come, none is owed.
+  [[nodiscard]] bool data_due() const noexcept override;
+  void on_data_missed() noexcept override;
 
  private:
   /// The scan read at the SYNC with `scan_sync_counter` completes in the cycle its frame 4 is
@@ -56,6 +62,8 @@ class TactileProxy final : public DeviceProxy {
   std::uint32_t cycles_since_scan_start_{0};
   std::uint64_t scans_completed_{0};
   std::uint64_t scans_incomplete_{0};
+  /// The cycle (cycle_number()) in which the next frame is due; 0: not known.
+  std::uint64_t frame_due_cycle_{0};
 };
 
 }  // namespace handrig::nodes

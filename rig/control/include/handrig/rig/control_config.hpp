@@ -1,7 +1,7 @@
 #pragma once
 // The configuration of `rig control`: a manipulation experiment (rig/experiments/paper-lift.yaml,
 // paper-regrasp.yaml), read by rig/experiment (the reader `rig run` uses too) and turned into the
-// controller node's typed structs (docs/controller.md "rig control"). Every error names the
+// controller's and the bus hand's typed structs (docs/controller.md "rig control"). Every error names the
 // file, the key as a path from the document's root, and its line
 // ("lift.yaml: controller.phases.hold_s (line 31): must be >= 0").
 
@@ -10,15 +10,18 @@
 #include <string>
 #include <vector>
 
-#include "handrig/controller_node/controller_node.hpp"
+#include "handrig/controller_node/bus_hand.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 
 namespace handrig::rig {
 
 struct ControlConfig {
   std::string experiment{};
-  /// The controller on the bus, every field resolved (geometry, object, motion, supervisor).
-  controller_node::ControllerNodeConfig node{};
+  /// The controller, every field resolved (geometry, object, motion, supervisor), and set for
+  /// the bus (controller_node::controller_config_on_bus: the bus's tactile scale, the period).
+  control::GraspControllerConfig controller{};
+  /// The hand on the bus: layout, SYNC period, heartbeat and tactile schedules.
+  controller_node::BusHandConfig hand{};
   /// SocketCAN interfaces from manipulation.bus.interfaces; `--iface` overrides.
   std::vector<std::string> interfaces{};
   /// The object's centre at the start, in W [m] (the controller's initial estimate).

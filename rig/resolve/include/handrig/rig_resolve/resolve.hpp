@@ -21,7 +21,7 @@ namespace handrig::rig_resolve {
 /// orientation), the command mode, the grasp-loss rule, and the object's radius and mass as the
 /// controller models them. What depends on how it meets the hand is set for each: in process by
 /// in_process_config (the plant's geometry, fingertip, gravity, cycle and tactile scale), on the
-/// bus by controller_node::ControllerNode (the bus's tactile scale and the SYNC period).
+/// bus by controller_node::controller_config_on_bus (the bus's tactile scale and the SYNC period).
 control::GraspControllerConfig controller_config(const rig_experiment::ManipulationExperiment& experiment);
 
 /// The experiment's contacts (u_o, v_o) [rad], each given to the finger whose base is nearest in
@@ -33,7 +33,7 @@ std::array<manip::Vec2, hand::kFingers> initial_contacts_rad(const rig_experimen
 /// canopen::kTactilePressureKpaPerCount): the in-process plant produces exactly these codes and
 /// the controller reads them at this scale. On the bus the same constant of drivers/canopen is
 /// used by the layers that speak CAN and may not link rig/: the controller node
-/// (controllers/controller_node sets the controller's pascal_per_count) and the emulator's
+/// (controllers/controller_node: controller_config_on_bus sets pascal_per_count) and the emulator's
 /// tactile binding (plant_models/emulator encodes the plant's pressure in bus counts).
 struct TactileScale {
   int bits{0};                  ///< code width (bus_tactile_scale(): 8)
@@ -77,6 +77,8 @@ struct EmulatorDescription {
   /// hand::object_chart_site, of in_process_config's grasp.
   std::array<hand::ContactSite, hand::kFingers> sites{};
   double friction_coefficient{0.5};
+  /// The tactile arrays' scan period in SYNCs: the one the controller's proxies expect.
+  int tactile_period_cycles{10};
   std::vector<EmulatorFault> faults{};
 };
 

@@ -1,0 +1,242 @@
+#include "handrig/controller_node/bus_hand.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "handrig/canopen/ids.hpp"
+#include "handrig/canopen/tactile.hpp"
+
+namespace handrig::controller_node {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr std::size_t kJoint{0};
+constexpr std::size_t kForceTorque{1};
+
+constexpr std::size_t device_index(std::size_t finger, std::size_t kind) noexcept { return 3 * finger + kind; }
+
+void check(const BusHandConfig& config) {
+  if (config.period.count() <= 0) throw std::invalid_argument{"BusHandConfig.period must be > 0"};
+  if (config.receive_wait.count() < 0) throw std::invalid_argument{"BusHandConfig.receive_wait must be >= 0"};
+  if (config.tactile_period_sync_cycles < canopen::kTactileFramesPerScan)
+    throw std::invalid_argument{"BusHandConfig.tactile_period_sync_cycles must be >= 5"};
+}
+
+nodes::JointArray to_array(const control::FingerJoints& q) noexcept {
+  nodes::JointArray out{};
+  for (std::size_t j{0}; j < out.size(); ++j) out[j] = q(static_cast<Eigen::Index>(j));
+  return out;
+}
+
+}  // namespace
+
+control::GraspControllerConfig controller_config_on_bus(const control::GraspControllerConfig& controller,
+                                                        std::chrono::microseconds period) {
+  if (period.count() <= 0) throw std::invalid_argument{"controller_config_on_bus: the period must be > 0"};
+  control::GraspControllerConfig c{controller};
+  // The bus carries 8-bit taxel codes of kTactilePressureKpaPerCount (docs/protocol.md). This
+  // layer may not link rig/, so it takes the bus's scale from drivers/canopen, the same constant
+  // rig_resolve::bus_tactile_scale() gives the in-process run: the scale's one definition.
+  c.manipulation.tactile.pascal_per_count = canopen::kTactilePressureKpaPerCount * 1e3;
+  c.manipulation.joints.cycle_s = static_cast<double>(period.count()) * 1e-6;
+  return c;
+}
+
+BusHand::BusHand(const BusHandConfig& config, std::span<can::Channel* const> channels,
+                 nodes::DiagnosticSink* diagnostics)
+    : config_{config}, channels_{channels.begin(), channels.end()} {
+  check(config);
+  const std::size_t wanted{config.layout == BusLayout::one_bus ? 1U : kFingers};
+  if (channels_.size() != wanted) {
+    throw std::invalid_argument{"BusHand: the layout needs " + std::to_string(wanted) + " channel(s), got " +
+                                std::to_string(channels_.size())};
+  }
+  for (const can::Channel* c : channels_) {
+    if (c == nullptr) throw std::invalid_argument{"BusHand: null channel"};
+  }
+  channel_proxies_.resize(channels_.size());
+  for (std::size_t f{0}; f < kFingers; ++f) {
+    const auto proxy_config = [&](canopen::NodeId node) {
+      return nodes::ProxyConfig{.node = node, .heartbeat_timeout = config.heartbeat_timeout, .diagnostics = diagnostics};
+    };
+    FingerProxies& p{fingers_[f]};
+    p.joint = std::make_unique<nodes::JointControllerProxy>(proxy_config(canopen::joint_controller_node(f)));
+    p.force_torque = std::make_unique<nodes::ForceTorqueProxy>(proxy_config(canopen::force_torque_node(f)));
+    p.tactile = std::make_unique<nodes::TactileProxy>(
+        proxy_config(canopen::tactile_node(f)),
+        canopen::TactileScanSchedule{.period_sync_cycles = config.tactile_period_sync_cycles});
+    std::vector<nodes::DeviceProxy*>& on_channel{channel_proxies_[channel_of(f)]};
+    on_channel.push_back(p.joint.get());
+    on_channel.push_back(p.force_torque.get());
+    on_channel.push_back(p.tactile.get());
+  }
+  for (std::size_t c{0}; c < channels_.size(); ++c)
+    masters_.push_back(std::make_unique<nodes::BusMaster>(config.master, channel_proxies_[c]));
+}
+
+BusHand::~BusHand() = default;
+
+std::size_t BusHand::channel_of(std::size_t finger) const noexcept {
+  return config_.layout == BusLayout::one_bus ? 0U : finger;
+}
+
+double BusHand::time_s(std::chrono::microseconds now) const noexcept {
+  return static_cast<double>((now - started_at_).count()) * 1e-6;
+}
+
+const nodes::DeviceProxy& BusHand::device(std::size_t d) const noexcept {
+  const FingerProxies& p{fingers_[d / 3]};
+  switch (d % 3) {
+    case kJoint: return *p.joint;
+    case kForceTorque: return *p.force_torque;
+    default: return *p.tactile;
+  }
+}
+
+control::FingerHealth BusHand::health(std::size_t f) const noexcept {
+  control::FingerHealth h{};
+  h.operational = true;
+  for (std::size_t d{0}; d < 3; ++d) {
+    const nodes::DeviceState s{device(device_index(f, d)).state()};
+    h.operational = h.operational && s == nodes::DeviceState::operational;
+    h.lost = h.lost || s == nodes::DeviceState::lost;
+    h.faulted = h.faulted || s == nodes::DeviceState::fault;
+  }
+  return h;
+}
+
+void BusHand::start(std::chrono::microseconds now) noexcept {
+  started_at_ = now;
+  for (auto& m : masters_) m->bring_up_all();
+  for (FingerProxies& p : fingers_) p.joint->enable();
+}
+
+void BusHand::poll(std::chrono::microseconds now) noexcept {
+  for (std::size_t c{0}; c < channels_.size(); ++c) masters_[c]->receive(now, *channels_[c]);
+}
+
+bool BusHand::receive(std::chrono::microseconds now) noexcept {
+  const auto deadline{std::chrono::steady_clock::now() + config_.receive_wait};
+  bool complete{true};
+  for (std::size_t c{0}; c < channels_.size(); ++c) {
+    can::Channel& channel{*channels_[c]};
+    nodes::BusMaster& master{*masters_[c]};
+    can::Received r{};
+    // Wait on the channel (poll with a time-out) until this SYNC's TPDOs are in.
+    while (!master.cycle_complete()) {
+      const auto left{std::max(std::chrono::nanoseconds{0},
+                               std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now()))};
+      const std::error_code error{channel.receive(r, left)};
+      if (error) {
+        if (error != std::errc::timed_out) ++counters_.receive_errors;
+        break;
+      }
+      if (r.kind != can::Received::Kind::frame || r.own_message) continue;
+      ++counters_.frames_received;
+      master.dispatch(r.frame, now);
+    }
+    complete = complete && master.cycle_complete();
+    // Whatever else is pending (heartbeats, EMCY), without waiting.
+    while (!channel.receive(r, std::chrono::nanoseconds{0})) {
+      if (r.kind != can::Received::Kind::frame || r.own_message) continue;
+      ++counters_.frames_received;
+      master.dispatch(r.frame, now);
+    }
+    master.poll(now);
+    master.settle_cycle();
+  }
+  if (!complete) ++counters_.incomplete_cycles;
+  return complete;
+}
+
+void BusHand::fill_inputs(std::chrono::microseconds now, control::ControllerInputs& inputs) const noexcept {
+  inputs.time_s = time_s(now);
+  for (std::size_t f{0}; f < kFingers; ++f) {
+    const FingerProxies& p{fingers_[f]};
+    control::FingerReadings& r{inputs.fingers[f]};
+    const nodes::JointReading& joint{p.joint->reading()};
+    for (std::size_t j{0}; j < joint.feedback.position_rad.size(); ++j)
+      r.q_rad(static_cast<Eigen::Index>(j)) = joint.feedback.position_rad[j];
+    r.joints_fresh = joint.stamp.fresh;
+
+    const nodes::ForceTorqueReading& ft{p.force_torque->reading()};
+    for (std::size_t a{0}; a < 3; ++a) {
+      r.wrench_s(static_cast<Eigen::Index>(a)) = ft.sample.force_n[a];
+      r.wrench_s(static_cast<Eigen::Index>(a + 3)) = ft.sample.torque_n_m[a];
+    }
+    r.wrench_fresh = ft.stamp.fresh;
+    r.wrench_saturated = std::any_of(ft.sample.status.saturated.begin(), ft.sample.status.saturated.end(),
+                                     [](bool s) { return s; });
+    r.wrench_fault = ft.sample.status.sensor_fault || p.force_torque->state() == nodes::DeviceState::fault;
+
+    // The newest complete scan (4 to P + 3 cycles old, tactile_proxy.hpp).
+    if (p.tactile->scans_completed() > 0) {
+      const canopen::TactileScan& scan{p.tactile->reading().scan};
+      for (std::size_t k{0}; k < scan.taxels.size(); ++k) r.tactile[k] = scan.taxels[k];
+      r.tactile_valid = true;
+    }
+    r.health = health(f);
+  }
+}
+
+control::HandRead BusHand::read(std::chrono::microseconds now, control::ControllerInputs& inputs) noexcept {
+  for (std::size_t c{0}; c < channels_.size(); ++c) masters_[c]->begin_cycle(now, *channels_[c]);
+  control::HandRead out{};
+  out.complete = receive(now);
+  fill_inputs(now, inputs);
+  out.ready = true;
+  for (std::size_t f{0}; f < kFingers; ++f) {
+    joints_fresh_[f] = inputs.fingers[f].joints_fresh;
+    out.ready = out.ready && fingers_[f].joint->reading().stamp.sync_counter != 0;
+  }
+  // SYNC k brought these readings: the emulator's plant had stepped k times.
+  out.sync = masters_[0]->counters().cycles;
+  return out;
+}
+
+void BusHand::write(std::chrono::microseconds now, const control::CycleRecord* record) noexcept {
+  for (std::size_t f{0}; f < kFingers && record != nullptr; ++f) {
+    nodes::JointControllerProxy& joint{*fingers_[f].joint};
+    const control::FingerCommandOut& cmd{record->commands[f]};
+    if (cmd.send) {
+      if (cmd.mode == manip::CommandMode::Position) {
+        last_setpoint_[f] = to_array(cmd.position_rad);
+        have_setpoint_[f] = true;
+        joint.command_positions(last_setpoint_[f]);
+      } else {
+        joint.command_velocities(to_array(cmd.velocity_rad_s));
+      }
+    } else if (record->decision.command_finger[f] && !joints_fresh_[f] && have_setpoint_[f] &&
+               cmd.mode == manip::CommandMode::Position) {
+      // Feedback not fresh: the law skips the finger; the drive holds its set-point, which is
+      // sent again so that its RPDO watchdog does not take a missed feedback frame for a stall.
+      joint.command_positions(last_setpoint_[f]);
+      ++counters_.held_setpoints;
+    } else if (record->decision.phase == control::Phase::bring_up &&
+               joint.state() == nodes::DeviceState::operational) {
+      // A drive enabled before the others: hold it where it is until the grasp starts.
+      joint.command_positions(joint.reading().feedback.position_rad);
+    }
+  }
+  for (std::size_t c{0}; c < channels_.size(); ++c) masters_[c]->end_cycle(now, *channels_[c]);
+  std::uint64_t refused{0};
+  for (const FingerProxies& p : fingers_) refused += p.joint->refused_commands();
+  counters_.refused_commands = refused;
+  ++counters_.cycles;
+}
+
+void BusHand::reset_devices() noexcept {
+  for (std::size_t c{0}; c < channels_.size(); ++c)
+    masters_[c]->send_nmt(canopen::NmtCommand::reset_node, 0, *channels_[c]);
+}
+
+void BusHand::stop() noexcept {
+  for (std::size_t c{0}; c < channels_.size(); ++c) {
+    masters_[c]->send_nmt(canopen::NmtCommand::stop_remote_node, 0, *channels_[c]);
+    masters_[c]->send_nmt(canopen::NmtCommand::reset_node, 0, *channels_[c]);
+  }
+}
+
+}  // namespace handrig::controller_node

@@ -1,0 +1,114 @@
+#include "handrig/rig_loop/plant_hand.hpp"
+
+#include <stdexcept>
+
+namespace handrig::rig_loop {
+
+namespace {
+
+int checked_tactile_period(int cycles) {
+  if (cycles <= 0) throw std::invalid_argument{"PlantHand: tactile_period_cycles must be > 0"};
+  return cycles;
+}
+
+}  // namespace
+
+PlantHand::PlantHand(const plant::HandPlantConfig& plant, const InitialGrasp& grasp, int tactile_period_cycles)
+    : plant_{std::make_unique<plant::HandPlant>(plant)},
+      charts_{TruthCharts::of(plant)},
+      tactile_period_cycles_{checked_tactile_period(tactile_period_cycles)} {
+  std::array<hand::ContactSite, hand::kFingers> sites{};
+  for (std::size_t i{0}; i < hand::kFingers; ++i)
+    sites[i] = hand::object_chart_site(grasp.alpha_o[i](0), grasp.alpha_o[i](1));
+  const auto& world{plant.world};
+  const std::array<hand::FingerJoints, hand::kFingers> q0{hand::solve_grasp(
+      plant_->model(), grasp.object_center_w_m, world.object_radius_m, world.fingertip_radius_m, sites,
+      grasp.squeeze_depth_m)};
+  plant::RigidBodyState object{};
+  object.position_m = grasp.object_center_w_m;
+  plant_->reset(object, q0);
+  command_ = plant::hold(q0);
+}
+
+PlantHand::~PlantHand() = default;
+
+void PlantHand::start(std::chrono::microseconds /*now*/) noexcept {}
+
+void PlantHand::set_force_sensor_silent(std::size_t finger, bool silent, bool lost) noexcept {
+  if (finger >= hand::kFingers) return;
+  ft_silent_[finger] = silent;
+  ft_lost_[finger] = silent && lost;
+}
+
+control::HandRead PlantHand::read(std::chrono::microseconds /*now*/, control::ControllerInputs& inputs) noexcept {
+  control::HandRead out{};
+  if (reads_ > 0) {
+    // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
+    if (plant_->step(command_) != plant::PlantStatus::kOk) {
+      out.failure = "the plant's integration failed";
+      return out;
+    }
+    ++steps_;
+  }
+  const plant::HandState& state{plant_->state()};
+  inputs.time_s = static_cast<double>(steps_) * plant_->config().sync_period_s;
+  const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
+  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+    const plant::FingerState& f{state.fingers[i]};
+    control::FingerReadings& r{inputs.fingers[i]};
+    r.q_rad = f.position_rad;
+    r.joints_fresh = true;
+    r.wrench_fresh = !ft_silent_[i];
+    if (!ft_silent_[i]) {
+      r.wrench_s = f.ft.wrench;
+      r.wrench_saturated = f.ft.saturated_mask != 0;
+    }
+    r.wrench_fault = false;
+    if (new_scan) {
+      r.tactile = f.tactile;
+      r.tactile_valid = true;
+    }
+    r.health.operational = !ft_lost_[i];
+    r.health.lost = ft_lost_[i];
+    r.health.faulted = false;
+  }
+  ++reads_;
+  out.ready = true;
+  out.sync = steps_;
+  return out;
+}
+
+void PlantHand::write(std::chrono::microseconds /*now*/, const control::CycleRecord* record) noexcept {
+  if (record == nullptr) return;
+  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+    const control::FingerCommandOut& out{record->commands[i]};
+    plant::FingerCommand& cmd{command_.fingers[i]};
+    if (!out.send) {
+      if (out.mode == manip::CommandMode::Velocity) {
+        for (auto& j : cmd.joints) {
+          j.mode = plant::JointCommandMode::kVelocity;
+          j.velocity_rad_per_s = 0.0;
+        }
+      }
+      continue;
+    }
+    for (int j{0}; j < hand::kFingerJoints; ++j) {
+      plant::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
+      if (out.mode == manip::CommandMode::Velocity) {
+        jc.mode = plant::JointCommandMode::kVelocity;
+        jc.velocity_rad_per_s = out.velocity_rad_s(j);
+      } else {
+        jc.mode = plant::JointCommandMode::kPosition;
+        jc.position_rad = out.position_rad(j);
+        jc.velocity_rad_per_s = 0.0;
+      }
+    }
+  }
+}
+
+const record::PlantTruthSample* PlantHand::truth(std::uint64_t sync) noexcept {
+  fill_plant_truth(plant_->state(), charts_, sync, truth_);
+  return &truth_;
+}
+
+}  // namespace handrig::rig_loop
