@@ -93,6 +93,9 @@ struct HandPlant::Impl {
       }
       f.fingertip_pose_w = fingertip_pose_w(model[i], f.position_rad);
       f.sensor_pose_w = f.fingertip_pose_w * model[i].tip_to_sensor;
+      // The spatial Jacobian gives the twist in the finger's base frame B; Ad_(g_WB) moves it to W.
+      f.fingertip_twist_w =
+          kin::adjoint(model[i].base_pose_w) * (kin::spatial_jacobian(model[i].chain, f.position_rad) * f.velocity_rad_per_s);
     }
   }
 
@@ -101,6 +104,9 @@ struct HandPlant::Impl {
     for (std::size_t i{0}; i < kFingers; ++i) {
       FingerState& f{state.fingers[i]};
       f.contact = world.contact(i);
+      f.slip_speed_m_per_s = f.contact.active ? contact_slip_speed_m_per_s(state.object, f.fingertip_twist_w,
+                                                                             f.contact.point_w_m, f.contact.normal_w)
+                                              : 0.0;
       if (f.contact.active) {
         f.true_wrench_sensor = point_force_wrench_in_sensor_frame(f.sensor_pose_w, f.contact.point_w_m,
                                                                   -f.contact.force_on_object_w_n);
@@ -115,6 +121,15 @@ struct HandPlant::Impl {
     }
   }
 };
+
+double contact_slip_speed_m_per_s(const RigidBodyState& object, const kin::Vec6& fingertip_twist_w,
+                                  const kin::Vec3& point_w, const kin::Vec3& normal_w) noexcept {
+  const kin::Vec3 object_point_v{object.linear_velocity_m_per_s +
+                                 object.angular_velocity_rad_per_s.cross(point_w - object.position_m)};
+  const kin::Vec3 tip_point_v{fingertip_twist_w.head<3>() + fingertip_twist_w.tail<3>().cross(point_w)};
+  const kin::Vec3 relative{object_point_v - tip_point_v};
+  return (relative - relative.dot(normal_w) * normal_w).norm();
+}
 
 HandPlant::HandPlant(const HandPlantConfig& config) : impl_{std::make_unique<Impl>(config)} {
   if (!(config.sync_period_s > 0.0)) throw std::invalid_argument{"HandPlantConfig: sync_period_s must be > 0"};

@@ -183,5 +183,57 @@ TEST(HandPlant, Tactile_ShowsTheContactNearTheFingertipPole) {
   }
 }
 
+// The slip speed by hand: an object spinning at 2 rad/s about z through its centre at the
+// origin moves its surface point (0.05, 0, 0) at (0, 0.1, 0) m/s, all of it tangential to the
+// normal (1, 0, 0); a fingertip translating along the normal adds nothing; one translating with
+// the surface at (0, 0.1, 0) removes it; one spinning at 2 rad/s about z through the origin
+// moves with the surface there too.
+TEST(ContactSlip, ClosedFormCases) {
+  RigidBodyState object{};
+  object.angular_velocity_rad_per_s = kin::Vec3{0.0, 0.0, 2.0};
+  const kin::Vec3 p{0.05, 0.0, 0.0};
+  const kin::Vec3 n{1.0, 0.0, 0.0};
+  kin::Vec6 tip{kin::Vec6::Zero()};
+  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.1, 1e-15);
+  tip.head<3>() = kin::Vec3{0.3, 0.0, 0.0};
+  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.1, 1e-15);
+  tip.head<3>() = kin::Vec3{0.3, 0.1, 0.0};
+  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.0, 1e-15);
+  tip.setZero();
+  tip.tail<3>() = kin::Vec3{0.0, 0.0, 2.0};
+  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.0, 1e-15);
+  // The object's centre moved to (1, 0, 0) with the point 0.05 beyond: the spin's lever is the
+  // same, the fingertip's (about W's origin) is 21 times longer: slip |0.1 - 2.1| = 2 m/s.
+  object.position_m = kin::Vec3{1.0, 0.0, 0.0};
+  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, kin::Vec3{1.05, 0.0, 0.0}, n), 2.0, 1e-12);
+}
+
+// The fingertip's twist in W against the finite difference of its pose: the fingertip frame's
+// origin p_T moves at v + omega x p_T (a central difference of p_T over two steps).
+TEST(HandPlant, FingertipTwist_MatchesTheFingertipsMotion) {
+  HandPlantConfig config{};
+  HandPlant plant{config};
+  const Grasp g{equator_grasp(plant, 0.0)};
+  plant.reset(RigidBodyState{}, g.q);  // object far below: no contact
+  for (std::size_t i{0}; i < kFingers; ++i) plant.set_finger_in_contact_simulation(i, false);
+  HandCommand cmd{hold(g.q)};
+  for (auto& j : cmd.fingers[2].joints) {
+    j.mode = JointCommandMode::kVelocity;
+    j.velocity_rad_per_s = 0.2;
+  }
+  for (int k{0}; k < 100; ++k) ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);  // past the servos' lag
+  const kin::Vec3 before{plant.state().fingers[2].fingertip_pose_w.translation};
+  ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);
+  const kin::Vec6 twist{plant.state().fingers[2].fingertip_twist_w};
+  const kin::Vec3 at{plant.state().fingers[2].fingertip_pose_w.translation};
+  ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);
+  const kin::Vec3 after{plant.state().fingers[2].fingertip_pose_w.translation};
+  const kin::Vec3 difference{(after - before) / (2.0 * kSync)};
+  const kin::Vec3 from_twist{twist.head<3>() + twist.tail<3>().cross(at)};
+  ASSERT_GT(difference.norm(), 0.01);  // it moves (6 joints at 0.2 rad/s)
+  EXPECT_LT((from_twist - difference).norm(), 1e-3 * difference.norm()) << from_twist.transpose() << " vs "
+                                                                         << difference.transpose();
+}
+
 }  // namespace
 }  // namespace handrig::plant

@@ -75,6 +75,7 @@ void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, 
     const plant::ContactSample& c{finger.contact};
     f.in_contact = c.active;
     f.depth_m = c.active ? c.depth_m : 0.0;
+    f.slip_speed_m_s = c.active ? finger.slip_speed_m_per_s : 0.0;
     for (std::size_t j{0}; j < 3; ++j) {
       const auto row{static_cast<Eigen::Index>(j)};
       f.force_on_object_w_n[j] = c.active ? c.force_on_object_w_n(row) : 0.0;

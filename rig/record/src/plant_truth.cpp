@@ -31,6 +31,7 @@ CsvSchema build_schema() {
           std::string("true force of the finger on the object, contact frame L_f at the true contact, ") + axis +
               " (z: pressing) [N]");
     add(p + "depth_m", "interpenetration of fingertip and object [m]");
+    add(p + "slip_m_s", "slip speed: the object's surface sliding on the fingertip's at the contact, tangential [m/s]");
     add(p + "object_u_rad", "true contact coordinate u_o on the object [rad]");
     add(p + "object_v_rad", "true contact coordinate v_o on the object [rad]");
     add(p + "finger_u_rad", "true contact coordinate u_f on the fingertip [rad]");
@@ -62,6 +63,7 @@ void pack(const PlantTruthSample& s, Row& row) noexcept {
     for (const double v : f.force_on_object_w_n) put(v);
     for (const double v : f.force_contact_n) put(v);
     put(f.depth_m);
+    put(f.slip_speed_m_s);
     for (const double v : f.object_contact_rad) put(v);
     for (const double v : f.finger_contact_rad) put(v);
     for (const double v : f.joint_position_rad) put(v);
@@ -83,6 +85,7 @@ void unpack(const Row& row, PlantTruthSample& s) noexcept {
     for (double& v : f.force_on_object_w_n) v = get();
     for (double& v : f.force_contact_n) v = get();
     f.depth_m = get();
+    f.slip_speed_m_s = get();
     for (double& v : f.object_contact_rad) v = get();
     for (double& v : f.finger_contact_rad) v = get();
     for (double& v : f.joint_position_rad) v = get();

@@ -94,6 +94,11 @@ void ManipulationSummary::add(const ManipulationSample& s, const PlantTruthSampl
     position_error_mm_.add(distance_mm(s.object_desired.position_m, truth->object.position_m));
     orientation_error_deg_.add(angle_deg(s.object_desired.orientation_wxyz, truth->object.orientation_wxyz));
     estimate_error_mm_.add(distance_mm(s.object_estimate.position_m, truth->object.position_m));
+    // Slip from the start: the grasp's first settling is slip too, and a ball that slips out
+    // does so before any settling time.
+    for (const FingerTruth& f : truth->fingers) {
+      if (f.in_contact) slip_speed_m_s_.add(f.slip_speed_m_s);
+    }
     if (settled) {
       for (std::size_t i = 0; i < s.fingers.size(); ++i) {
         contact_force_error_n_.add(distance(s.fingers[i].force_desired_n, truth->fingers[i].force_contact_n));
@@ -137,6 +142,7 @@ nlohmann::json ManipulationSummary::metrics_json(const std::string& algorithm) {
   out["contact_force_error_n"]["from_s"] = force_settle_s_;
   out["ft_measurement_error_n"] = max_rms(ft_measurement_error_n_);
   out["ft_measurement_error_n"]["from_s"] = force_settle_s_;
+  out["slip_speed_m_s"] = max_rms(slip_speed_m_s_);
   out["truth"] = {{"cycles", cycles_with_truth_}, {"cycles_without", cycles_ - cycles_with_truth_}};
   out["gfo"] = {
       {"algorithm", algorithm},

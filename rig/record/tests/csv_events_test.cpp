@@ -58,13 +58,14 @@ TEST(ManipulationSchema, Columns_ThreeFingersSixJoints_106InDocumentedOrder) {
   EXPECT_EQ(schema.index_of("object_estimate_x_m"), 3U + 91U);
 }
 
-TEST(PlantTruthSchema, Columns_78InDocumentedOrder) {
+TEST(PlantTruthSchema, Columns_81InDocumentedOrder) {
   const CsvSchema& schema = plant_truth_schema();
   // time, sync; object pose 7 and twist 6; per finger contact flag 1, point 3, forces 3 + 3,
-  // depth 1, coordinates 2 + 2, joints 6.
-  EXPECT_EQ(schema.size(), 2U + 13U + 3U * 21U);
+  // depth 1, slip 1, coordinates 2 + 2, joints 6.
+  EXPECT_EQ(schema.size(), 2U + 13U + 3U * 22U);
   EXPECT_EQ(schema.index_of("finger1_in_contact"), 15U);
-  EXPECT_EQ(schema.index_of("finger2_in_contact"), 15U + 21U);
+  EXPECT_EQ(schema.index_of("finger2_in_contact"), 15U + 22U);
+  EXPECT_EQ(schema.index_of("finger1_slip_m_s"), 15U + 11U);
   EXPECT_EQ(schema.columns().back().name, "finger3_q6_rad");
 }
 

@@ -47,7 +47,7 @@ def run_in_process(name, out):
 
 
 def whole_rows(path, columns=106):
-    """signals.csv (106 columns) or plant.csv (78) as dicts, checking every line is whole (same
+    """signals.csv (106 columns) or plant.csv (81) as dicts, checking every line is whole (same
     field count, ends in a newline)."""
     with open(path, encoding="utf-8") as f:
         text = f.read()
@@ -72,7 +72,7 @@ def summary_of(run_dir):
 
 def plant_by_sync(run_dir):
     """plant.csv's rows by their sync (the plant's step count)."""
-    return {int(r["sync"]): r for r in whole_rows(os.path.join(run_dir, "plant.csv"), columns=78)}
+    return {int(r["sync"]): r for r in whole_rows(os.path.join(run_dir, "plant.csv"), columns=81)}
 
 
 def recomputed_errors(rows, truth):
@@ -248,6 +248,10 @@ try:
             check(gone and gone[0] <= t_fault <= gone[0] + 0.020 + 0.002,
                   f"slip: contact gone at {gone[:1]} s, fault at {t_fault} s")
             check(t_fault < 0.1, f"slip: grasp_lost at {t_fault} s, not within tens of ms")
+            # The plant's record says the ball slid out: a slip speed of tenths of a metre per
+            # second (0.45 m/s measured, 2026-12-22), where the held lift's is micrometres.
+            check(ss["slip_speed_m_s"]["max"] is not None and ss["slip_speed_m_s"]["max"] > 0.1,
+                  f"slip: the largest slip {ss['slip_speed_m_s']}")
             # Caught while the ball is still near the fingers, not metres below (it started at z = 0.40 m).
             check(end.get("object_z_at_fault_m", 0) > 0.40 - 0.03, f"slip: object z at the fault {end.get('object_z_at_fault_m')}")
             faults = [e for e in events_of(slip_dir) if e["kind"] == "fault"]
@@ -293,6 +297,16 @@ try:
                       for r in rows for f in (1, 2, 3) for j in range(1, 7))
     check(worst_joint == 0.0, f"paper-lift: joints in signals.csv and plant.csv differ by {worst_joint} rad")
     check(s["ft_measurement_error_n"]["max"] < 0.3, f"paper-lift: F/T against the true force {s['ft_measurement_error_n']}")
+    # The slip: the summary's largest is plant.csv's largest over the fingers in contact; the
+    # grasp holds, so after its first settling (1.70 mm/s in the first ms, 2026-12-22) the
+    # fingers slide at well under 1 % of the object's 10 mm/s (4.4 um/s measured).
+    slips = [(t[f"finger{f}_slip_m_s"], t["time_s"]) for t in truth.values() for f in (1, 2, 3)
+             if t[f"finger{f}_in_contact"] == 1.0]
+    check(close(max(v for v, _ in slips), s["slip_speed_m_s"]["max"], 1e-9),
+          f"paper-lift: slip max {s['slip_speed_m_s']} vs plant.csv {max(v for v, _ in slips)}")
+    check(s["slip_speed_m_s"]["max"] < 1.5 * 1.70e-3, f"paper-lift: slip {s['slip_speed_m_s']}")
+    check(max(v for v, t in slips if t > 0.5) < 1e-4, "paper-lift: slip after the first 0.5 s "
+          f"{max(v for v, t in slips if t > 0.5)} m/s")
     force, position, estimate, contact = recomputed_errors(rows, truth)
     check(close(max(force), s["force_tracking_error_n"]["max"], 1e-9), "paper-lift: force max vs signals.csv")
     check(close(math.sqrt(sum(e * e for e in force) / len(force)), s["force_tracking_error_n"]["rms"], 1e-6),

@@ -67,6 +67,12 @@ struct FingerState {
   kin::Se3 fingertip_pose_w{};  ///< fingertip frame T in W
   kin::Se3 sensor_pose_w{};     ///< F/T sensor frame S in W
   ContactSample contact{};      ///< in W
+  /// The fingertip's spatial velocity in W, (v, omega): v the velocity of the fingertip body's
+  /// point at W's origin [m/s], omega its angular velocity [rad/s] (J_s q_dot, moved to W).
+  kin::Vec6 fingertip_twist_w{kin::Vec6::Zero()};
+  /// How fast the object's surface slides on the fingertip's at the contact: the tangential part
+  /// of the object's point velocity relative to the fingertip's there [m/s]; 0 without contact.
+  double slip_speed_m_per_s{0.0};
   kin::Vec6 true_wrench_sensor{kin::Vec6::Zero()};  ///< noiseless contact wrench on the fingertip, in S
   FtSample ft{};                ///< the F/T reading, in S
   TactileImage tactile{};       ///< codes, see TactileArray
@@ -77,6 +83,12 @@ struct HandState {
   RigidBodyState object{};  ///< in W
   std::array<FingerState, kFingers> fingers{};
 };
+
+/// The slip speed at a contact point `point_w` [m] with unit normal `normal_w`: the object's
+/// velocity at the point (v_o + omega_o x (p - c_o)) minus the fingertip's (v + omega x p, from
+/// its spatial twist in W), less its component along the normal [m/s].
+double contact_slip_speed_m_per_s(const RigidBodyState& object, const kin::Vec6& fingertip_twist_w,
+                                  const kin::Vec3& point_w, const kin::Vec3& normal_w) noexcept;
 
 enum class PlantStatus : std::uint8_t { kOk, kInvalidArgument, kServoFailed };
 

@@ -24,6 +24,8 @@ struct FingerTruth {
   std::array<double, 3> force_on_object_w_n{0.0, 0.0, 0.0};  ///< the finger's force on the object, W [N]
   std::array<double, 3> force_contact_n{0.0, 0.0, 0.0};      ///< the same in L_f at the true contact [N]
   double depth_m{0.0};                                        ///< interpenetration [m]
+  /// The object's surface sliding on the fingertip's at the contact [m/s] (0 without contact).
+  double slip_speed_m_s{0.0};
   std::array<double, 2> object_contact_rad{kNotMeasured, kNotMeasured};  ///< true (u_o, v_o)
   std::array<double, 2> finger_contact_rad{kNotMeasured, kNotMeasured};  ///< true (u_f, v_f)
   std::array<double, kJointsPerFinger> joint_position_rad{};

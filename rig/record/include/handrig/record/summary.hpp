@@ -74,7 +74,7 @@ class ManipulationSummary {
   /// it, ||p^d - p_estimate|| [mm]. Against the truth: ||p^d - p_true|| [mm], the angle from the
   /// desired to the true orientation [deg], the estimate's error ||p_estimate - p_true|| [mm],
   /// the contact-force error ||x_i^d - x_i,true|| [N] and the F/T's ||x_i - x_i,true|| [N] (both
-  /// after force_settle_s). And the solve time, iterations, infeasible cycles (status
+  /// after force_settle_s), and the slip speed of each finger in contact [m/s] (from the start). And the solve time, iterations, infeasible cycles (status
   /// infeasible), failed cycles (any status but optimal) and deadline misses.
   void add(const ManipulationSample& sample, const PlantTruthSample* truth) noexcept;
 
@@ -89,7 +89,8 @@ class ManipulationSummary {
   /// The metrics part of summary.json: cycles, force_tracking_error_n, object_tracking_error_
   /// estimated_mm (the controller's view), and against the truth object_position_error_mm,
   /// object_orientation_error_deg, object_estimate_error_mm, contact_force_error_n,
-  /// ft_measurement_error_n (each {max, rms, samples, not_measured}; max and rms null without a
+  /// ft_measurement_error_n, slip_speed_m_s (the true slip of every finger in contact, from the
+  /// start) (each {max, rms, samples, not_measured}; max and rms null without a
   /// truth), truth {cycles, cycles_without}, gfo {algorithm, solve_time_us {p50, p99, max},
   /// iterations {mean, max}, infeasible_cycles, failed_cycles}, deadline_misses.
   [[nodiscard]] nlohmann::json metrics_json(const std::string& algorithm);
@@ -105,6 +106,7 @@ class ManipulationSummary {
   MaxRms estimate_error_mm_{};
   MaxRms contact_force_error_n_{};
   MaxRms ft_measurement_error_n_{};
+  MaxRms slip_speed_m_s_{};
   PercentileBuffer solve_time_us_;
   std::uint64_t iteration_sum_{0};
   int iteration_max_{0};
