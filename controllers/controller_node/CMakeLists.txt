@@ -1,5 +1,5 @@
 # handrig_controller_node: the hand on the bus as the grasp controller meets it (BusHand, a
-# control::HandInterface): BusMaster (NMT master, SYNC and heartbeat producer) per channel and
+# grasp_controller::HandInterface): BusMaster (NMT master, SYNC and heartbeat producer) per channel and
 # the nine device proxies of drivers/nodes; read = SYNC, wait for this SYNC's TPDOs, readings
 # with their freshness; write = the set-points as RPDOs. Built only with drivers/ (the caller's
 # CMakeLists checks it). Its tests against the emulated hand live in rig/control/tests (rig/

@@ -7,7 +7,7 @@ add_executable(rig
   control_command.cpp
   run_command.cpp
   report_command.cpp)
-target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::run_record yaml-cpp handrig::build_options)
+target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::rig_record yaml-cpp handrig::build_options)
 # `rig report` / `rig compare` run the scripts of rig/report with Debian's Python (matplotlib).
 target_compile_definitions(rig PRIVATE
   HANDRIG_PYTHON="${HANDRIG_PYTHON}"

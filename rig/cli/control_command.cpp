@@ -8,13 +8,13 @@
 #include <string>
 
 #include "commands.hpp"
-#include "handrig/rig/control_runner.hpp"
+#include "handrig/rig_control/control_runner.hpp"
 
 namespace handrig::rig_cli {
 
 void add_control_command(CLI::App& app, int& exit_status) {
   CLI::App* command{app.add_subcommand("control", "run the grasp controller on SocketCAN (docs/controller.md)")};
-  auto options = std::make_shared<rig::ControlOptions>();
+  auto options = std::make_shared<rig_control::ControlOptions>();
   auto lockstep = std::make_shared<bool>(false);
   auto realtime = std::make_shared<bool>(false);
   command->add_option("config", options->config, "manipulation experiment (YAML)")->required()->check(CLI::ExistingFile);
@@ -35,7 +35,7 @@ void add_control_command(CLI::App& app, int& exit_status) {
   command->callback([options, lockstep, realtime, &exit_status] {
     options->lockstep = *lockstep || !*realtime;
     try {
-      exit_status = rig::run_control(*options);
+      exit_status = rig_control::run_control(*options);
     } catch (const std::exception& error) {
       std::fprintf(stderr, "rig control: %s\n", error.what());
       exit_status = 1;

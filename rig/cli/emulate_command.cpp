@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "handrig/rig/emulate_runner.hpp"
+#include "handrig/rig_emulate/emulate_runner.hpp"
 
 namespace handrig::rig_cli {
 
 void add_emulate_command(CLI::App& app, int& exit_status) {
   CLI::App* command{app.add_subcommand("emulate", "emulate the hand's 9 devices on SocketCAN (docs/emulator.md)")};
-  auto options = std::make_shared<rig::EmulateOptions>();
+  auto options = std::make_shared<rig_emulate::EmulateOptions>();
   auto lockstep = std::make_shared<bool>(false);
   auto realtime = std::make_shared<bool>(false);
   command->add_option("config", options->config, "emulator configuration (YAML)")->required()->check(CLI::ExistingFile);
@@ -33,7 +33,7 @@ void add_emulate_command(CLI::App& app, int& exit_status) {
     if (*lockstep) options->time_mode = emulator::TimeMode::lockstep;
     if (*realtime) options->time_mode = emulator::TimeMode::real_time;
     try {
-      exit_status = rig::run_emulate(*options);
+      exit_status = rig_emulate::run_emulate(*options);
     } catch (const std::exception& error) {
       std::fprintf(stderr, "rig emulate: %s\n", error.what());
       exit_status = 1;

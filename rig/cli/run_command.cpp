@@ -9,10 +9,10 @@
 #include "commands.hpp"
 #include "handrig/gfo/solver.hpp"
 #include "handrig/hand/hand_model.hpp"
-#include "handrig/record/run_directory.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
-#include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_record/run_directory.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
+#include "handrig/rig_support/yaml_reader.hpp"
 #include "handrig/rig_run/bus_runner.hpp"
 #include "handrig/rig_run/in_process_runner.hpp"
 #include "handrig/rig_run/manipulation_experiment.hpp"
@@ -39,9 +39,9 @@ namespace {
 using nlohmann::json;
 
 // ---------------------------------------------------------------------------------------------
-// The experiment file. Every error names the file, the key and the line (rig::YamlReader).
+// The experiment file. Every error names the file, the key and the line (rig_support::YamlReader).
 
-using ConfigError = rig::ConfigError;
+using ConfigError = rig_support::ConfigError;
 
 struct ContactSpec {
   double u_deg{0.0};  ///< the paper's u_o [deg]: minus the latitude (docs/manipulation.md "Charts")
@@ -76,7 +76,7 @@ struct ExperimentSpec {
   OptimizerSpec optimizer{};
 };
 
-using Reader = rig::YamlReader;
+using Reader = rig_support::YamlReader;
 
 std::vector<std::string> algorithm_names() {
   std::vector<std::string> names;
@@ -220,8 +220,8 @@ std::vector<gfo::Contact> contacts_of(const GraspSpec& g) {
 
 constexpr int kMaxFingersInCsv = 3;
 
-record::CsvSchema iterations_schema(const OptimizerSpec& o) {
-  std::vector<record::Column> c;
+rig_record::CsvSchema iterations_schema(const OptimizerSpec& o) {
+  std::vector<rig_record::Column> c;
   c.push_back({"algorithm", o.algorithms, "the algorithm"});
   c.push_back({"representation", o.representations, "friction-cone representation (hhm, bhm)"});
   c.push_back({"stopping", o.stopping, "stopping rule (tight: d2 < 1e-10; paper: Table II)"});
@@ -238,12 +238,12 @@ record::CsvSchema iterations_schema(const OptimizerSpec& o) {
                    std::string("x_i(k), contact-frame ") + axis + " (z: normal) [N]"});
     }
   }
-  return record::CsvSchema(std::move(c));
+  return rig_record::CsvSchema(std::move(c));
 }
 
 /// Algorithm 4's inner recursion per outer step (the paper's Fig. 12), one row per term.
-record::CsvSchema step_recursion_schema(const OptimizerSpec& o) {
-  std::vector<record::Column> c;
+rig_record::CsvSchema step_recursion_schema(const OptimizerSpec& o) {
+  std::vector<rig_record::Column> c;
   c.push_back({"algorithm", o.algorithms, "the algorithm (newton-recursive only)"});
   c.push_back({"representation", o.representations, "friction-cone representation (hhm, bhm)"});
   c.push_back({"stopping", o.stopping, "stopping rule"});
@@ -251,7 +251,7 @@ record::CsvSchema step_recursion_schema(const OptimizerSpec& o) {
   c.push_back({"inner", {}, "l, the term of the recursion (-1: alpha_k(-1) = 0)"});
   c.push_back({"alpha", {}, "alpha_k(l), the step size estimate"});
   c.push_back({"lambda", {}, "lambda_k(l) = -phi'(alpha_k(l)) / sqrt(phi''(alpha_k(l)))"});
-  return record::CsvSchema(std::move(c));
+  return rig_record::CsvSchema(std::move(c));
 }
 
 std::size_t index_in(const std::vector<std::string>& list, const std::string& value) {
@@ -283,7 +283,7 @@ json paper_table_iii() {
 
 int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::ContactModel>& models,
                          const std::vector<gfo::Contact>& contacts, const gfo::Wrench& wrench,
-                         const record::RunDirectory& run, std::chrono::system_clock::time_point started,
+                         const rig_record::RunDirectory& run, std::chrono::system_clock::time_point started,
                          std::chrono::steady_clock::time_point wall_start);
 
 int run_optimizer(const ExperimentSpec& e, const std::string& source, const std::filesystem::path& out) {
@@ -309,39 +309,39 @@ int run_optimizer(const ExperimentSpec& e, const std::string& source, const std:
 
   const auto started = std::chrono::system_clock::now();
   const auto wall_start = std::chrono::steady_clock::now();
-  const record::RunDirectory run = record::RunDirectory::create(out, e.name, e.kind, started);
-  record::write_new_file(run.file("config.yaml"), resolved_yaml(e, source));
+  const rig_record::RunDirectory run = rig_record::RunDirectory::create(out, e.name, e.kind, started);
+  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, source));
   std::printf("rig run: %s -> %s\n", e.name.c_str(), run.path().c_str());
   try {
     return record_optimizer_run(e, models, contacts, wrench, run, started, wall_start);
   } catch (const std::exception& error) {
     // The run had begun: say in its summary how it ended, then report the error.
-    json summary = record::incomplete_summary(e.name, e.kind, started);
+    json summary = rig_record::incomplete_summary(e.name, e.kind, started);
     summary["status"] = "aborted";
     summary["error"] = error.what();
-    summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
-    record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+    summary["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
+    rig_record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
     throw;
   }
 }
 
 int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::ContactModel>& models,
                          const std::vector<gfo::Contact>& contacts, const gfo::Wrench& wrench,
-                         const record::RunDirectory& run, std::chrono::system_clock::time_point started,
+                         const rig_record::RunDirectory& run, std::chrono::system_clock::time_point started,
                          std::chrono::steady_clock::time_point wall_start) {
   const OptimizerSpec& o = e.optimizer;
-  record::RunRecorder recorder(run, "iterations.csv", iterations_schema(o),
-                               record::RecorderOptions{.row_capacity = 1 << 14});
+  rig_record::RunRecorder recorder(run, "iterations.csv", iterations_schema(o),
+                               rig_record::RecorderOptions{.row_capacity = 1 << 14});
   auto elapsed_s = [&wall_start] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   };
-  recorder.push(record::make_event(0.0, record::EventKind::Info, "rig", "run started: " + e.name));
+  recorder.push(rig_record::make_event(0.0, rig_record::EventKind::Info, "rig", "run started: " + e.name));
 
   json cases = json::array();
   bool all_solved = true;
-  const record::CsvSchema recursion_schema = step_recursion_schema(o);
+  const rig_record::CsvSchema recursion_schema = step_recursion_schema(o);
   std::string recursion_csv = recursion_schema.header_line();
-  std::vector<char> line(record::kMaxRowChars);
+  std::vector<char> line(rig_record::kMaxRowChars);
   for (const std::string& rep_name : o.representations) {
     const gfo::Representation rep = rep_name == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
     gfo::Formulation formulation(models, rep);
@@ -356,7 +356,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         const std::vector<gfo::IterationRecord> history(workspace.history().begin(),
                                                         workspace.history().end());
         for (const gfo::StepRecursionRecord& term : workspace.step_recursion()) {
-          record::Row row;
+          rig_record::Row row;
           row.values[0] = static_cast<double>(index_in(o.algorithms, name));
           row.values[1] = static_cast<double>(index_in(o.representations, rep_name));
           row.values[2] = static_cast<double>(index_in(o.stopping, stopping));
@@ -364,7 +364,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
           row.values[4] = term.inner;
           row.values[5] = term.alpha;
           row.values[6] = term.lambda;
-          recursion_csv.append(line.data(), record::format_row(recursion_schema, row, line));
+          recursion_csv.append(line.data(), rig_record::format_row(recursion_schema, row, line));
         }
         const Eigen::VectorXd final_forces = workspace.forces();
         const bool has_forces =
@@ -376,7 +376,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         // algorithms are deterministic, so that is the k-th iterate of the full solve.
         const int iterations = has_forces ? result.iterations : 0;
         for (int k = 0; k <= iterations; ++k) {
-          record::Row row;
+          rig_record::Row row;
           row.values.fill(std::nan(""));
           row.values[0] = static_cast<double>(index_in(o.algorithms, name));
           row.values[1] = static_cast<double>(index_in(o.representations, rep_name));
@@ -426,7 +426,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         }
 
         // Time per solve: the same solve without the history, repeated.
-        record::PercentileBuffer times(static_cast<std::size_t>(o.timing_repeats));
+        rig_record::PercentileBuffer times(static_cast<std::size_t>(o.timing_repeats));
         gfo::SolverSettings timed = settings_for(o, algorithm, stopping);
         for (int repeat = 0; repeat < o.timing_repeats; ++repeat) {
           const auto t0 = std::chrono::steady_clock::now();
@@ -446,12 +446,12 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
             {"method", result.initial_point_method ? std::string(gfo::to_string(*result.initial_point_method))
                                                    : "none"},
             {"iterations", result.initial_point_iterations}};
-        c["final_cost"] = has_forces ? record::number_or_null(result.objective) : json(nullptr);
-        c["d2"] = has_forces ? record::number_or_null(result.d2) : json(nullptr);
-        c["residual"] = has_forces ? record::number_or_null(result.residual) : json(nullptr);
-        c["solve_time_us"] = {{"p50", record::number_or_null(times.percentile(50))},
-                              {"p99", record::number_or_null(times.percentile(99))},
-                              {"max", record::number_or_null(times.max())},
+        c["final_cost"] = has_forces ? rig_record::number_or_null(result.objective) : json(nullptr);
+        c["d2"] = has_forces ? rig_record::number_or_null(result.d2) : json(nullptr);
+        c["residual"] = has_forces ? rig_record::number_or_null(result.residual) : json(nullptr);
+        c["solve_time_us"] = {{"p50", rig_record::number_or_null(times.percentile(50))},
+                              {"p99", rig_record::number_or_null(times.percentile(99))},
+                              {"max", rig_record::number_or_null(times.max())},
                               {"repeats", o.timing_repeats}};
         json forces = json::array();
         if (has_forces) {
@@ -464,7 +464,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         }
         c["forces"] = forces;
         cases.push_back(c);
-        recorder.push(record::make_event(elapsed_s(), record::EventKind::Info, "gfo",
+        recorder.push(rig_record::make_event(elapsed_s(), rig_record::EventKind::Info, "gfo",
                                          name + " (" + rep_name + ", " + stopping +
                                              "): " + std::string(gfo::to_string(result.status)) + " in " +
                                              std::to_string(result.iterations) + " iterations"));
@@ -474,14 +474,14 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
       }
     }
   }
-  recorder.push(record::make_event(elapsed_s(), record::EventKind::Info, "rig", "run finished"));
-  const record::RecorderStats stats = recorder.finish();
+  recorder.push(rig_record::make_event(elapsed_s(), rig_record::EventKind::Info, "rig", "run finished"));
+  const rig_record::RecorderStats stats = recorder.finish();
   if (std::find(o.algorithms.begin(), o.algorithms.end(), "newton-recursive") != o.algorithms.end())
-    record::write_new_file(run.file("step_recursion.csv"), recursion_csv);
+    rig_record::write_new_file(run.file("step_recursion.csv"), recursion_csv);
 
-  json summary = record::incomplete_summary(e.name, e.kind, started);
+  json summary = rig_record::incomplete_summary(e.name, e.kind, started);
   summary["status"] = "completed";
-  summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  summary["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
   summary["duration_s"] = elapsed_s();
   summary["all_optimal"] = all_solved;
   summary["problem"] = {{"object", "sphere"},
@@ -494,7 +494,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
                        {"rows_dropped", stats.rows_dropped},
                        {"events_written", stats.events_written},
                        {"write_errors", stats.write_errors}};
-  record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+  rig_record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
   if (stats.rows_dropped > 0 || stats.write_errors > 0) {
     std::fprintf(stderr, "rig run: the record is incomplete: %llu rows dropped, %llu write errors\n",
                  static_cast<unsigned long long>(stats.rows_dropped),
@@ -505,7 +505,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
 }
 
 int run_experiment(const std::string& path, const std::string& out, bool in_process, rig_run::BusRunOptions bus) {
-  const YAML::Node root = rig::load_yaml_file(path);
+  const YAML::Node root = rig_support::load_yaml_file(path);
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "must be a mapping with experiment and kind");
   ExperimentSpec e;

@@ -7,7 +7,7 @@ add_library(handrig::rig_control ALIAS handrig_rig_control)
 target_include_directories(handrig_rig_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_control
   PUBLIC handrig::controller_node handrig::rig_experiment
-  PRIVATE handrig::rig_resolve handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp handrig::build_options)
+  PRIVATE handrig::rig_resolve handrig::rig_loop handrig::rig_record handrig::rig_support yaml-cpp handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   # The controller node against the emulated hand on the in-process bus, in lockstep. Expected

@@ -6,7 +6,7 @@ add_library(handrig::rig_emulate ALIAS handrig_rig_emulate)
 target_include_directories(handrig_rig_emulate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_emulate
   PUBLIC handrig::hand_emulator
-  PRIVATE handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp handrig::build_options)
+  PRIVATE handrig::rig_loop handrig::rig_record handrig::rig_support yaml-cpp handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   handrig_add_gtest(rig_emulate_config_test SOURCES tests/test_emulate_config.cpp LIBS handrig::rig_emulate)

@@ -18,5 +18,5 @@ controller:
   mu: 0.5
   control_period_s: 0.001
   phases: {grasp_settle_s: 0.5, motion_duration_s: 7.0, hold_s: 0.5}
-  # The goal: the three symmetric points of u_o = 0 nearest the start (manip::symmetric_equator_goals).
+  # The goal: the three symmetric points of u_o = 0 nearest the start (manipulation::symmetric_equator_goals).
   motion: {twist: [0, 0, 1, 0, 0, 0], amount: 0.100, regrasp: true}

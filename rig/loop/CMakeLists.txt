@@ -7,7 +7,7 @@ add_library(handrig_rig_loop src/control_loop.cpp src/plant_hand.cpp src/in_proc
 add_library(handrig::rig_loop ALIAS handrig_rig_loop)
 target_include_directories(handrig_rig_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_loop
-  PUBLIC handrig::grasp_controller handrig::hand_plant handrig::run_record
+  PUBLIC handrig::grasp_controller handrig::hand_plant handrig::rig_record
   PRIVATE handrig::build_options)
 target_compile_features(handrig_rig_loop PUBLIC cxx_std_20)
 

@@ -1,11 +1,11 @@
-# handrig::run_record: the run directory (CSV signals, events, summary.json) written so that a
+# handrig::rig_record: the run directory (CSV signals, events, summary.json) written so that a
 # kill at any moment leaves whole lines and a summary marked incomplete; the rings the 1 kHz
 # loop pushes into (Boost.Lockfree, header only, Debian's libboost-dev).
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(handrig_run_record
+add_library(handrig_rig_record
   src/line_file.cpp
   src/csv.cpp
   src/events.cpp
@@ -15,9 +15,9 @@ add_library(handrig_run_record
   src/plant_truth.cpp
   src/table_reader.cpp
   src/summary.cpp)
-add_library(handrig::run_record ALIAS handrig_run_record)
-target_include_directories(handrig_run_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(handrig_run_record
+add_library(handrig::rig_record ALIAS handrig_rig_record)
+target_include_directories(handrig_rig_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(handrig_rig_record
   PUBLIC handrig::gfo nlohmann_json::nlohmann_json
   PRIVATE Boost::headers Threads::Threads handrig::build_options)
 

@@ -8,7 +8,7 @@ add_library(handrig_rig_run src/in_process_runner.cpp src/bus_runner.cpp
 add_library(handrig::rig_run ALIAS handrig_rig_run)
 target_include_directories(handrig_rig_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_run
-  PUBLIC handrig::rig_experiment handrig::rig_resolve handrig::rig_loop handrig::run_record handrig::rig_support yaml-cpp
+  PUBLIC handrig::rig_experiment handrig::rig_resolve handrig::rig_loop handrig::rig_record handrig::rig_support yaml-cpp
   PRIVATE handrig::can handrig::build_options)
 target_compile_features(handrig_rig_run PUBLIC cxx_std_20)
 

@@ -24,7 +24,7 @@ void check(const BusHandConfig& config) {
     throw std::invalid_argument{"BusHandConfig.tactile_period_sync_cycles must be >= 5"};
 }
 
-nodes::JointArray to_array(const control::FingerJoints& q) noexcept {
+nodes::JointArray to_array(const grasp_controller::FingerJoints& q) noexcept {
   nodes::JointArray out{};
   for (std::size_t j{0}; j < out.size(); ++j) out[j] = q(static_cast<Eigen::Index>(j));
   return out;
@@ -32,10 +32,10 @@ nodes::JointArray to_array(const control::FingerJoints& q) noexcept {
 
 }  // namespace
 
-control::GraspControllerConfig controller_config_on_bus(const control::GraspControllerConfig& controller,
+grasp_controller::GraspControllerConfig controller_config_on_bus(const grasp_controller::GraspControllerConfig& controller,
                                                         std::chrono::microseconds period) {
   if (period.count() <= 0) throw std::invalid_argument{"controller_config_on_bus: the period must be > 0"};
-  control::GraspControllerConfig c{controller};
+  grasp_controller::GraspControllerConfig c{controller};
   // The bus carries 8-bit taxel codes of kTactilePressureKpaPerCount (docs/protocol.md). This
   // layer may not link rig/, so it takes the bus's scale from drivers/canopen, the same constant
   // rig_resolve::bus_tactile_scale() gives the in-process run: the scale's one definition.
@@ -95,8 +95,8 @@ const nodes::DeviceProxy& BusHand::device(std::size_t d) const noexcept {
   }
 }
 
-control::FingerHealth BusHand::health(std::size_t f) const noexcept {
-  control::FingerHealth h{};
+grasp_controller::FingerHealth BusHand::health(std::size_t f) const noexcept {
+  grasp_controller::FingerHealth h{};
   h.operational = true;
   for (std::size_t d{0}; d < 3; ++d) {
     const nodes::DeviceState s{device(device_index(f, d)).state()};
@@ -151,11 +151,11 @@ bool BusHand::receive(std::chrono::microseconds now) noexcept {
   return complete;
 }
 
-void BusHand::fill_inputs(std::chrono::microseconds now, control::ControllerInputs& inputs) const noexcept {
+void BusHand::fill_inputs(std::chrono::microseconds now, grasp_controller::ControllerInputs& inputs) const noexcept {
   inputs.time_s = time_s(now);
   for (std::size_t f{0}; f < kFingers; ++f) {
     const FingerProxies& p{fingers_[f]};
-    control::FingerReadings& r{inputs.fingers[f]};
+    grasp_controller::FingerReadings& r{inputs.fingers[f]};
     const nodes::JointReading& joint{p.joint->reading()};
     for (std::size_t j{0}; j < joint.feedback.position_rad.size(); ++j)
       r.q_rad(static_cast<Eigen::Index>(j)) = joint.feedback.position_rad[j];
@@ -181,9 +181,9 @@ void BusHand::fill_inputs(std::chrono::microseconds now, control::ControllerInpu
   }
 }
 
-control::HandRead BusHand::read(std::chrono::microseconds now, control::ControllerInputs& inputs) noexcept {
+grasp_controller::HandRead BusHand::read(std::chrono::microseconds now, grasp_controller::ControllerInputs& inputs) noexcept {
   for (std::size_t c{0}; c < channels_.size(); ++c) masters_[c]->begin_cycle(now, *channels_[c]);
-  control::HandRead out{};
+  grasp_controller::HandRead out{};
   out.complete = receive(now);
   fill_inputs(now, inputs);
   out.ready = true;
@@ -196,12 +196,12 @@ control::HandRead BusHand::read(std::chrono::microseconds now, control::Controll
   return out;
 }
 
-void BusHand::write(std::chrono::microseconds now, const control::CycleRecord* record) noexcept {
+void BusHand::write(std::chrono::microseconds now, const grasp_controller::CycleRecord* record) noexcept {
   for (std::size_t f{0}; f < kFingers && record != nullptr; ++f) {
     nodes::JointControllerProxy& joint{*fingers_[f].joint};
-    const control::FingerCommandOut& cmd{record->commands[f]};
+    const grasp_controller::FingerCommandOut& cmd{record->commands[f]};
     if (cmd.send) {
-      if (cmd.mode == manip::CommandMode::Position) {
+      if (cmd.mode == manipulation::CommandMode::Position) {
         last_setpoint_[f] = to_array(cmd.position_rad);
         have_setpoint_[f] = true;
         joint.command_positions(last_setpoint_[f]);
@@ -209,12 +209,12 @@ void BusHand::write(std::chrono::microseconds now, const control::CycleRecord* r
         joint.command_velocities(to_array(cmd.velocity_rad_s));
       }
     } else if (record->decision.command_finger[f] && !joints_fresh_[f] && have_setpoint_[f] &&
-               cmd.mode == manip::CommandMode::Position) {
+               cmd.mode == manipulation::CommandMode::Position) {
       // Feedback not fresh: the law skips the finger; the drive holds its set-point, which is
       // sent again so that its RPDO watchdog does not take a missed feedback frame for a stall.
       joint.command_positions(last_setpoint_[f]);
       ++counters_.held_setpoints;
-    } else if (record->decision.phase == control::Phase::bring_up &&
+    } else if (record->decision.phase == grasp_controller::Phase::bring_up &&
                joint.state() == nodes::DeviceState::operational) {
       // A drive enabled before the others: hold it where it is until the grasp starts.
       joint.command_positions(joint.reading().feedback.position_rad);

@@ -6,16 +6,16 @@
 #include <string>
 #include <vector>
 
-namespace handrig::control {
+namespace handrig::grasp_controller {
 namespace {
 
-gfo::ContactModel optimizer_model(manip::ContactKind kind) noexcept {
-  return kind == manip::ContactKind::SoftFinger ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+gfo::ContactModel optimizer_model(manipulation::ContactKind kind) noexcept {
+  return kind == manipulation::ContactKind::SoftFinger ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
 }
 
-std::vector<gfo::ContactModel> optimizer_models(const manip::ManipulationConfig& config) {
+std::vector<gfo::ContactModel> optimizer_models(const manipulation::ManipulationConfig& config) {
   std::vector<gfo::ContactModel> models;
-  for (manip::ContactKind kind : config.contact_kinds) models.push_back(optimizer_model(kind));
+  for (manipulation::ContactKind kind : config.contact_kinds) models.push_back(optimizer_model(kind));
   return models;
 }
 
@@ -51,15 +51,15 @@ gfo::SolverSettings cycle_solver_settings() {
   return s;
 }
 
-manip::ManipulationConfig default_manipulation_config() {
-  manip::ManipulationConfig config{};
-  config.command_mode = manip::CommandMode::Position;
+manipulation::ManipulationConfig default_manipulation_config() {
+  manipulation::ManipulationConfig config{};
+  config.command_mode = manipulation::CommandMode::Position;
   return config;
 }
 
 GraspController::GraspController(const GraspControllerConfig& config)
     : config_{validated(config)},
-      model_{manip::make_manipulation_model(hand::make_hand_model(config.geometry), config.manipulation)},
+      model_{manipulation::make_manipulation_model(hand::make_hand_model(config.geometry), config.manipulation)},
       supervisor_{config.supervisor},
       trajectory_{config.motion.object_start_w, config.motion.unit_twist_w, config.motion.amount,
                   config.supervisor.motion_duration_s},
@@ -84,7 +84,7 @@ void GraspController::solve_forces(const SupervisorDecision& decision, double tr
   // the difference is exact to O(h^2) and allocation-free); rotational inertia is neglected.
   constexpr double h{1e-3};
   const auto centre_velocity_w = [this](double t) -> kin::Vec3 {
-    const manip::ObjectReference r{trajectory_.at(t)};
+    const manipulation::ObjectReference r{trajectory_.at(t)};
     const kin::Vec3 linear{r.twist_spatial_w.head<3>()};
     const kin::Vec3 angular{r.twist_spatial_w.tail<3>()};
     return linear + angular.cross(r.pose_w.translation);
@@ -100,7 +100,7 @@ void GraspController::solve_forces(const SupervisorDecision& decision, double tr
   load.head<3>() = pose.rotation.transpose() * (config_.object_mass_kg * (acceleration_w - gravity_w));
 
   for (std::size_t i{0}; i < kFingers; ++i) {
-    const manip::ContactFrameO frame{manip::contact_frame_in_object(model_, eta_[i])};
+    const manipulation::ContactFrameO frame{manipulation::contact_frame_in_object(model_, eta_[i])};
     contacts_[i].position_m = frame.position_o_m;
     contacts_[i].normal = frame.normal_o;
     contacts_[i].tangent = frame.tangent_o;
@@ -141,7 +141,7 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
   // Readings into the law's input; the force term is disabled where the F/T reading is unusable.
   for (std::size_t i{0}; i < kFingers; ++i) {
     const FingerReadings& r{in.fingers[i]};
-    manip::FingerInput& f{law_in_.fingers[i]};
+    manipulation::FingerInput& f{law_in_.fingers[i]};
     f.q_rad = r.q_rad.allFinite() ? r.q_rad : f.q_rad;
     if (r.tactile_valid) {
       f.tactile = r.tactile;
@@ -159,24 +159,24 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
   if (!law_started_) {
     std::array<FingerJoints, kFingers> q{};
     for (std::size_t i{0}; i < kFingers; ++i) q[i] = law_in_.fingers[i].q_rad;
-    law_workspace_ = manip::make_workspace(model_, q);
+    law_workspace_ = manipulation::make_workspace(model_, q);
     law_in_.object_pose_w = config_.motion.object_start_w;
     law_in_.object_reference = trajectory_.at(0.0);
-    for (manip::FingerInput& f : law_in_.fingers) {
+    for (manipulation::FingerInput& f : law_in_.fingers) {
       f.x_desired.setZero();
-      f.plan = manip::ContactPlanPoint{};
+      f.plan = manipulation::ContactPlanPoint{};
     }
-    manip::ManipulationWorkspace dry{law_workspace_};
-    (void)manip::step(model_, dry, law_in_, law_out_);
+    manipulation::ManipulationWorkspace dry{law_workspace_};
+    (void)manipulation::step(model_, dry, law_in_, law_out_);
     for (std::size_t i{0}; i < kFingers; ++i) eta_[i] = law_out_.fingers[i].eta;
     record_.object_estimated_w = law_out_.object_pose_used_w;
-    std::array<manip::ContactCoordinates, kFingers> start{eta_};
+    std::array<manipulation::ContactCoordinates, kFingers> start{eta_};
     if (config_.motion.regrasp) {
       std::array<Vec2, kFingers> from{};
       for (std::size_t i{0}; i < kFingers; ++i) from[i] = eta_[i].alpha_o;
-      plan_.emplace(start, manip::symmetric_equator_goals(from), config_.supervisor.motion_duration_s);
+      plan_.emplace(start, manipulation::symmetric_equator_goals(from), config_.supervisor.motion_duration_s);
     } else {
-      plan_.emplace(manip::ContactPlan::hold(start));
+      plan_.emplace(manipulation::ContactPlan::hold(start));
     }
     law_started_ = true;
   }
@@ -206,7 +206,7 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
 
   // References: the object moves only while manipulating; in fault the motion stops where it is.
   const bool moving{decision.phase == Phase::manipulating};
-  manip::ObjectReference reference{trajectory_.at(decision.trajectory_time_s)};
+  manipulation::ObjectReference reference{trajectory_.at(decision.trajectory_time_s)};
   if (!moving) {
     reference.twist_spatial_w.setZero();
     reference.twist_body_o.setZero();
@@ -217,11 +217,11 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
   law_in_.object_pose_w.rotation = reference.pose_w.rotation;
   law_in_.object_pose_w.translation = record_.object_estimated_w.translation;
   for (std::size_t i{0}; i < kFingers; ++i) {
-    manip::FingerInput& f{law_in_.fingers[i]};
+    manipulation::FingerInput& f{law_in_.fingers[i]};
     if (moving) {
       f.plan = plan_->at(i, decision.trajectory_time_s);
     } else {
-      f.plan = manip::ContactPlanPoint{};
+      f.plan = manipulation::ContactPlanPoint{};
       f.plan.alpha_o = eta_[i].alpha_o;
       f.plan.psi_rad = eta_[i].psi_rad;
     }
@@ -230,13 +230,13 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     record_.x_desired[i] = f.x_desired;
   }
 
-  record_.law_status = manip::step(model_, law_workspace_, law_in_, law_out_);
+  record_.law_status = manipulation::step(model_, law_workspace_, law_in_, law_out_);
   counters_.velocity_clamps = law_workspace_.velocity_clamps;
   counters_.position_clamps = law_workspace_.position_clamps;
   record_.object_desired_w = reference.pose_w;
   record_.object_estimated_w = law_out_.object_pose_used_w;
   for (std::size_t i{0}; i < kFingers; ++i) {
-    const manip::FingerOutput& out{law_out_.fingers[i]};
+    const manipulation::FingerOutput& out{law_out_.fingers[i]};
     eta_[i] = out.eta;
     record_.eta[i] = out.eta;
     record_.eta_desired[i].alpha_o = law_in_.fingers[i].plan.alpha_o;
@@ -247,15 +247,15 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     FingerCommandOut& cmd{record_.commands[i]};
     const bool fresh{in.fingers[i].joints_fresh};
     if (decision.command_finger[i] && !fresh) ++counters_.stale_joint_cycles;
-    cmd.send = decision.command_finger[i] && fresh && record_.law_status != manip::StepStatus::InvalidInput;
+    cmd.send = decision.command_finger[i] && fresh && record_.law_status != manipulation::StepStatus::InvalidInput;
     cmd.mode = model_.config.command_mode;
     cmd.position_rad = out.command.position_rad;
     cmd.velocity_rad_s = out.command.velocity_rad_s;
 
     ContactEvidence& evidence{record_.contact_evidence[i]};
     evidence = ContactEvidence{};
-    if (record_.law_status == manip::StepStatus::InvalidInput) continue;  // nothing was measured
-    evidence.tactile_empty = in.fingers[i].tactile_valid && out.source == manip::ContactSource::Geometry;
+    if (record_.law_status == manipulation::StepStatus::InvalidInput) continue;  // nothing was measured
+    evidence.tactile_empty = in.fingers[i].tactile_valid && out.source == manipulation::ContactSource::Geometry;
     const double desired_normal_n{record_.x_desired[i](2)};
     evidence.force_low = record_.force_reading_used[i] &&
                          desired_normal_n >= config_.grasp_loss.min_checked_normal_force_n &&
@@ -265,4 +265,4 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
   return record_;
 }
 
-}  // namespace handrig::control
+}  // namespace handrig::grasp_controller

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace handrig::control {
+namespace handrig::grasp_controller {
 
 Supervisor::Supervisor(const SupervisorConfig& config) : config_{config} {
   const auto non_negative = [](double value, const char* name) {
@@ -145,4 +145,4 @@ SupervisorDecision Supervisor::step(const SupervisorInputs& in) noexcept {
   return out;
 }
 
-}  // namespace handrig::control
+}  // namespace handrig::grasp_controller

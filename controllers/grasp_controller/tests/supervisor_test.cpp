@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-namespace handrig::control {
+namespace handrig::grasp_controller {
 namespace {
 
 constexpr double kPeriod{1e-3};
@@ -264,4 +264,4 @@ TEST(Supervisor, BadConfiguration_NamesTheField) {
 }
 
 }  // namespace
-}  // namespace handrig::control
+}  // namespace handrig::grasp_controller

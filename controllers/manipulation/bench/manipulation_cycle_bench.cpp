@@ -9,12 +9,12 @@
 namespace {
 
 void BM_ManipulationCycle_ThreeFingers(benchmark::State& state) {
-  handrig::manip::test::Scenario s{};
+  handrig::manipulation::test::Scenario s{};
   s.input.object_reference.twist_body_o(2) = 0.01;
-  for (auto& f : s.input.fingers) f.plan.alpha_o_dot = handrig::manip::Vec2{0.0, 0.01};
-  const handrig::manip::ManipulationModel m{make_manipulation_model(s.hand, handrig::manip::ManipulationConfig{})};
-  handrig::manip::ManipulationWorkspace ws{make_workspace(m, s.q)};
-  handrig::manip::CycleOutput out{};
+  for (auto& f : s.input.fingers) f.plan.alpha_o_dot = handrig::manipulation::Vec2{0.0, 0.01};
+  const handrig::manipulation::ManipulationModel m{make_manipulation_model(s.hand, handrig::manipulation::ManipulationConfig{})};
+  handrig::manipulation::ManipulationWorkspace ws{make_workspace(m, s.q)};
+  handrig::manipulation::CycleOutput out{};
   for (auto _ : state) {
     benchmark::DoNotOptimize(step(m, ws, s.input, out));
     benchmark::ClobberMemory();

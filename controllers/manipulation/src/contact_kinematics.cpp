@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 // s(u, v) and its Gauss frame, before the chart's rotation Q.
@@ -166,4 +166,4 @@ ContactFromPose contact_from_pose(const SphereChart& object, const SphereChart& 
   return out;
 }
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 TactileEstimator::TactileEstimator(const hand::TactileLayout& layout, const TactileEstimatorConfig& config)
     : layout_{layout}, config_{config}, chart_{SphereChart::fingertip(layout.fingertip_radius_m)} {
@@ -142,4 +142,4 @@ bool contact_point_from_wrench(const Vec6& wrench_s, const Se3& g_ts, double fin
   return true;
 }
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

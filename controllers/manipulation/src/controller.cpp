@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 void require(bool ok, const char* what) {
@@ -189,4 +189,4 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
   return degraded ? StepStatus::Degraded : StepStatus::Ok;
 }
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

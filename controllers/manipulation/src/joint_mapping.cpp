@@ -7,7 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 void validate(const JointMappingConfig& config) {
   if (!(config.cycle_s > 0.0)) throw std::invalid_argument{"JointMappingConfig: cycle_s must be > 0"};
@@ -64,4 +64,4 @@ JointCommand map_fingertip_twist(const hand::FingerChain& chain, const FingerJoi
   return out;
 }
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::kFingers>& fingers) noexcept {
   Mat6 ata{Mat6::Zero()};
@@ -60,4 +60,4 @@ Se3 integrate_spatial(const Se3& pose_w, const Vec6& twist_spatial_w, double dt_
   return kin::exp_se3(twist_spatial_w * dt_s) * pose_w;
 }
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 constexpr double kPi{std::numbers::pi};
@@ -114,4 +114,4 @@ std::array<Vec2, hand::kFingers> paper_experiment_contacts() {
           Vec2{0.0, (1.0 / 6.0 + 1.0 / 40.0) * kPi}};
 }
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 constexpr double kPi{std::numbers::pi};
@@ -367,9 +367,9 @@ TEST(RollingTwist, PaperPrintedRows_WithMfActingOnAlphaODot_MissThePlan) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 // The plant places a contact through hand::object_chart_site; the controller reads the same
@@ -388,4 +388,4 @@ TEST(ObjectChartSite, NamesTheChartsPoint_OffTheEquatorToo) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -13,7 +13,7 @@
 #include <initializer_list>
 #include <iostream>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 constexpr double kRf{hand::kFingertipRadiusM};
@@ -162,4 +162,4 @@ TEST(ContactForce, SoftFingerTorsion_IsTheMomentAboutTheNormal) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

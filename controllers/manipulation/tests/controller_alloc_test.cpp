@@ -8,7 +8,7 @@
 
 #include "handrig/testing/malloc_counter.hpp"
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 TEST(ManipulationAllocation, SteppingAfterSetUp_AllocatesNothing) {
@@ -32,4 +32,4 @@ TEST(ManipulationAllocation, SteppingAfterSetUp_AllocatesNothing) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

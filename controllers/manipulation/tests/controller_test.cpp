@@ -12,7 +12,7 @@
 #include <limits>
 #include <utility>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 ManipulationModel model_for(const test::Scenario& s, ManipulationConfig cfg = {}) {
@@ -321,4 +321,4 @@ TEST(ManipulationModel, BadRadius_ThrowsNamingTheField) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

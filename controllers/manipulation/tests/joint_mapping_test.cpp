@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 hand::FingerChain finger_chain() { return hand::make_hand_model(hand::HandGeometry{})[0].chain; }
@@ -114,4 +114,4 @@ TEST(JointMappingConfig, BadCycle_ThrowsNamingTheField) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 constexpr double kR{0.122};
@@ -149,4 +149,4 @@ TEST(Law53, ComplianceTerm_PressesAlongTheFingerNormalAtOneMillimetrePerSecondPe
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 // Three contacts on the equator of a sphere (R = 0.122 m) centred at c, 120 deg apart.
@@ -93,4 +93,4 @@ TEST(ObjectTwist, IntegratedOverASecond_FollowsTheObjectsOrientation) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

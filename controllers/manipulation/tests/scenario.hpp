@@ -13,7 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace handrig::manip::test {
+namespace handrig::manipulation::test {
 
 struct Scenario {
   hand::HandModel hand{hand::make_hand_model(hand::HandGeometry{})};
@@ -55,4 +55,4 @@ struct Scenario {
   }
 };
 
-}  // namespace handrig::manip::test
+}  // namespace handrig::manipulation::test

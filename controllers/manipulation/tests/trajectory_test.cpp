@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 namespace {
 
 constexpr double kPi{std::numbers::pi};
@@ -102,4 +102,4 @@ TEST(ContactPlan, Regrasp_FollowsTheTimeLawWithPsiConstant) {
 }
 
 }  // namespace
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

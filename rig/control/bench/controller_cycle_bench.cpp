@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "virtual_bus_rig.hpp"
-#include "handrig/rig/control_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
 
 namespace {
 
@@ -28,10 +28,10 @@ double percentile(std::vector<double> v, double p) {
 
 int main(int argc, char** argv) {
   using namespace handrig;
-  const rig::testing::ResolvedExperiment x =
-      rig::testing::load_experiment(argc > 1 ? argv[1] : HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
-  const rig::ControlConfig& config = x.control;
-  rig::testing::VirtualBusRig hand{config, x.emulator};
+  const rig_control::testing::ResolvedExperiment x =
+      rig_control::testing::load_experiment(argc > 1 ? argv[1] : HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
+  const rig_control::ControlConfig& config = x.control;
+  rig_control::testing::VirtualBusRig hand{config, x.emulator};
   std::vector<double> compute_us;
   std::vector<double> solve_us;
   compute_us.reserve(20000);
@@ -44,10 +44,10 @@ int main(int argc, char** argv) {
     }
     // The loop's own measure: GraspController::step and BusHand::write (set-points to RPDOs).
     compute_us.push_back(hand.loop->last_compute_us());
-    const control::CycleRecord& rec = hand.record();
+    const grasp_controller::CycleRecord& rec = hand.record();
     if (rec.solved_this_cycle) solve_us.push_back(rec.solve_time_us);
-    const control::Phase phase = rec.decision.phase;
-    if (!more || phase == control::Phase::releasing || phase == control::Phase::done || phase == control::Phase::fault)
+    const grasp_controller::Phase phase = rec.decision.phase;
+    if (!more || phase == grasp_controller::Phase::releasing || phase == grasp_controller::Phase::done || phase == grasp_controller::Phase::fault)
       break;
   }
   std::printf("controller compute per cycle (rig_loop::ControlLoop: GraspController::step + BusHand::write),\n"
@@ -58,6 +58,6 @@ int main(int argc, char** argv) {
   std::printf("  of which the optimizer's solve: median %.2f us, p99 %.2f us, max %.2f us (%zu solves)\n",
               percentile(solve_us, 50), percentile(solve_us, 99), *std::max_element(solve_us.begin(), solve_us.end()),
               solve_us.size());
-  std::printf("  final phase %s\n", control::to_string(hand.record().decision.phase));
+  std::printf("  final phase %s\n", grasp_controller::to_string(hand.record().decision.phase));
   return 0;
 }

@@ -1,8 +1,8 @@
 // The controller node's configuration from a manipulation experiment, as rig/experiment reads it
 // (one reader for `rig run` and `rig control`).
-#include "handrig/rig/control_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
 
-#include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_support/yaml_reader.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 
@@ -12,7 +12,9 @@
 #include <fstream>
 #include <sstream>
 
-namespace handrig::rig {
+namespace handrig::rig_control {
+
+using rig_support::ConfigError;
 
 ControlConfig control_config(const rig_experiment::ManipulationExperiment& e) {
   ControlConfig out{};
@@ -53,4 +55,4 @@ ControlConfig load_control_config(const std::filesystem::path& path) {
   return parse_control_config(text.str(), path.string());
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_control

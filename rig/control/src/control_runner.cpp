@@ -1,4 +1,4 @@
-#include "handrig/rig/control_runner.hpp"
+#include "handrig/rig_control/control_runner.hpp"
 
 #include <poll.h>
 #include <time.h>
@@ -14,17 +14,21 @@
 
 #include "handrig/can/socketcan_channel.hpp"
 #include "handrig/controller_node/bus_hand.hpp"
-#include "handrig/record/events.hpp"
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/run_directory.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
-#include "handrig/rig/control_config.hpp"
-#include "handrig/rig/stop_signals.hpp"
+#include "handrig/rig_record/events.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/run_directory.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
+#include "handrig/rig_control/control_config.hpp"
+#include "handrig/rig_support/stop_signals.hpp"
 #include "handrig/rig_loop/control_loop.hpp"
 #include "handrig/rig_loop/run_end.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_control {
+
+using rig_support::StopSignals;
+using rig_support::steady_now;
+using rig_support::stop_signal_received;
 
 namespace {
 
@@ -40,14 +44,14 @@ const char* device_name(std::size_t device) {
 /// changes are the loop's). Fixed-size records into the recorder's ring; nothing allocates.
 class DeviceWatch {
  public:
-  void check(const controller_node::BusHand& hand, double t, record::RunRecorder* recorder) noexcept {
+  void check(const controller_node::BusHand& hand, double t, rig_record::RunRecorder* recorder) noexcept {
     std::array<char, 104> text{};
     for (std::size_t d = 0; d < states_.size(); ++d) {
       const nodes::DeviceProxy& p = hand.device(d);
       const nodes::DeviceState s = p.state();
       if (s != states_[d]) {
         std::snprintf(text.data(), text.size(), "%s -> %s", nodes::to_string(states_[d]), nodes::to_string(s));
-        push(recorder, record::make_event(t, record::EventKind::StateChange, device_name(d), text.data(), 0,
+        push(recorder, rig_record::make_event(t, rig_record::EventKind::StateChange, device_name(d), text.data(), 0,
                                           static_cast<std::int16_t>(p.node().value)));
         states_[d] = s;
       }
@@ -55,7 +59,7 @@ class DeviceWatch {
       if (emcy != emergencies_[d]) {
         const canopen::EmergencyMessage& m = p.last_emergency();
         std::snprintf(text.data(), text.size(), "EMCY 0x%04X register 0x%02X", m.error_code, m.error_register);
-        push(recorder, record::make_event(t, record::EventKind::Emcy, device_name(d), text.data(), m.error_code,
+        push(recorder, rig_record::make_event(t, rig_record::EventKind::Emcy, device_name(d), text.data(), m.error_code,
                                           static_cast<std::int16_t>(p.node().value)));
         emergencies_[d] = emcy;
       }
@@ -63,7 +67,7 @@ class DeviceWatch {
   }
 
  private:
-  static void push(record::RunRecorder* recorder, const record::Event& e) noexcept {
+  static void push(rig_record::RunRecorder* recorder, const rig_record::Event& e) noexcept {
     if (recorder != nullptr) (void)recorder->push(e);
   }
   std::array<nodes::DeviceState, controller_node::BusHand::kDevices> states_{};
@@ -92,11 +96,11 @@ int run_control(const ControlOptions& options) {
     channels.push_back(sockets.back().get());
   }
   // The record: RunRecorder writes signals.csv and events.jsonl into one run directory.
-  std::unique_ptr<record::RunRecorder> recorder;
+  std::unique_ptr<rig_record::RunRecorder> recorder;
   const auto started_utc = std::chrono::system_clock::now();
   if (!options.summary.empty()) {
-    record::replace_file_atomically(options.summary,
-                                    record::incomplete_summary(config.experiment, "manipulation", started_utc).dump(2) + "\n");
+    rig_record::replace_file_atomically(options.summary,
+                                    rig_record::incomplete_summary(config.experiment, "manipulation", started_utc).dump(2) + "\n");
   }
   if (!options.signals.empty()) {
     const std::filesystem::path dir = options.signals.has_parent_path() ? options.signals.parent_path() : ".";
@@ -105,8 +109,8 @@ int run_control(const ControlOptions& options) {
       throw std::invalid_argument{"--events must be events.jsonl beside --signals (" + (dir / "events.jsonl").string() +
                                   "): rig/record's RunRecorder writes both"};
     }
-    recorder = std::make_unique<record::RunRecorder>(record::RunDirectory::open(dir), options.signals.filename().string(),
-                                                     record::manipulation_schema());
+    recorder = std::make_unique<rig_record::RunRecorder>(rig_record::RunDirectory::open(dir), options.signals.filename().string(),
+                                                     rig_record::manipulation_schema());
   } else if (!options.events.empty()) {
     throw std::invalid_argument{"--events needs --signals (rig/record's RunRecorder writes both, side by side)"};
   }
@@ -115,7 +119,7 @@ int run_control(const ControlOptions& options) {
   config.hand.receive_wait = lockstep ? std::chrono::nanoseconds{std::chrono::milliseconds{options.lockstep_wait_ms}}
                                       : std::chrono::nanoseconds{period} * 8 / 10;
   controller_node::BusHand hand{config.hand, channels};
-  control::GraspController controller{config.controller};
+  grasp_controller::GraspController controller{config.controller};
   const StopSignals signals;
   const double period_s = static_cast<double>(period.count()) * 1e-6;
   const rig_loop::ControlLoopConfig loop_config{
@@ -155,7 +159,7 @@ int run_control(const ControlOptions& options) {
     if (!all_seen && stop_signal_received() == 0) std::fprintf(stderr, "rig control: not every device booted within 10 s; starting anyway\n");
   }
   loop.start(clock_now());
-  if (recorder) recorder->push(record::make_event(0.0, record::EventKind::Info, "rig", "controller started"));
+  if (recorder) recorder->push(rig_record::make_event(0.0, rig_record::EventKind::Info, "rig", "controller started"));
 
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
@@ -182,28 +186,28 @@ int run_control(const ControlOptions& options) {
   if (signal_number != 0) loop.stop("stopped by a signal");
   const double end_s = hand.time_s(lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0);
   if (recorder) {
-    recorder->push(record::make_event(end_s, record::EventKind::Info, "rig",
+    recorder->push(rig_record::make_event(end_s, rig_record::EventKind::Info, "rig",
                                       signal_number != 0 ? "controller stopped by a signal" : "controller finished"));
   }
-  record::RecorderStats stats{};
+  rig_record::RecorderStats stats{};
   if (recorder) stats = recorder->finish();
 
   const controller_node::BusHandCounters& k = hand.counters();
-  const control::CycleRecord& last = loop.record();
+  const grasp_controller::CycleRecord& last = loop.record();
   if (!options.summary.empty()) {
-    nlohmann::json done = record::incomplete_summary(config.experiment, "manipulation", started_utc);
-    done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+    nlohmann::json done = rig_record::incomplete_summary(config.experiment, "manipulation", started_utc);
+    done["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
     done["duration_s"] = end_s;
     // The loop's part, as every loop of the rig writes it; the truth is the emulator's (plant.csv).
     done.update(loop.summary_json(std::string{gfo::to_string(config.controller.solver.algorithm)}, stats));
     done["truth"]["source"] =
         "none: the controller sees no plant truth (rig run joins the emulator's plant.csv into the run's summary.json)";
-    std::vector<record::BusCounters> bus;
+    std::vector<rig_record::BusCounters> bus;
     for (const auto& s : sockets) {
       const can::ChannelCounters& c = s->counters();
       bus.push_back({std::string{s->name()}, c.frames_received, c.error_frames, c.receive_drops});
     }
-    done["bus"] = record::bus_json(bus);
+    done["bus"] = rig_record::bus_json(bus);
     done["deadline_rule"] = lockstep ? "on the bus in lockstep: no deadline (each cycle waits for its frames, up to "
                                        "--lockstep-wait-ms, then goes on without them)"
                                      : "on the bus in real time: a cycle misses its deadline when its computation, "
@@ -213,13 +217,13 @@ int run_control(const ControlOptions& options) {
     counters["incomplete_cycles"] = k.incomplete_cycles;
     counters["receive_errors"] = k.receive_errors;
     counters["held_setpoints"] = k.held_setpoints;
-    record::replace_file_atomically(options.summary, done.dump(2) + "\n");
+    rig_record::replace_file_atomically(options.summary, done.dump(2) + "\n");
   }
   std::fprintf(stderr,
                "rig control: %llu cycles, phase %s (%s), force error max %.3f N, incomplete cycles %llu, "
                "held set-points %llu%s\n",
-               static_cast<unsigned long long>(cycle), control::to_string(last.decision.phase),
-               control::to_string(last.decision.cause), loop.summary().force_error_n().max(),
+               static_cast<unsigned long long>(cycle), grasp_controller::to_string(last.decision.phase),
+               grasp_controller::to_string(last.decision.cause), loop.summary().force_error_n().max(),
                static_cast<unsigned long long>(k.incomplete_cycles), static_cast<unsigned long long>(k.held_setpoints),
                signal_number != 0 ? ", stopped by a signal" : "");
   const rig_loop::RunOutcome outcome = loop.end_rule().outcome();
@@ -228,4 +232,4 @@ int run_control(const ControlOptions& options) {
   return 3;
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_control

@@ -10,7 +10,7 @@
 #include "virtual_bus_rig.hpp"
 #include "handrig/rig_loop/run_end.hpp"
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 
 struct LiftMetrics {
   double force_max_n{0.0};
@@ -19,24 +19,24 @@ struct LiftMetrics {
   long measured_cycles{0};
   int bring_up_cycles{-1};
   double final_height_m{0.0};
-  control::Phase final_phase{control::Phase::bring_up};
+  grasp_controller::Phase final_phase{grasp_controller::Phase::bring_up};
   double fault_at_s{-1.0};
   double height_at_fault_m{0.0};
 
   /// One cycle's record against the plant's truth.
-  void add(const control::CycleRecord& rec, const plant::HandState& truth, bool stepped) {
+  void add(const grasp_controller::CycleRecord& rec, const plant::HandState& truth, bool stepped) {
     ++cycles;
     if (!stepped) return;
     final_phase = rec.decision.phase;
-    if (bring_up_cycles < 0 && rec.decision.phase != control::Phase::bring_up) bring_up_cycles = static_cast<int>(cycles);
+    if (bring_up_cycles < 0 && rec.decision.phase != grasp_controller::Phase::bring_up) bring_up_cycles = static_cast<int>(cycles);
     final_height_m = truth.object.position_m.z();
-    if (rec.decision.phase == control::Phase::fault && fault_at_s < 0.0) {
+    if (rec.decision.phase == grasp_controller::Phase::fault && fault_at_s < 0.0) {
       fault_at_s = rec.time_s;
       height_at_fault_m = truth.object.position_m.z();
     }
-    if (rec.time_s < 0.5 || rec.decision.phase == control::Phase::fault) return;
+    if (rec.time_s < 0.5 || rec.decision.phase == grasp_controller::Phase::fault) return;
     ++measured_cycles;
-    for (std::size_t i = 0; i < control::kFingers; ++i) {
+    for (std::size_t i = 0; i < grasp_controller::kFingers; ++i) {
       if (!rec.force_reading_used[i]) continue;
       const kin::Vec3 d{rec.x_desired[i].head<3>()};
       const kin::Vec3 m{rec.x_measured[i].head<3>()};
@@ -50,7 +50,7 @@ struct LiftMetrics {
   void print(const char* what) const {
     std::printf("%s: %ld cycles (bring-up %d), force error max %.3f N, object error max %.3f mm, z %.4f m, phase %s\n",
                 what, cycles, bring_up_cycles, force_max_n, position_max_mm, final_height_m,
-                control::to_string(final_phase));
+                grasp_controller::to_string(final_phase));
   }
 };
 
@@ -65,7 +65,7 @@ LiftMetrics run(VirtualBusRig& hand, double max_s, double run_on_after_fault_s, 
                                                 .run_on_after_fault_s = run_on_after_fault_s}};
   for (std::uint64_t sync = 1;; ++sync) {
     const bool more = hand.cycle();
-    const control::CycleRecord& rec = hand.record();
+    const grasp_controller::CycleRecord& rec = hand.record();
     const bool stepped = hand.stepped();
     m.add(rec, hand.emulator->state(), stepped);
     each(rec, stepped);
@@ -78,4 +78,4 @@ LiftMetrics run(VirtualBusRig& hand, double max_s, double run_on_after_fault_s, 
   return m;
 }
 
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

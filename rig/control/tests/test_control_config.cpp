@@ -8,13 +8,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "handrig/rig/control_config.hpp"
-#include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
+#include "handrig/rig_emulate/emulate_config.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 
 #include <yaml-cpp/yaml.h>
 
-namespace handrig::rig {
+namespace handrig::rig_control {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -22,7 +22,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 TEST(ControlConfig, PaperLift_ThePapersMotionGraspAndPhases) {
   const ControlConfig c = load_control_config(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml");
   EXPECT_EQ(c.experiment, "paper-lift");
-  const control::GraspControllerConfig& k = c.controller;
+  const grasp_controller::GraspControllerConfig& k = c.controller;
   EXPECT_DOUBLE_EQ(k.motion.amount, 0.100);
   EXPECT_DOUBLE_EQ(k.supervisor.motion_duration_s, 10.0);
   EXPECT_DOUBLE_EQ(k.supervisor.grasp_settle_s, 0.5);
@@ -33,7 +33,7 @@ TEST(ControlConfig, PaperLift_ThePapersMotionGraspAndPhases) {
   EXPECT_DOUBLE_EQ(k.manipulation.object_radius_m, 0.122);
   EXPECT_DOUBLE_EQ(k.object_mass_kg, 0.6);
   EXPECT_DOUBLE_EQ(k.friction_mu, 0.5);
-  EXPECT_EQ(k.manipulation.command_mode, manip::CommandMode::Position);
+  EXPECT_EQ(k.manipulation.command_mode, manipulation::CommandMode::Position);
   EXPECT_EQ(c.hand.period.count(), 1000);
   // The fingers' bases are at 120, 0, -120 degrees: the nearest contacts are 151.8, 34.5, -94.5.
   EXPECT_NEAR(c.initial_contacts_rad[0](1), 151.8 * kDeg, 1e-12);
@@ -84,7 +84,7 @@ TEST(ControlConfig, GraspLostAndTactileKeys_ReachTheControllerOnTheBusAndInProce
   const ControlConfig bus = parse_control_config(text, "x.yaml");
   const rig_loop::InProcessConfig local =
       rig_resolve::in_process_config(rig_experiment::parse_manipulation(YAML::Load(text), "x.yaml"));
-  for (const control::GraspControllerConfig* k : {&bus.controller, &local.controller}) {
+  for (const grasp_controller::GraspControllerConfig* k : {&bus.controller, &local.controller}) {
     EXPECT_DOUBLE_EQ(k->supervisor.grasp_lost_after_s, 0.05);
     EXPECT_DOUBLE_EQ(k->grasp_loss.min_normal_force_share, 0.4);
     EXPECT_DOUBLE_EQ(k->grasp_loss.min_checked_normal_force_n, 2.0);
@@ -93,14 +93,14 @@ TEST(ControlConfig, GraspLostAndTactileKeys_ReachTheControllerOnTheBusAndInProce
   EXPECT_EQ(local.tactile_period_cycles, 20);
   // And the emulator rig run starts scans at the same period (its file used to leave it out, so
   // the devices scanned every 10 SYNCs whatever the proxies expected).
-  const EmulateConfig emulator = parse_emulate_config(
+  const rig_emulate::EmulateConfig emulator = rig_emulate::parse_emulate_config(
       rig_resolve::emulator_yaml(rig_resolve::emulator_description(
           rig_experiment::parse_manipulation(YAML::Load(text), "x.yaml"), {"vcan0"}, true)),
       "emulator.yaml");
   EXPECT_EQ(emulator.emulator.nodes.tactile_period_sync_cycles, 20);
   // Unset, they are the controller's own defaults (docs/controller.md "Grasp lost").
   const ControlConfig plain = parse_control_config("experiment: a\nkind: manipulation\n", "x.yaml");
-  const control::GraspControllerConfig defaults{};
+  const grasp_controller::GraspControllerConfig defaults{};
   EXPECT_DOUBLE_EQ(plain.controller.supervisor.grasp_lost_after_s, defaults.supervisor.grasp_lost_after_s);
   EXPECT_DOUBLE_EQ(plain.controller.grasp_loss.min_normal_force_share, defaults.grasp_loss.min_normal_force_share);
   EXPECT_DOUBLE_EQ(plain.controller.grasp_loss.min_checked_normal_force_n,
@@ -116,4 +116,4 @@ TEST(ControlConfig, GraspLostAndTactileKeys_ReachTheControllerOnTheBusAndInProce
 }
 
 }  // namespace
-}  // namespace handrig::rig
+}  // namespace handrig::rig_control

@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "virtual_bus_rig.hpp"
-#include "handrig/rig/control_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
 
 #include "handrig/testing/malloc_counter.hpp"
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 namespace {
 
 TEST(ControllerNodeAllocation, TwoThousandCyclesThroughGraspMotionAndAFault_AllocateNothing) {
@@ -24,9 +24,9 @@ TEST(ControllerNodeAllocation, TwoThousandCyclesThroughGraspMotionAndAFault_Allo
   handrig::testing::start_counting_allocations();
   for (int c = 0; c < 2000; ++c) (void)hand.cycle();
   const long allocations{handrig::testing::stop_counting_allocations()};
-  EXPECT_EQ(hand.record().decision.phase, control::Phase::fault);  // every path was taken
+  EXPECT_EQ(hand.record().decision.phase, grasp_controller::Phase::fault);  // every path was taken
   EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

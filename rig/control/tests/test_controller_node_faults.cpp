@@ -7,10 +7,10 @@
 
 #include <cmath>
 
-#include "handrig/rig/control_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
 #include "lift_metrics.hpp"
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 namespace {
 
 ResolvedExperiment paper_lift() { return load_experiment(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
@@ -30,7 +30,7 @@ TEST(ControllerNodeFaults, ForceSensorSilentMidLift_LostThenFaultMotionStopsOthe
   double trajectory_at_fault = -1.0;
   bool used_stale = false;
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
-                            [&](const control::CycleRecord& rec, bool stepped) {
+                            [&](const grasp_controller::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
                               if (!injected && rec.time_s >= 5.0) {
                                 ASSERT_TRUE(hand.emulator->inject(
@@ -39,15 +39,15 @@ TEST(ControllerNodeFaults, ForceSensorSilentMidLift_LostThenFaultMotionStopsOthe
                               }
                               // Never a reading that did not answer this SYNC.
                               if (rec.force_reading_used[0] && !hand.inputs().fingers[0].wrench_fresh) used_stale = true;
-                              if (rec.decision.phase == control::Phase::fault && trajectory_at_fault < 0.0)
+                              if (rec.decision.phase == grasp_controller::Phase::fault && trajectory_at_fault < 0.0)
                                 trajectory_at_fault = rec.decision.trajectory_time_s;
                             });
   m.print("ft0 silent at 5 s");
-  const control::CycleRecord& last = hand.record();
+  const grasp_controller::CycleRecord& last = hand.record();
   EXPECT_FALSE(used_stale);
   EXPECT_EQ(hand.bus->finger(0).force_torque->state(), nodes::DeviceState::lost);
-  EXPECT_EQ(last.decision.phase, control::Phase::fault);
-  EXPECT_EQ(last.decision.cause, control::FaultCause::device_lost);
+  EXPECT_EQ(last.decision.phase, grasp_controller::Phase::fault);
+  EXPECT_EQ(last.decision.cause, grasp_controller::FaultCause::device_lost);
   EXPECT_EQ(last.decision.fault_finger, 0);
   // Lost after the heartbeat consumer's 150 ms (a heartbeat every 100 ms: 150..250 ms after the
   // last one that came), not before.
@@ -83,9 +83,9 @@ TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_Los
   bool commanded_on_stale_joints = false;
   long cycles_with_loss = 0;
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
-                            [&](const control::CycleRecord& rec, bool stepped) {
+                            [&](const grasp_controller::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
-                              const control::FingerReadings& r = hand.inputs().fingers[1];
+                              const grasp_controller::FingerReadings& r = hand.inputs().fingers[1];
                               if (rec.force_reading_used[1] && !r.wrench_fresh) used_stale_force = true;
                               if (rec.commands[1].send && !r.joints_fresh) commanded_on_stale_joints = true;
                               if (!r.wrench_fresh || !r.joints_fresh) ++cycles_with_loss;
@@ -103,9 +103,9 @@ TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_Los
   // docs/controller.md: the heartbeat consumer's 150 ms is 1.5 heartbeat periods, so one lost
   // heartbeat of finger 1's devices makes that device lost: at 5 % loss of ~30 heartbeats a
   // second that comes within the lift, and the reaction is the fault's.
-  const control::CycleRecord& last = hand.record();
-  ASSERT_EQ(last.decision.phase, control::Phase::fault);
-  EXPECT_EQ(last.decision.cause, control::FaultCause::device_lost);
+  const grasp_controller::CycleRecord& last = hand.record();
+  ASSERT_EQ(last.decision.phase, grasp_controller::Phase::fault);
+  EXPECT_EQ(last.decision.cause, grasp_controller::FaultCause::device_lost);
   EXPECT_EQ(last.decision.fault_finger, 1);
   EXPECT_FALSE(last.commands[1].send);
   EXPECT_TRUE(last.commands[0].send);
@@ -122,14 +122,14 @@ TEST(ControllerNodeFaults, JointControllerEmcyFault_DeviceFaultMotionStopsOtherF
   bool injected = false;
   double trajectory_at_fault = -1.0;
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
-                            [&](const control::CycleRecord& rec, bool stepped) {
+                            [&](const grasp_controller::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
                               if (!injected && rec.time_s >= 5.0) {
                                 ASSERT_TRUE(hand.emulator->inject(
                                     fault(emulator::DeviceKind::joint_controller, 2, emulator::FaultKind::emcy), hand.now));
                                 injected = true;
                               }
-                              if (rec.decision.phase == control::Phase::fault && trajectory_at_fault < 0.0)
+                              if (rec.decision.phase == grasp_controller::Phase::fault && trajectory_at_fault < 0.0)
                                 trajectory_at_fault = rec.decision.trajectory_time_s;
                             });
   m.print("joint2 EMCY at 5 s");
@@ -137,9 +137,9 @@ TEST(ControllerNodeFaults, JointControllerEmcyFault_DeviceFaultMotionStopsOtherF
   EXPECT_GE(joint.counters().emergencies, 1U);
   EXPECT_NE(joint.last_emergency().error_register, 0U);  // a fault, not an event
   EXPECT_EQ(joint.state(), nodes::DeviceState::fault);
-  const control::CycleRecord& last = hand.record();
-  EXPECT_EQ(last.decision.phase, control::Phase::fault);
-  EXPECT_EQ(last.decision.cause, control::FaultCause::device_fault);
+  const grasp_controller::CycleRecord& last = hand.record();
+  EXPECT_EQ(last.decision.phase, grasp_controller::Phase::fault);
+  EXPECT_EQ(last.decision.cause, grasp_controller::FaultCause::device_fault);
   EXPECT_EQ(last.decision.fault_finger, 2);
   // Within a few cycles of the injection (EMCY at the next SYNC).
   EXPECT_GE(m.fault_at_s, 5.0);
@@ -153,4 +153,4 @@ TEST(ControllerNodeFaults, JointControllerEmcyFault_DeviceFaultMotionStopsOtherF
 }
 
 }  // namespace
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "handrig/rig/control_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
 #include "lift_metrics.hpp"
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 namespace {
 
 ResolvedExperiment paper_lift() { return load_experiment(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
@@ -23,7 +23,7 @@ TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
   // Bring-up: NMT start with SYNC 1, the CiA 402 sequence one step a cycle: operational at the
   // 4th SYNC (docs/protocol.md "Bring-up"); the supervisor leaves bring_up in that cycle.
   EXPECT_EQ(m.bring_up_cycles, 4);
-  EXPECT_EQ(m.final_phase, control::Phase::releasing);
+  EXPECT_EQ(m.final_phase, grasp_controller::Phase::releasing);
   EXPECT_LT(m.force_max_n, 1.0);
   EXPECT_LT(m.position_max_mm, 1.0);
   // 100 mm above the start: the reference's end point, independently of the controller.
@@ -34,7 +34,7 @@ TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
   EXPECT_EQ(node.counters().receive_errors, 0U);
   EXPECT_EQ(hand.controller.counters().stale_joint_cycles, 0U);
   EXPECT_EQ(hand.controller.supervisor().counters().infeasible_cycles, 0U);
-  for (std::size_t f = 0; f < control::kFingers; ++f) {
+  for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {
     const controller_node::FingerProxies& p = node.finger(f);
     EXPECT_EQ(p.joint->counters().late_frames, 0U) << f;
     EXPECT_EQ(p.force_torque->counters().late_frames, 0U) << f;
@@ -47,9 +47,9 @@ TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
 }
 
 }  // namespace
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 namespace {
 
 TEST(ControllerNodeOnBus, PaperLiftBusPerFinger_ThreeMastersSameLimits) {
@@ -63,7 +63,7 @@ TEST(ControllerNodeOnBus, PaperLiftBusPerFinger_ThreeMastersSameLimits) {
   const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
   m.print("paper-lift, one bus per finger");
   EXPECT_EQ(m.bring_up_cycles, 4);
-  EXPECT_EQ(m.final_phase, control::Phase::releasing);
+  EXPECT_EQ(m.final_phase, grasp_controller::Phase::releasing);
   EXPECT_LT(m.force_max_n, 1.0);
   EXPECT_LT(m.position_max_mm, 1.0);
   EXPECT_EQ(hand.bus->counters().incomplete_cycles, 0U);
@@ -71,4 +71,4 @@ TEST(ControllerNodeOnBus, PaperLiftBusPerFinger_ThreeMastersSameLimits) {
 }
 
 }  // namespace
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

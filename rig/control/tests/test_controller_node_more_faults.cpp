@@ -11,10 +11,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "handrig/rig/control_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
 #include "lift_metrics.hpp"
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 namespace {
 
 ResolvedExperiment paper_lift() { return load_experiment(HANDRIG_EXPERIMENTS_DIR "/paper-lift.yaml"); }
@@ -65,7 +65,7 @@ Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t 
   Outcome o{};
   bool injected = false;
   long window_left = -1;
-  o.m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [&](const control::CycleRecord& rec, bool stepped) {
+  o.m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
     if (!stepped) return;
     if (!injected && rec.time_s >= kInjectAtS) {
       o.unused_before = hand.controller.counters().unused_force_readings;
@@ -75,13 +75,13 @@ Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t 
       window_left = spec.duration_cycles == 0 ? -2 : static_cast<long>(spec.duration_cycles) + 1;
       return;
     }
-    if (rec.decision.phase == control::Phase::fault && o.trajectory_at_fault < 0.0)
+    if (rec.decision.phase == grasp_controller::Phase::fault && o.trajectory_at_fault < 0.0)
       o.trajectory_at_fault = rec.decision.trajectory_time_s;
-    const control::FingerReadings& r = hand.inputs().fingers[f];
+    const grasp_controller::FingerReadings& r = hand.inputs().fingers[f];
     if (window_left == 0) ++o.cycles_after_window;
-    if (rec.time_s >= 0.5 && rec.decision.phase != control::Phase::fault) {
+    if (rec.time_s >= 0.5 && rec.decision.phase != grasp_controller::Phase::fault) {
       double& slot = !injected ? o.force_before_n : (o.cycles_after_window > 100 ? o.force_after_n : o.force_during_n);
-      for (std::size_t i = 0; i < control::kFingers; ++i) {
+      for (std::size_t i = 0; i < grasp_controller::kFingers; ++i) {
         if (!rec.force_reading_used[i]) continue;
         const kin::Vec3 d{rec.x_desired[i].head<3>()};
         const kin::Vec3 m{rec.x_measured[i].head<3>()};
@@ -107,12 +107,12 @@ Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t 
 }
 
 Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec) {
-  return lift_with(config, hand, f, spec, [](const control::CycleRecord&, const control::FingerReadings&) {});
+  return lift_with(config, hand, f, spec, [](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings&) {});
 }
 
 void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
   o.m.print(what);
-  const control::ControllerCounters& c = hand.controller.counters();
+  const grasp_controller::ControllerCounters& c = hand.controller.counters();
   const controller_node::BusHandCounters& n = hand.bus->counters();
   std::printf("  window %ld cycles: wrench not fresh %ld, joints not fresh %ld, saturated %ld, force used %ld, "
               "not commanded %ld; run: used stale %ld, used saturated %ld, commanded stale %ld\n",
@@ -126,7 +126,7 @@ void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
               o.m.fault_at_s);
   std::printf("  force error max: before %.3f N, during (to 100 cycles after the window) %.3f N, after %.3f N\n",
               o.force_before_n, o.force_during_n, o.force_after_n);
-  for (std::size_t f = 0; f < control::kFingers; ++f) {
+  for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {
     const controller_node::FingerProxies& p = hand.bus->finger(f);
     for (const nodes::DeviceProxy* d : {static_cast<const nodes::DeviceProxy*>(p.joint.get()),
                                         static_cast<const nodes::DeviceProxy*>(p.force_torque.get())}) {
@@ -144,8 +144,8 @@ void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
 
 /// The lift ran to its end (releasing or done), inside the paper's limits.
 void expect_completed_within_limits(const Outcome& o) {
-  EXPECT_TRUE(o.m.final_phase == control::Phase::releasing || o.m.final_phase == control::Phase::done)
-      << control::to_string(o.m.final_phase);
+  EXPECT_TRUE(o.m.final_phase == grasp_controller::Phase::releasing || o.m.final_phase == grasp_controller::Phase::done)
+      << grasp_controller::to_string(o.m.final_phase);
   EXPECT_LT(o.m.fault_at_s, 0.0);
   EXPECT_LT(o.m.force_max_n, 1.0);
   EXPECT_LT(o.m.position_max_mm, 1.0);
@@ -189,7 +189,7 @@ TEST(ControllerNodeMoreFaults, JointControllerLateTwoCycles_FingerNotCommandedOn
   // other two carry the object on (10 mm/s, 1 mm in the 100 ms): the force error of that window is
   // the reaction's cost, measured (2.6 N on 2026-12-12) and reported in docs/controller.md, not a
   // limit the reaction promises.
-  EXPECT_TRUE(o.m.final_phase == control::Phase::releasing || o.m.final_phase == control::Phase::done);
+  EXPECT_TRUE(o.m.final_phase == grasp_controller::Phase::releasing || o.m.final_phase == grasp_controller::Phase::done);
   EXPECT_LT(o.m.fault_at_s, 0.0);
   EXPECT_LT(o.m.position_max_mm, 1.0);
   EXPECT_LT(o.force_before_n, 1.0);
@@ -208,7 +208,7 @@ TEST(ControllerNodeMoreFaults, DuplicateFramesOfOneFinger_CountedNoEffect) {
   emulator::FaultSpec joint = ft;
   joint.device.kind = emulator::DeviceKind::joint_controller;
   bool second = false;
-  const Outcome o = lift_with(config, hand, 0, ft, [&](const control::CycleRecord&, const control::FingerReadings&) {
+  const Outcome o = lift_with(config, hand, 0, ft, [&](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings&) {
     if (!second) {
       second = hand.emulator->inject(joint, hand.now);
       ASSERT_TRUE(second);
@@ -252,7 +252,7 @@ Outcome corrupt_payload(VirtualBusRig& hand, const ControlConfig& config, long* 
   spec.fraction = 1.0;
   spec.corrupt_mode = emulator::CorruptMode::payload;
   long seen = 0;
-  return lift_with(config, hand, 2, spec, [&](const control::CycleRecord& rec, const control::FingerReadings&) {
+  return lift_with(config, hand, 2, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings&) {
     if (++seen <= static_cast<long>(spec.duration_cycles) && rec.force_reading_used[2] && garbage_used != nullptr)
       ++*garbage_used;
   });
@@ -326,10 +326,10 @@ TEST(ControllerNodeMoreFaults, ForceSensorStuck_ReadingUsedTheControllerCannotKn
   // The fault starts at the next SYNC: the window's first reading answers the SYNC before it, the
   // second is the stuck value, and from then on every reading equals it.
   long seen = 0;
-  control::Vec6 stuck_value = control::Vec6::Zero();
+  grasp_controller::Vec6 stuck_value = grasp_controller::Vec6::Zero();
   double max_change = 0.0;
   double max_truth_dev = 0.0;
-  const Outcome o = lift_with(config, hand, 0, spec, [&](const control::CycleRecord&, const control::FingerReadings& r) {
+  const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings& r) {
     if (++seen < 2) return;
     if (seen == 2) stuck_value = r.wrench_s;
     if (seen >= static_cast<long>(spec.duration_cycles)) return;  // the end: the live reading again
@@ -359,7 +359,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorBiased_UsedMeasuredErrorSmallTruthOffB
   double offset_dev_max = 0.0;
   double measured_max = 0.0;
   long late_window = 0;
-  const Outcome o = lift_with(config, hand, 0, spec, [&](const control::CycleRecord& rec, const control::FingerReadings& r) {
+  const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings& r) {
     if (++late_window < 2 || late_window >= static_cast<long>(spec.duration_cycles)) return;  // the fault's own cycles
     const kin::Vec3 truth{hand.emulator->state().fingers[0].true_wrench_sensor.head<3>()};
     const kin::Vec3 read{r.wrench_s.head<3>()};
@@ -397,7 +397,7 @@ TEST(ControllerNodeMoreFaults, JointStopsFollowing_FollowingErrorEmcyFaultOtherF
   emulator::FaultSpec spec = fault(emulator::DeviceKind::joint_controller, 0, emulator::FaultKind::stop_following, 0);
   spec.joint = 1;
   double emcy_at_s = -1.0;
-  const Outcome o = lift_with(config, hand, 0, spec, [&](const control::CycleRecord& rec, const control::FingerReadings&) {
+  const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings&) {
     if (emcy_at_s < 0.0 && hand.bus->finger(0).joint->counters().emergencies > 0) emcy_at_s = rec.time_s;
   });
   print("joint0 joint 1 stops following at 5 s", o, hand);
@@ -416,9 +416,9 @@ TEST(ControllerNodeMoreFaults, JointStopsFollowing_FollowingErrorEmcyFaultOtherF
   EXPECT_EQ(joint.last_emergency().error_code, 0x8611U);  // following error (docs/emulator.md)
   EXPECT_EQ(joint.last_emergency().manufacturer[0], 1U);  // byte 0: the joint that stopped
   EXPECT_EQ(joint.state(), nodes::DeviceState::fault);
-  const control::CycleRecord& last = hand.record();
-  ASSERT_EQ(last.decision.phase, control::Phase::fault);
-  EXPECT_EQ(last.decision.cause, control::FaultCause::device_fault);
+  const grasp_controller::CycleRecord& last = hand.record();
+  ASSERT_EQ(last.decision.phase, grasp_controller::Phase::fault);
+  EXPECT_EQ(last.decision.cause, grasp_controller::FaultCause::device_fault);
   EXPECT_EQ(last.decision.fault_finger, 0);
   EXPECT_FALSE(last.commands[0].send);
   EXPECT_TRUE(last.commands[1].send);
@@ -428,4 +428,4 @@ TEST(ControllerNodeMoreFaults, JointStopsFollowing_FollowingErrorEmcyFaultOtherF
 }
 
 }  // namespace
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

@@ -12,12 +12,12 @@
 #include <cstdio>
 #include <numbers>
 
-#include "handrig/rig/control_config.hpp"
-#include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
+#include "handrig/rig_emulate/emulate_config.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 #include "lift_metrics.hpp"
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 namespace {
 
 constexpr const char* kFile = HANDRIG_EXPERIMENTS_DIR "/off-equator-lift.yaml";
@@ -38,7 +38,7 @@ TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProces
   const plant::HandPlantConfig plant_defaults{};
   const double reach = e.object_radius_m + plant_defaults.world.fingertip_radius_m - e.squeeze_depth_m;
   constexpr double kDeg = std::numbers::pi / 180.0;
-  for (std::size_t f = 0; f < control::kFingers; ++f) {
+  for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {
     const double u = e.contacts_deg[f][0] * kDeg;
     const double v = e.contacts_deg[f][1] * kDeg;
     const kin::Vec3 expected{reach * std::cos(u) * std::cos(v), reach * std::cos(u) * std::sin(v),
@@ -61,8 +61,8 @@ TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProces
   local.print("off-equator lift in process");
 
   // Both reach the release at the paper's limits, measured on the plants' truth.
-  EXPECT_EQ(bus.final_phase, control::Phase::releasing);
-  EXPECT_EQ(local.final_phase, control::Phase::releasing);
+  EXPECT_EQ(bus.final_phase, grasp_controller::Phase::releasing);
+  EXPECT_EQ(local.final_phase, grasp_controller::Phase::releasing);
   EXPECT_LT(bus.force_max_n, 1.0);
   EXPECT_LT(bus.position_max_mm, 1.0);
   EXPECT_LT(local.force_max_n, 1.0);
@@ -88,31 +88,31 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
   e.max_duration_s = 3.0;
   const ResolvedExperiment x = resolve_experiment(e);
   const ControlConfig& config = x.control;
-  ASSERT_EQ(config.controller.manipulation.command_mode, manip::CommandMode::Velocity);
+  ASSERT_EQ(config.controller.manipulation.command_mode, manipulation::CommandMode::Velocity);
   VirtualBusRig hand{config, x.emulator};
-  control::FaultCause bus_cause{control::FaultCause::none};
-  const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const control::CycleRecord& rec, bool stepped) {
-    if (stepped && rec.decision.phase == control::Phase::fault && bus_cause == control::FaultCause::none)
+  grasp_controller::FaultCause bus_cause{grasp_controller::FaultCause::none};
+  const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
+    if (stepped && rec.decision.phase == grasp_controller::Phase::fault && bus_cause == grasp_controller::FaultCause::none)
       bus_cause = rec.decision.cause;
   });
   bus.print("velocity mode on the bus");
-  std::printf("velocity mode on the bus: fault at %.3f s (%s)\n", bus.fault_at_s, control::to_string(bus_cause));
+  std::printf("velocity mode on the bus: fault at %.3f s (%s)\n", bus.fault_at_s, grasp_controller::to_string(bus_cause));
 
   const rig_loop::InProcessConfig local_config = rig_resolve::in_process_config(e);
-  ASSERT_EQ(local_config.controller.manipulation.command_mode, manip::CommandMode::Velocity);
+  ASSERT_EQ(local_config.controller.manipulation.command_mode, manipulation::CommandMode::Velocity);
   rig_loop::InProcessRun local{local_config};
   double local_fault_s = -1.0;
-  control::FaultCause local_cause{control::FaultCause::none};
+  grasp_controller::FaultCause local_cause{grasp_controller::FaultCause::none};
   while (local.step()) {
-    const control::CycleRecord& rec = *local.sample().controller;
-    if (rec.decision.phase == control::Phase::fault && local_fault_s < 0.0) {
+    const grasp_controller::CycleRecord& rec = *local.sample().controller;
+    if (rec.decision.phase == grasp_controller::Phase::fault && local_fault_s < 0.0) {
       local_fault_s = rec.time_s;
       local_cause = rec.decision.cause;
     }
   }
-  std::printf("velocity mode in process: fault at %.3f s (%s)\n", local_fault_s, control::to_string(local_cause));
-  EXPECT_EQ(bus_cause, control::FaultCause::grasp_lost);
-  EXPECT_EQ(local_cause, control::FaultCause::grasp_lost);
+  std::printf("velocity mode in process: fault at %.3f s (%s)\n", local_fault_s, grasp_controller::to_string(local_cause));
+  EXPECT_EQ(bus_cause, grasp_controller::FaultCause::grasp_lost);
+  EXPECT_EQ(local_cause, grasp_controller::FaultCause::grasp_lost);
   EXPECT_GT(bus.fault_at_s, 0.0);
   EXPECT_LT(bus.fault_at_s, 0.3);
   EXPECT_LT(local_fault_s, 0.3);
@@ -121,4 +121,4 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
 }
 
 }  // namespace
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

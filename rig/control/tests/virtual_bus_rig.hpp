@@ -20,15 +20,15 @@
 #include "handrig/can/virtual_bus.hpp"
 #include "handrig/controller_node/bus_hand.hpp"
 #include "handrig/emulator/hand_emulator.hpp"
-#include "handrig/rig/control_config.hpp"
-#include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig_control/control_config.hpp"
+#include "handrig/rig_emulate/emulate_config.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 #include "handrig/rig_loop/control_loop.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 
 #include <yaml-cpp/yaml.h>
 
-namespace handrig::rig::testing {
+namespace handrig::rig_control::testing {
 
 using namespace std::chrono_literals;
 
@@ -47,7 +47,7 @@ inline ResolvedExperiment resolve_experiment(const rig_experiment::ManipulationE
   const std::vector<std::string> interfaces = e.bus_layout == "bus_per_finger"
                                                   ? std::vector<std::string>{"vcan0", "vcan1", "vcan2"}
                                                   : std::vector<std::string>{"vcan0"};
-  const EmulateConfig emulate = parse_emulate_config(
+  const rig_emulate::EmulateConfig emulate = rig_emulate::parse_emulate_config(
       rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, interfaces, true)), "emulator.yaml");
   return ResolvedExperiment{e, control_config(e), emulate.emulator};
 }
@@ -140,10 +140,10 @@ class VirtualBusRig {
   }
 
   [[nodiscard]] bool stepped() const { return loop->stepped(); }
-  [[nodiscard]] const control::CycleRecord& record() const { return loop->record(); }
-  [[nodiscard]] const control::ControllerInputs& inputs() const { return loop->inputs(); }
+  [[nodiscard]] const grasp_controller::CycleRecord& record() const { return loop->record(); }
+  [[nodiscard]] const grasp_controller::ControllerInputs& inputs() const { return loop->inputs(); }
 
-  control::GraspController controller;
+  grasp_controller::GraspController controller;
   /// The controller sent frames the emulator has not answered yet.
   bool emulator_due{false};
   std::vector<std::unique_ptr<can::VirtualBus>> buses{};  // one per channel
@@ -156,4 +156,4 @@ class VirtualBusRig {
   std::chrono::microseconds period{1000};
 };
 
-}  // namespace handrig::rig::testing
+}  // namespace handrig::rig_control::testing

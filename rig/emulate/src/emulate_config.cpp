@@ -1,7 +1,7 @@
 // The one place the emulator's configuration is read (style: typed structs, one reader).
-#include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig_emulate/emulate_config.hpp"
 
-#include "handrig/rig/yaml_map.hpp"
+#include "handrig/rig_support/yaml_map.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -11,7 +11,10 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace handrig::rig {
+namespace handrig::rig_emulate {
+
+using rig_support::YamlMap;
+using rig_support::yaml_fail;
 
 namespace {
 
@@ -251,4 +254,4 @@ EmulateConfig load_emulate_config(const std::filesystem::path& path,
   return parse_emulate_config(text.str(), path.string(), interfaces_override);
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_emulate

@@ -1,4 +1,4 @@
-#include "handrig/rig/emulate_runner.hpp"
+#include "handrig/rig_emulate/emulate_runner.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -16,13 +16,17 @@
 
 #include "handrig/can/socketcan_channel.hpp"
 #include "handrig/emulator/event_log.hpp"
-#include "handrig/rig/emulate_config.hpp"
-#include "handrig/rig/stop_signals.hpp"
-#include "handrig/record/plant_truth.hpp"
-#include "handrig/record/run_recorder.hpp"
+#include "handrig/rig_emulate/emulate_config.hpp"
+#include "handrig/rig_support/stop_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
 #include "handrig/rig_loop/signals.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_emulate {
+
+using rig_support::StopSignals;
+using rig_support::steady_now;
+using rig_support::stop_signal_received;
 
 namespace {
 
@@ -142,12 +146,12 @@ int run_emulate(const EmulateOptions& options) {
   if (!options.events.empty()) events = std::make_unique<emulator::JsonLinesEventLog>(options.events);
   emulator::HandEmulator hand{config.emulator, channels, events.get()};
   // The truth is written by the recorder's own thread from a ring, as the controller's signals.
-  std::unique_ptr<record::RunRecorder> truth;
+  std::unique_ptr<rig_record::RunRecorder> truth;
   if (!options.truth.empty())
-    truth = std::make_unique<record::RunRecorder>(options.truth, std::filesystem::path{}, record::plant_truth_schema());
+    truth = std::make_unique<rig_record::RunRecorder>(options.truth, std::filesystem::path{}, rig_record::plant_truth_schema());
   const rig_loop::TruthCharts charts = rig_loop::TruthCharts::of(config.emulator.plant);
-  record::PlantTruthSample truth_sample;
-  record::Row truth_row;
+  rig_record::PlantTruthSample truth_sample;
+  rig_record::Row truth_row;
   std::uint64_t truth_sync = 0;
   // Each SYNC that starts an emulator cycle steps the plant (lockstep) or takes its newest state
   // (real time): that state is what the SYNC's readings show, and the row plant.csv keeps for it.
@@ -155,7 +159,7 @@ int run_emulate(const EmulateOptions& options) {
     if (!truth || hand.cycles() == truth_sync) return;
     truth_sync = hand.cycles();
     rig_loop::fill_plant_truth(hand.state(), charts, truth_sync, truth_sample);
-    record::pack(truth_sample, truth_row);
+    rig_record::pack(truth_sample, truth_row);
     (void)truth->push(truth_row);  // a full ring counts a drop (RecorderStats)
   };
   ControlInput control{options.control};
@@ -207,7 +211,7 @@ int run_emulate(const EmulateOptions& options) {
   }
   hand.stop_real_time();
   if (truth) {
-    const record::RecorderStats s = truth->finish();
+    const rig_record::RecorderStats s = truth->finish();
     std::fprintf(stderr, "rig emulate: plant truth: %llu rows written, %llu dropped, %llu write errors\n",
                  static_cast<unsigned long long>(s.rows_written), static_cast<unsigned long long>(s.rows_dropped),
                  static_cast<unsigned long long>(s.write_errors));
@@ -217,4 +221,4 @@ int run_emulate(const EmulateOptions& options) {
   return 0;
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_emulate

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "handrig/rig/emulate_config.hpp"
+#include "handrig/rig_emulate/emulate_config.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_emulate {
 namespace {
 
 using emulator::DeviceKind;
@@ -97,4 +97,4 @@ TEST(EmulateConfig, Errors_NameTheKeyThatIsWrong) {
 }
 
 }  // namespace
-}  // namespace handrig::rig
+}  // namespace handrig::rig_emulate

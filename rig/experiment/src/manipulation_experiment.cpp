@@ -1,7 +1,7 @@
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 
 #include "handrig/gfo/solver.hpp"
-#include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_support/yaml_reader.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 namespace handrig::rig_experiment {
 namespace {
 
-using Reader = rig::YamlReader;
+using Reader = rig_support::YamlReader;
 
 std::vector<std::string> algorithm_names() {
   std::vector<std::string> names;

@@ -19,8 +19,8 @@ std::size_t summary_capacity(const ControlLoopConfig& config) {
 
 }  // namespace
 
-ControlLoop::ControlLoop(const ControlLoopConfig& config, control::HandInterface& hand,
-                         control::GraspController& controller, const LoopRecord& record, TruthSource* truth)
+ControlLoop::ControlLoop(const ControlLoopConfig& config, grasp_controller::HandInterface& hand,
+                         grasp_controller::GraspController& controller, const LoopRecord& record, TruthSource* truth)
     : config_{config},
       hand_{hand},
       controller_{controller},
@@ -39,7 +39,7 @@ void ControlLoop::set_record(const LoopRecord& record) {
 }
 
 template <typename Entry>
-void ControlLoop::push(record::RunRecorder* recorder, const Entry& entry) noexcept {
+void ControlLoop::push(rig_record::RunRecorder* recorder, const Entry& entry) noexcept {
   if (recorder == nullptr) return;
   // The wait does not allocate; it is for simulated time only (LoopRecord::wait_when_full).
   while (!recorder->push(entry) && record_sinks_.wait_when_full) std::this_thread::sleep_for(std::chrono::microseconds{200});
@@ -47,7 +47,7 @@ void ControlLoop::push(record::RunRecorder* recorder, const Entry& entry) noexce
 
 void ControlLoop::start(std::chrono::microseconds now) noexcept { hand_.start(now); }
 
-const control::CycleRecord& ControlLoop::record() const noexcept { return last_ != nullptr ? *last_ : idle_record_; }
+const grasp_controller::CycleRecord& ControlLoop::record() const noexcept { return last_ != nullptr ? *last_ : idle_record_; }
 
 bool ControlLoop::cycle(std::chrono::microseconds now) noexcept {
   if (end_.ended()) return false;
@@ -58,11 +58,11 @@ bool ControlLoop::cycle(std::chrono::microseconds now) noexcept {
     end_.stop(read_.failure);
     return false;
   }
-  const record::PlantTruthSample* truth{truth_ != nullptr ? truth_->truth(read_.sync) : nullptr};
+  const rig_record::PlantTruthSample* truth{truth_ != nullptr ? truth_->truth(read_.sync) : nullptr};
   if (truth != nullptr) {
     truth_seen_ = true;
     last_object_position_m_ = {truth->object.position_m[0], truth->object.position_m[1], truth->object.position_m[2]};
-    record::pack(*truth, row_);
+    rig_record::pack(*truth, row_);
     push(record_sinks_.truth, row_);
   }
 
@@ -75,15 +75,15 @@ bool ControlLoop::cycle(std::chrono::microseconds now) noexcept {
 
   if (record_ != nullptr) {
     last_ = record_;
-    sample_ = record::ManipulationSample{};
+    sample_ = rig_record::ManipulationSample{};
     fill_sample(*record_, stepped_cycles_++, read_.sync, sample_);
     sample_.cycle_compute_us = compute_us_;
     sample_.deadline_missed = config_.deadline_us > 0.0 && compute_us_ > config_.deadline_us;
     summary_.add(sample_, truth);
-    record::pack(sample_, row_);
+    rig_record::pack(sample_, row_);
     push(record_sinks_.signals, row_);
     record_cycle(*record_);
-    if (truth != nullptr && record_->decision.phase == control::Phase::fault && !fault_recorded_) {
+    if (truth != nullptr && record_->decision.phase == grasp_controller::Phase::fault && !fault_recorded_) {
       object_z_at_fault_m_ = truth->object.position_m[2];
       fault_recorded_ = true;
     }
@@ -100,14 +100,14 @@ bool ControlLoop::cycle(std::chrono::microseconds now) noexcept {
   return true;
 }
 
-void ControlLoop::record_cycle(const control::CycleRecord& rec) noexcept {
+void ControlLoop::record_cycle(const grasp_controller::CycleRecord& rec) noexcept {
   if (rec.decision.phase == phase_) return;
   std::array<char, 104> text{};
   format_phase_change(phase_, rec.decision.phase, text);
-  push(record_sinks_.signals, record::make_event(rec.time_s, record::EventKind::StateChange, "controller", text.data()));
-  if (rec.decision.phase == control::Phase::fault) {
+  push(record_sinks_.signals, rig_record::make_event(rec.time_s, rig_record::EventKind::StateChange, "controller", text.data()));
+  if (rec.decision.phase == grasp_controller::Phase::fault) {
     format_fault_event(rec.decision, text);
-    push(record_sinks_.signals, record::make_event(rec.time_s, record::EventKind::Fault, "controller", text.data()));
+    push(record_sinks_.signals, rig_record::make_event(rec.time_s, rig_record::EventKind::Fault, "controller", text.data()));
   }
   phase_ = rec.decision.phase;
 }
@@ -118,7 +118,7 @@ EndTruth ControlLoop::end_truth() const noexcept {
                   .object_z_at_fault_m = fault_recorded_ ? object_z_at_fault_m_ : std::numeric_limits<double>::quiet_NaN()};
 }
 
-nlohmann::json ControlLoop::summary_json(const std::string& algorithm, const record::RecorderStats& signals_stats) {
+nlohmann::json ControlLoop::summary_json(const std::string& algorithm, const rig_record::RecorderStats& signals_stats) {
   nlohmann::json out = summary_.metrics_json(algorithm);
   out.update(end_summary(end_, last_, end_truth()));
   out["controller"].update(controller_counters_json(controller_));

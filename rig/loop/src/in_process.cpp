@@ -17,11 +17,11 @@ double angular_distance(double a, double b) {
 }  // namespace
 
 InitialGrasp paper_initial_grasp(const hand::HandGeometry& geometry) {
-  return nearest_finger_grasp(geometry, manip::paper_experiment_contacts());
+  return nearest_finger_grasp(geometry, manipulation::paper_experiment_contacts());
 }
 
 InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
-                                  const std::array<manip::Vec2, hand::kFingers>& contacts) {
+                                  const std::array<manipulation::Vec2, hand::kFingers>& contacts) {
   InitialGrasp grasp{};
   std::array<bool, hand::kFingers> taken{};
   for (std::size_t finger{0}; finger < hand::kFingers; ++finger) {
@@ -70,7 +70,7 @@ bool same_geometry(const hand::HandGeometry& a, const hand::HandGeometry& b) {
 // The controller's model of the hand and the object against the plant: taken as given, never
 // patched here (one place sets them: rig_resolve::in_process_config).
 void check_controller_models_plant(const InProcessConfig& c) {
-  const control::GraspControllerConfig& k = c.controller;
+  const grasp_controller::GraspControllerConfig& k = c.controller;
   const plant::HandPlantConfig& p = c.plant;
   require_same(same_geometry(k.geometry, p.geometry), "geometry", "plant.geometry");
   require_same(k.manipulation.object_radius_m == p.world.object_radius_m, "manipulation.object_radius_m",
@@ -97,7 +97,7 @@ InProcessRun::InProcessRun(const InProcessConfig& config) : config_{config} {
   const EndRuleConfig end{end_rule_config(config)};
   check_controller_models_plant(config);
   hand_ = std::make_unique<PlantHand>(config.plant, config.grasp, config.tactile_period_cycles);
-  controller_ = std::make_unique<control::GraspController>(config.controller);
+  controller_ = std::make_unique<grasp_controller::GraspController>(config.controller);
   const double period_s{config.plant.sync_period_s};
   const ControlLoopConfig loop{
       .end = end,

@@ -40,8 +40,8 @@ void PlantHand::set_force_sensor_silent(std::size_t finger, bool silent, bool lo
   ft_lost_[finger] = silent && lost;
 }
 
-control::HandRead PlantHand::read(std::chrono::microseconds /*now*/, control::ControllerInputs& inputs) noexcept {
-  control::HandRead out{};
+grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, grasp_controller::ControllerInputs& inputs) noexcept {
+  grasp_controller::HandRead out{};
   if (reads_ > 0) {
     // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
     if (plant_->step(command_) != plant::PlantStatus::kOk) {
@@ -55,7 +55,7 @@ control::HandRead PlantHand::read(std::chrono::microseconds /*now*/, control::Co
   const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
   for (std::size_t i{0}; i < hand::kFingers; ++i) {
     const plant::FingerState& f{state.fingers[i]};
-    control::FingerReadings& r{inputs.fingers[i]};
+    grasp_controller::FingerReadings& r{inputs.fingers[i]};
     r.q_rad = f.position_rad;
     r.joints_fresh = true;
     r.wrench_fresh = !ft_silent_[i];
@@ -78,13 +78,13 @@ control::HandRead PlantHand::read(std::chrono::microseconds /*now*/, control::Co
   return out;
 }
 
-void PlantHand::write(std::chrono::microseconds /*now*/, const control::CycleRecord* record) noexcept {
+void PlantHand::write(std::chrono::microseconds /*now*/, const grasp_controller::CycleRecord* record) noexcept {
   if (record == nullptr) return;
   for (std::size_t i{0}; i < hand::kFingers; ++i) {
-    const control::FingerCommandOut& out{record->commands[i]};
+    const grasp_controller::FingerCommandOut& out{record->commands[i]};
     plant::FingerCommand& cmd{command_.fingers[i]};
     if (!out.send) {
-      if (out.mode == manip::CommandMode::Velocity) {
+      if (out.mode == manipulation::CommandMode::Velocity) {
         for (auto& j : cmd.joints) {
           j.mode = plant::JointCommandMode::kVelocity;
           j.velocity_rad_per_s = 0.0;
@@ -94,7 +94,7 @@ void PlantHand::write(std::chrono::microseconds /*now*/, const control::CycleRec
     }
     for (int j{0}; j < hand::kFingerJoints; ++j) {
       plant::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
-      if (out.mode == manip::CommandMode::Velocity) {
+      if (out.mode == manipulation::CommandMode::Velocity) {
         jc.mode = plant::JointCommandMode::kVelocity;
         jc.velocity_rad_per_s = out.velocity_rad_s(j);
       } else {
@@ -106,7 +106,7 @@ void PlantHand::write(std::chrono::microseconds /*now*/, const control::CycleRec
   }
 }
 
-const record::PlantTruthSample* PlantHand::truth(std::uint64_t sync) noexcept {
+const rig_record::PlantTruthSample* PlantHand::truth(std::uint64_t sync) noexcept {
   fill_plant_truth(plant_->state(), charts_, sync, truth_);
   return &truth_;
 }

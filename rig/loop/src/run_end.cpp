@@ -1,6 +1,6 @@
 #include "handrig/rig_loop/run_end.hpp"
 
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/summary.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -17,15 +17,15 @@ EndRule::EndRule(const EndRuleConfig& config) : config_{config} {
   fault_at_s_ = std::numeric_limits<double>::quiet_NaN();
 }
 
-bool EndRule::observe(double time_s, std::uint64_t sync, const control::SupervisorDecision& decision) noexcept {
+bool EndRule::observe(double time_s, std::uint64_t sync, const grasp_controller::SupervisorDecision& decision) noexcept {
   if (ended()) return true;
   last_phase_ = decision.phase;
   last_sync_ = sync;
-  if (decision.phase == control::Phase::releasing || decision.phase == control::Phase::done) {
+  if (decision.phase == grasp_controller::Phase::releasing || decision.phase == grasp_controller::Phase::done) {
     outcome_ = RunOutcome::completed;
     return true;
   }
-  if (decision.phase == control::Phase::fault) {
+  if (decision.phase == grasp_controller::Phase::fault) {
     if (!fault_seen_) {
       fault_seen_ = true;
       fault_at_s_ = time_s;
@@ -51,41 +51,41 @@ void EndRule::stop(const char* reason) noexcept {
   stop_reason_ = reason != nullptr ? reason : "";
 }
 
-void format_phase_change(control::Phase from, control::Phase to, std::span<char> out) noexcept {
+void format_phase_change(grasp_controller::Phase from, grasp_controller::Phase to, std::span<char> out) noexcept {
   if (out.empty()) return;
-  std::snprintf(out.data(), out.size(), "%s -> %s", control::to_string(from), control::to_string(to));
+  std::snprintf(out.data(), out.size(), "%s -> %s", grasp_controller::to_string(from), grasp_controller::to_string(to));
 }
 
-void format_fault_event(const control::SupervisorDecision& d, std::span<char> out) noexcept {
+void format_fault_event(const grasp_controller::SupervisorDecision& d, std::span<char> out) noexcept {
   if (out.empty()) return;
-  const bool lost = d.cause == control::FaultCause::grasp_lost;
+  const bool lost = d.cause == grasp_controller::FaultCause::grasp_lost;
   std::snprintf(out.data(), out.size(), "cause %s, finger %d%s%s: motion stopped, the other fingers hold",
-                control::to_string(d.cause), d.fault_finger, lost ? ", evidence " : "",
-                lost ? control::to_string(d.lost_evidence) : "");
+                grasp_controller::to_string(d.cause), d.fault_finger, lost ? ", evidence " : "",
+                lost ? grasp_controller::to_string(d.lost_evidence) : "");
 }
 
-nlohmann::json end_summary(const EndRule& rule, const control::CycleRecord* last, const EndTruth& truth) {
+nlohmann::json end_summary(const EndRule& rule, const grasp_controller::CycleRecord* last, const EndTruth& truth) {
   using nlohmann::json;
   const RunOutcome outcome = rule.outcome();
   json out = json::object();
   out["status"] = outcome == RunOutcome::completed ? "completed" : "aborted";
-  const control::SupervisorDecision decision = last != nullptr ? last->decision : control::SupervisorDecision{};
+  const grasp_controller::SupervisorDecision decision = last != nullptr ? last->decision : grasp_controller::SupervisorDecision{};
   std::string reason;
   if (outcome == RunOutcome::faulted) {
-    reason = std::string("the controller went to fault: ") + control::to_string(decision.cause) + ", finger " +
+    reason = std::string("the controller went to fault: ") + grasp_controller::to_string(decision.cause) + ", finger " +
              std::to_string(decision.fault_finger);
   } else if (outcome == RunOutcome::running) {
     reason = "the run had not ended";
   } else if (outcome == RunOutcome::stopped) {
     reason = *rule.stop_reason() != '\0'
                  ? std::string(rule.stop_reason())
-                 : "run.max_duration_s reached in phase " + std::string(control::to_string(rule.last_phase()));
+                 : "run.max_duration_s reached in phase " + std::string(grasp_controller::to_string(rule.last_phase()));
   }
   if (!reason.empty()) out["reason"] = reason;
-  out["controller"] = {{"phase", control::to_string(decision.phase)},
-                       {"cause", control::to_string(decision.cause)},
+  out["controller"] = {{"phase", grasp_controller::to_string(decision.phase)},
+                       {"cause", grasp_controller::to_string(decision.cause)},
                        {"fault_finger", decision.fault_finger},
-                       {"lost_evidence", control::to_string(decision.lost_evidence)}};
+                       {"lost_evidence", grasp_controller::to_string(decision.lost_evidence)}};
   json end = out["controller"];
   end["time_s"] = last != nullptr ? json(last->time_s) : json(nullptr);
   end["sync"] = last != nullptr ? json(rule.last_sync()) : json(nullptr);
@@ -95,15 +95,15 @@ nlohmann::json end_summary(const EndRule& rule, const control::CycleRecord* last
   if (!std::isnan(rule.fault_at_s())) {
     end["fault_at_s"] = rule.fault_at_s();
     end["fault_sync"] = rule.fault_sync();
-    end["object_z_at_fault_m"] = truth.known ? record::number_or_null(truth.object_z_at_fault_m) : json(nullptr);
+    end["object_z_at_fault_m"] = truth.known ? rig_record::number_or_null(truth.object_z_at_fault_m) : json(nullptr);
   }
   out["end"] = end;
   return out;
 }
 
-nlohmann::json controller_counters_json(const control::GraspController& controller) {
-  const control::SupervisorCounters& sup = controller.supervisor().counters();
-  const control::ControllerCounters& ctl = controller.counters();
+nlohmann::json controller_counters_json(const grasp_controller::GraspController& controller) {
+  const grasp_controller::SupervisorCounters& sup = controller.supervisor().counters();
+  const grasp_controller::ControllerCounters& ctl = controller.counters();
   return {{"infeasible_cycles", sup.infeasible_cycles},
           {"unsolved_cycles", sup.unsolved_cycles},
           {"contact_doubt_cycles", sup.contact_doubt_cycles},
@@ -114,7 +114,7 @@ nlohmann::json controller_counters_json(const control::GraspController& controll
           {"position_clamps", ctl.position_clamps}};
 }
 
-nlohmann::json record_json(const record::RecorderStats& stats) {
+nlohmann::json record_json(const rig_record::RecorderStats& stats) {
   return {{"rows_written", stats.rows_written},
           {"rows_dropped", stats.rows_dropped},
           {"events_written", stats.events_written},

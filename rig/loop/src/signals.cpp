@@ -5,7 +5,7 @@
 namespace handrig::rig_loop {
 namespace {
 
-void set_pose(const kin::Se3& pose, record::ObjectPose& out) noexcept {
+void set_pose(const kin::Se3& pose, rig_record::ObjectPose& out) noexcept {
   for (int j{0}; j < 3; ++j) out.position_m[static_cast<std::size_t>(j)] = pose.translation(j);
   const Eigen::Quaterniond q{pose.rotation};
   out.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
@@ -13,48 +13,48 @@ void set_pose(const kin::Se3& pose, record::ObjectPose& out) noexcept {
 
 }  // namespace
 
-void fill_sample(const control::CycleRecord& rec, std::uint64_t cycle, std::uint64_t sync,
-                 record::ManipulationSample& s) noexcept {
+void fill_sample(const grasp_controller::CycleRecord& rec, std::uint64_t cycle, std::uint64_t sync,
+                 rig_record::ManipulationSample& s) noexcept {
   s.time_s = rec.time_s;
   s.cycle = cycle;
   s.sync = sync;
-  for (std::size_t i{0}; i < control::kFingers; ++i) {
-    record::FingerSignals& f{s.fingers[i]};
+  for (std::size_t i{0}; i < grasp_controller::kFingers; ++i) {
+    rig_record::FingerSignals& f{s.fingers[i]};
     for (std::size_t j{0}; j < 3; ++j) {
       const auto row{static_cast<Eigen::Index>(j)};
       f.force_desired_n[j] = rec.x_desired[i](row);
       // An F/T reading the controller did not use is not a measurement of this cycle.
-      f.force_measured_n[j] = rec.force_reading_used[i] ? rec.x_measured[i](row) : record::kNotMeasured;
+      f.force_measured_n[j] = rec.force_reading_used[i] ? rec.x_measured[i](row) : rig_record::kNotMeasured;
     }
-    const manip::ContactCoordinates& eta{rec.eta[i]};
-    const manip::ContactCoordinates& want{rec.eta_desired[i]};
+    const manipulation::ContactCoordinates& eta{rec.eta[i]};
+    const manipulation::ContactCoordinates& want{rec.eta_desired[i]};
     f.object_contact_rad = {eta.alpha_o(0), eta.alpha_o(1)};
     f.object_contact_desired_rad = {want.alpha_o(0), want.alpha_o(1)};
     f.finger_contact_rad = {eta.alpha_f(0), eta.alpha_f(1)};
     f.finger_contact_desired_rad = {want.alpha_f(0), want.alpha_f(1)};
     f.contact_angle_rad = eta.psi_rad;
     f.contact_angle_desired_rad = want.psi_rad;
-    const control::FingerCommandOut& cmd{rec.commands[i]};
+    const grasp_controller::FingerCommandOut& cmd{rec.commands[i]};
     for (std::size_t j{0}; j < static_cast<std::size_t>(hand::kFingerJoints); ++j) {
       const auto row{static_cast<Eigen::Index>(j)};
       f.joint_position_rad[j] = rec.q_rad[i](row);
-      f.joint_position_desired_rad[j] = cmd.send ? cmd.position_rad(row) : record::kNotMeasured;
+      f.joint_position_desired_rad[j] = cmd.send ? cmd.position_rad(row) : rig_record::kNotMeasured;
     }
   }
   set_pose(rec.object_desired_w, s.object_desired);
   set_pose(rec.object_estimated_w, s.object_estimate);
-  s.gfo_solve_time_us = rec.solved_this_cycle ? rec.solve_time_us : record::kNotMeasured;
+  s.gfo_solve_time_us = rec.solved_this_cycle ? rec.solve_time_us : rig_record::kNotMeasured;
   s.gfo_iterations = rec.solve_iterations;
   s.gfo_status = rec.solve_status;
 }
 
 TruthCharts TruthCharts::of(const plant::HandPlantConfig& plant) {
-  return TruthCharts{manip::SphereChart::object(plant.world.object_radius_m),
-                     manip::SphereChart::fingertip(plant.world.fingertip_radius_m)};
+  return TruthCharts{manipulation::SphereChart::object(plant.world.object_radius_m),
+                     manipulation::SphereChart::fingertip(plant.world.fingertip_radius_m)};
 }
 
 void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
-                      record::PlantTruthSample& s) noexcept {
+                      rig_record::PlantTruthSample& s) noexcept {
   s.time_s = state.time_s;
   s.sync = sync;
   const plant::RigidBodyState& object{state.object};
@@ -67,9 +67,9 @@ void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, 
   const Eigen::Quaterniond& q{object.orientation};
   s.object.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
   const kin::Mat3 r_wo{q.normalized().toRotationMatrix()};
-  for (std::size_t i{0}; i < control::kFingers; ++i) {
+  for (std::size_t i{0}; i < grasp_controller::kFingers; ++i) {
     const plant::FingerState& finger{state.fingers[i]};
-    record::FingerTruth& f{s.fingers[i]};
+    rig_record::FingerTruth& f{s.fingers[i]};
     for (std::size_t j{0}; j < f.joint_position_rad.size(); ++j)
       f.joint_position_rad[j] = finger.position_rad(static_cast<Eigen::Index>(j));
     const plant::ContactSample& c{finger.contact};
@@ -79,19 +79,19 @@ void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, 
     for (std::size_t j{0}; j < 3; ++j) {
       const auto row{static_cast<Eigen::Index>(j)};
       f.force_on_object_w_n[j] = c.active ? c.force_on_object_w_n(row) : 0.0;
-      f.contact_point_w_m[j] = c.active ? c.point_w_m(row) : record::kNotMeasured;
+      f.contact_point_w_m[j] = c.active ? c.point_w_m(row) : rig_record::kNotMeasured;
     }
     if (!c.active) {
       f.force_contact_n = {0.0, 0.0, 0.0};
-      f.object_contact_rad = {record::kNotMeasured, record::kNotMeasured};
-      f.finger_contact_rad = {record::kNotMeasured, record::kNotMeasured};
+      f.object_contact_rad = {rig_record::kNotMeasured, rig_record::kNotMeasured};
+      f.finger_contact_rad = {rig_record::kNotMeasured, rig_record::kNotMeasured};
       continue;
     }
     // The contact point's coordinates on each surface: the ray from the sphere's centre through
     // it (coordinates() ignores the length, so the contact's depth does not matter).
-    const manip::Vec2 alpha_o{charts.object.coordinates(r_wo.transpose() * (c.point_w_m - object.position_m))};
+    const manipulation::Vec2 alpha_o{charts.object.coordinates(r_wo.transpose() * (c.point_w_m - object.position_m))};
     const kin::Se3& g_wt{finger.fingertip_pose_w};
-    const manip::Vec2 alpha_f{charts.fingertip.coordinates(g_wt.rotation.transpose() * (c.point_w_m - g_wt.translation))};
+    const manipulation::Vec2 alpha_f{charts.fingertip.coordinates(g_wt.rotation.transpose() * (c.point_w_m - g_wt.translation))};
     f.object_contact_rad = {alpha_o(0), alpha_o(1)};
     f.finger_contact_rad = {alpha_f(0), alpha_f(1)};
     const kin::Mat3 r_t_lf{charts.fingertip.contact_frame(alpha_f).rotation};

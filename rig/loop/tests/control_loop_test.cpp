@@ -20,14 +20,14 @@ using namespace std::chrono_literals;
 /// A hand whose readings are ready from read number `ready_from` (1-based) on, that fails at
 /// read `fail_at` (0: never), and whose plant has stepped 10 x reads times (an arbitrary key, so
 /// that the loop is seen to carry the hand's key, not its own count).
-class ScriptedHand final : public control::HandInterface {
+class ScriptedHand final : public grasp_controller::HandInterface {
  public:
   ScriptedHand(std::uint64_t ready_from, std::uint64_t fail_at) : ready_from_{ready_from}, fail_at_{fail_at} {}
   void start(std::chrono::microseconds now) noexcept override { log.push_back("start " + std::to_string(now.count())); }
-  control::HandRead read(std::chrono::microseconds now, control::ControllerInputs& inputs) noexcept override {
+  grasp_controller::HandRead read(std::chrono::microseconds now, grasp_controller::ControllerInputs& inputs) noexcept override {
     ++reads;
     log.push_back("read");
-    control::HandRead out{};
+    grasp_controller::HandRead out{};
     if (fail_at_ != 0 && reads == fail_at_) {
       out.failure = "scripted failure";
       return out;
@@ -38,7 +38,7 @@ class ScriptedHand final : public control::HandInterface {
     out.sync = 10 * reads;
     return out;
   }
-  void write(std::chrono::microseconds /*now*/, const control::CycleRecord* record) noexcept override {
+  void write(std::chrono::microseconds /*now*/, const grasp_controller::CycleRecord* record) noexcept override {
     log.push_back(record != nullptr ? "write record" : "write none");
   }
   void stop() noexcept override { log.push_back("stop"); }
@@ -62,7 +62,7 @@ std::chrono::microseconds at_cycle(int k) { return std::chrono::microseconds{100
 
 TEST(ControlLoop, UntilTheHandIsReady_TheControllerDoesNotStepAndWriteGetsNoRecord) {
   ScriptedHand hand{3, 0};
-  control::GraspController controller{control::GraspControllerConfig{}};
+  grasp_controller::GraspController controller{grasp_controller::GraspControllerConfig{}};
   ControlLoop loop{loop_config(1.0), hand, controller};
   loop.start(at_cycle(0));
   for (int k = 0; k < 4; ++k) ASSERT_TRUE(loop.cycle(at_cycle(k)));
@@ -80,7 +80,7 @@ TEST(ControlLoop, UntilTheHandIsReady_TheControllerDoesNotStepAndWriteGetsNoReco
 
 TEST(ControlLoop, TheHandFails_TheRunStopsWithItsReasonAndNoNewRecord) {
   ScriptedHand hand{1, 3};
-  control::GraspController controller{control::GraspControllerConfig{}};
+  grasp_controller::GraspController controller{grasp_controller::GraspControllerConfig{}};
   ControlLoop loop{loop_config(1.0), hand, controller};
   loop.start(at_cycle(0));
   EXPECT_TRUE(loop.cycle(at_cycle(0)));
@@ -97,7 +97,7 @@ TEST(ControlLoop, TheHandFails_TheRunStopsWithItsReasonAndNoNewRecord) {
 
 TEST(ControlLoop, CycleLimit_StopsAfterThatManyCycles) {
   ScriptedHand hand{1, 0};
-  control::GraspController controller{control::GraspControllerConfig{}};
+  grasp_controller::GraspController controller{grasp_controller::GraspControllerConfig{}};
   ControlLoop loop{loop_config(1.0, 5), hand, controller};
   loop.start(at_cycle(0));
   int cycles = 0;
@@ -110,7 +110,7 @@ TEST(ControlLoop, CycleLimit_StopsAfterThatManyCycles) {
 
 TEST(ControlLoop, HandNeverReady_TheTimeLimitStillEndsTheRun) {
   ScriptedHand hand{1000, 0};
-  control::GraspController controller{control::GraspControllerConfig{}};
+  grasp_controller::GraspController controller{grasp_controller::GraspControllerConfig{}};
   ControlLoop loop{loop_config(0.010), hand, controller};
   loop.start(at_cycle(0));
   int k = 0;
@@ -123,11 +123,11 @@ TEST(ControlLoop, HandNeverReady_TheTimeLimitStillEndsTheRun) {
 
 TEST(ControlLoop, APlantRecorderWithoutATruthSource_IsRefused) {
   ScriptedHand hand{1, 0};
-  control::GraspController controller{control::GraspControllerConfig{}};
+  grasp_controller::GraspController controller{grasp_controller::GraspControllerConfig{}};
   ControlLoop loop{loop_config(1.0), hand, controller};
   const std::filesystem::path path{std::filesystem::path{::testing::TempDir()} / "control_loop_test_plant.csv"};
   std::filesystem::remove(path);  // left by an earlier run
-  record::RunRecorder plant_csv{path, {}, record::plant_truth_schema()};
+  rig_record::RunRecorder plant_csv{path, {}, rig_record::plant_truth_schema()};
   EXPECT_THROW(loop.set_record(LoopRecord{.truth = &plant_csv}), std::logic_error);
   (void)plant_csv.finish();
   loop.start(at_cycle(0));

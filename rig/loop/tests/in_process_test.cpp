@@ -46,7 +46,7 @@ struct Errors {
   double position_rms_mm{0.0};
   double final_height_m{0.0};
   long cycles{0};
-  control::Phase final_phase{control::Phase::bring_up};
+  grasp_controller::Phase final_phase{grasp_controller::Phase::bring_up};
 };
 
 // Force error: |x_i^d - x_i| over fingers and cycles after the first 0.5 s (the paper's measure,
@@ -59,7 +59,7 @@ Errors run(InProcessRun& r) {
   long position_n{0};
   while (r.step()) {
     const InProcessSample s{r.sample()};
-    const control::CycleRecord& rec{*s.controller};
+    const grasp_controller::CycleRecord& rec{*s.controller};
     e.final_phase = rec.decision.phase;
     if (rec.time_s < 0.5) continue;
     for (std::size_t i{0}; i < hand::kFingers; ++i) {
@@ -86,7 +86,7 @@ Errors run(InProcessRun& r) {
 TEST(InProcess, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
   InProcessRun r{paper_lift_config()};
   const Errors e{run(r)};
-  EXPECT_EQ(e.final_phase, control::Phase::holding);
+  EXPECT_EQ(e.final_phase, grasp_controller::Phase::holding);
   EXPECT_LT(e.force_max_n, 1.0);
   EXPECT_LT(e.position_max_mm, 1.0);
   // 100 mm above the start (the reference's end point, independently of the controller).
@@ -106,12 +106,12 @@ TEST(InProcess, ForceSensorLostMidLift_MotionStopsAndTheOtherFingersHold) {
       r.set_force_sensor_silent(0, true, true);
       t_fault = s.controller->time_s;
     }
-    if (s.controller->decision.phase == control::Phase::fault && z_at_fault == 0.0)
+    if (s.controller->decision.phase == grasp_controller::Phase::fault && z_at_fault == 0.0)
       z_at_fault = s.plant->object.position_m.z();
   }
-  const control::CycleRecord& last{*r.sample().controller};
-  EXPECT_EQ(last.decision.phase, control::Phase::fault);
-  EXPECT_EQ(last.decision.cause, control::FaultCause::device_lost);
+  const grasp_controller::CycleRecord& last{*r.sample().controller};
+  EXPECT_EQ(last.decision.phase, grasp_controller::Phase::fault);
+  EXPECT_EQ(last.decision.cause, grasp_controller::FaultCause::device_lost);
   EXPECT_EQ(last.decision.fault_finger, 0);
   EXPECT_FALSE(last.commands[0].send);
   EXPECT_TRUE(last.commands[1].send);

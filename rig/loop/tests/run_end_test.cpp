@@ -15,11 +15,11 @@
 namespace handrig::rig_loop {
 namespace {
 
-using control::Phase;
+using grasp_controller::Phase;
 
-control::SupervisorDecision decision(Phase phase, control::FaultCause cause = control::FaultCause::none,
+grasp_controller::SupervisorDecision decision(Phase phase, grasp_controller::FaultCause cause = grasp_controller::FaultCause::none,
                                      int finger = -1) {
-  control::SupervisorDecision d{};
+  grasp_controller::SupervisorDecision d{};
   d.phase = phase;
   d.cause = cause;
   d.fault_finger = finger;
@@ -28,11 +28,11 @@ control::SupervisorDecision decision(Phase phase, control::FaultCause cause = co
 
 struct Fed {
   int cycles_observed{0};  ///< cycles fed until the rule ended the run (or the sequence ran out)
-  control::CycleRecord last{};
+  grasp_controller::CycleRecord last{};
 };
 
 // Feeds cycle k at t = 0.25 k, sync k, until the rule says the run ends.
-Fed feed(EndRule& rule, const std::vector<control::SupervisorDecision>& sequence) {
+Fed feed(EndRule& rule, const std::vector<grasp_controller::SupervisorDecision>& sequence) {
   Fed fed{};
   for (std::size_t k = 0; k < sequence.size(); ++k) {
     fed.last.time_s = 0.25 * static_cast<double>(k);
@@ -80,7 +80,7 @@ TEST(EndRule, HoldingWhenTheTimeRunsOut_StoppedNotCompleted) {
 TEST(EndRule, FaultShownForTheRunOn_AbortedWithTheFault) {
   // Fault at t = 0.5 (sync 2); run-on 0.5 s: the cycle at 1.0 is the last.
   EndRule rule{{.period_s = 0.25, .max_duration_s = 10.0, .run_on_after_fault_s = 0.5}};
-  const control::SupervisorDecision lost = decision(Phase::fault, control::FaultCause::device_lost, 0);
+  const grasp_controller::SupervisorDecision lost = decision(Phase::fault, grasp_controller::FaultCause::device_lost, 0);
   const Fed fed = feed(rule, {decision(Phase::manipulating), decision(Phase::manipulating), lost, lost, lost, lost});
   EXPECT_EQ(fed.cycles_observed, 5);
   EXPECT_EQ(rule.outcome(), RunOutcome::faulted);
@@ -100,7 +100,7 @@ TEST(EndRule, FaultShownForTheRunOn_AbortedWithTheFault) {
 
 TEST(EndRule, FaultCutShortByTheTimeLimit_StillTheFault) {
   EndRule rule{{.period_s = 0.25, .max_duration_s = 1.0, .run_on_after_fault_s = 5.0}};
-  const control::SupervisorDecision lost = decision(Phase::fault, control::FaultCause::grasp_lost, 2);
+  const grasp_controller::SupervisorDecision lost = decision(Phase::fault, grasp_controller::FaultCause::grasp_lost, 2);
   const Fed fed = feed(rule, {decision(Phase::manipulating), lost, lost, lost, lost});
   EXPECT_EQ(fed.cycles_observed, 4);
   EXPECT_EQ(rule.outcome(), RunOutcome::faulted);
@@ -149,7 +149,7 @@ TEST(EndRule, BadConfiguration_RefusedNamingTheField) {
 TEST(EndSummary, WithAndWithoutTheTruth_SameKeys) {
   // The bus's controller knows no truth, the in-process loop does: one schema for both.
   EndRule rule{{.period_s = 0.25, .max_duration_s = 10.0, .run_on_after_fault_s = 0.0}};
-  const control::SupervisorDecision lost = decision(Phase::fault, control::FaultCause::device_lost, 1);
+  const grasp_controller::SupervisorDecision lost = decision(Phase::fault, grasp_controller::FaultCause::device_lost, 1);
   const Fed fed = feed(rule, {decision(Phase::manipulating), lost});
   const nlohmann::json with = end_summary(rule, &fed.last, EndTruth{.known = true});
   const nlohmann::json without = end_summary(rule, &fed.last, EndTruth{});
@@ -164,9 +164,9 @@ TEST(EndSummary, WithAndWithoutTheTruth_SameKeys) {
 
 TEST(FaultEvent, FingerIsZeroBased_AndGraspLostNamesTheEvidence) {
   std::array<char, 104> text{};
-  format_fault_event(decision(Phase::fault, control::FaultCause::device_lost, 0), text);
+  format_fault_event(decision(Phase::fault, grasp_controller::FaultCause::device_lost, 0), text);
   EXPECT_STREQ(text.data(), "cause device_lost, finger 0: motion stopped, the other fingers hold");
-  control::SupervisorDecision slip = decision(Phase::fault, control::FaultCause::grasp_lost, 2);
+  grasp_controller::SupervisorDecision slip = decision(Phase::fault, grasp_controller::FaultCause::grasp_lost, 2);
   slip.lost_evidence.force_low = true;
   slip.lost_evidence.gap_open = true;
   format_fault_event(slip, text);

@@ -1,4 +1,4 @@
-#include "handrig/record/csv.hpp"
+#include "handrig/rig_record/csv.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <set>
 #include <stdexcept>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 CsvSchema::CsvSchema(std::vector<Column> columns) : columns_(std::move(columns)) {
   if (columns_.empty()) throw std::invalid_argument("CSV schema: no columns");
@@ -89,4 +89,4 @@ std::size_t format_row(const CsvSchema& schema, const Row& row, std::span<char> 
   return static_cast<std::size_t>(cursor - out.data());
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -1,10 +1,10 @@
-#include "handrig/record/events.hpp"
+#include "handrig/rig_record/events.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <cstring>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 std::string_view to_string(EventKind kind) {
   switch (kind) {
@@ -118,4 +118,4 @@ std::size_t format_event(const Event& event, std::span<char> out) noexcept {
   return static_cast<std::size_t>(o.cursor - out.data());
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -1,4 +1,4 @@
-#include "handrig/record/line_file.hpp"
+#include "handrig/rig_record/line_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 LineFile::LineFile(const std::filesystem::path& path) : path_(path) {
   // No O_APPEND: Linux appends pwrite(2) data to an O_APPEND file whatever the offset, and the
@@ -108,4 +108,4 @@ std::error_code LineFile::sync() noexcept {
   return {};
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

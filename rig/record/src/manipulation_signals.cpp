@@ -1,10 +1,10 @@
-#include "handrig/record/manipulation_signals.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
 
 #include <algorithm>
 #include <string>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 namespace {
 
@@ -137,4 +137,4 @@ void unpack(const Row& row, ManipulationSample& s) noexcept {
   s.deadline_missed = get() != 0.0;
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

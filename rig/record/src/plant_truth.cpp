@@ -1,9 +1,9 @@
-#include "handrig/record/plant_truth.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
 
 #include <string>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 constexpr const char* kAxes[3] = {"x", "y", "z"};
@@ -92,4 +92,4 @@ void unpack(const Row& row, PlantTruthSample& s) noexcept {
   }
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -1,4 +1,4 @@
-#include "handrig/record/run_directory.hpp"
+#include "handrig/rig_record/run_directory.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <system_error>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 namespace {
 
@@ -211,4 +211,4 @@ nlohmann::json incomplete_summary(std::string_view experiment, std::string_view 
           {"started_utc", utc_iso8601(start)}};
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

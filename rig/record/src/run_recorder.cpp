@@ -1,4 +1,4 @@
-#include "handrig/record/run_recorder.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
 
 #include <boost/lockfree/spsc_queue.hpp>
 
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 struct RunRecorder::Impl {
   Impl(const std::filesystem::path& csv_path, const std::filesystem::path& events_path, CsvSchema table_schema,
@@ -150,4 +150,4 @@ RecorderStats RunRecorder::stats() const noexcept {
 
 const CsvSchema& RunRecorder::schema() const noexcept { return impl_->schema; }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -1,13 +1,13 @@
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/summary.hpp"
 
-#include "handrig/record/table_reader.hpp"
+#include "handrig/rig_record/table_reader.hpp"
 
 #include <algorithm>
 #include <map>
 #include <cmath>
 #include <limits>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -215,4 +215,4 @@ nlohmann::json bus_json(std::span<const BusCounters> interfaces) {
   return out;
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

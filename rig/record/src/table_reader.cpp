@@ -1,4 +1,4 @@
-#include "handrig/record/table_reader.hpp"
+#include "handrig/rig_record/table_reader.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string_view>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 std::string_view trimmed(std::string_view field) {
@@ -102,4 +102,4 @@ TableRead read_table(const std::filesystem::path& path, const CsvSchema& schema)
   return out;
 }
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

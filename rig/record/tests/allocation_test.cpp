@@ -1,16 +1,16 @@
 // "The 1 kHz cycle does not allocate": pack(), RunRecorder::push() (rows and events, ring full or
 // not), make_event() and ManipulationSummary::add() (with and without the plant's truth) counted at
 // malloc on the pushing thread.
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
 
 #include "handrig/testing/malloc_counter.hpp"
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
@@ -46,4 +46,4 @@ TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

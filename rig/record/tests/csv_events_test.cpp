@@ -1,7 +1,7 @@
-#include "handrig/record/csv.hpp"
-#include "handrig/record/events.hpp"
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/plant_truth.hpp"
+#include "handrig/rig_record/csv.hpp"
+#include "handrig/rig_record/events.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <string>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 std::string format(const CsvSchema& schema, const Row& row) {
@@ -127,4 +127,4 @@ TEST(EventLine, MakeEvent_LongText_Truncated) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

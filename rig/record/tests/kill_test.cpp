@@ -1,7 +1,7 @@
 // A process recording a run, SIGKILLed at random moments, leaves whole lines only and a summary
 // marked incomplete; one left to finish leaves a completed summary.
-#include "handrig/record/line_file.hpp"
-#include "handrig/record/run_directory.hpp"
+#include "handrig/rig_record/line_file.hpp"
+#include "handrig/rig_record/run_directory.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@
 #error "HANDRIG_KILL_WRITER must name the helper executable"
 #endif
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 struct Child {
@@ -112,4 +112,4 @@ TEST(KillSafety, RunLeftToFinish_SummaryCompletedWithEveryRow) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

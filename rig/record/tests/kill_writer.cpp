@@ -1,9 +1,9 @@
 // A stand-in for the controller's loop, for kill_test: records manipulation samples into a new
 // run directory under argv[1] until killed (or, with argv[2] = N, for N cycles, then it finishes
 // the run properly). Prints the run directory's path on stdout first.
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include <string>
 #include <thread>
 
-using namespace handrig::record;
+using namespace handrig::rig_record;
 
 int main(int argc, char** argv) {
   if (argc < 2) {

@@ -1,5 +1,5 @@
-#include "handrig/record/line_file.hpp"
-#include "handrig/record/run_directory.hpp"
+#include "handrig/rig_record/line_file.hpp"
+#include "handrig/rig_record/run_directory.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 std::vector<std::string> lines_of(const std::string& text) {
@@ -91,4 +91,4 @@ TEST(LineFile, Append_TextNotEndingInNewline_Refused) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -1,4 +1,4 @@
-#include "handrig/record/run_directory.hpp"
+#include "handrig/rig_record/run_directory.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 using namespace std::chrono;
@@ -203,4 +203,4 @@ TEST(RunDirectory, Open_DirectoryWithoutSummary_RefusesNamingIt) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -1,4 +1,4 @@
-#include "handrig/record/run_recorder.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 
 #include <sstream>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 CsvSchema two_columns() { return CsvSchema({{"cycle", {}, ""}, {"value_n", {}, ""}}); }
@@ -74,4 +74,4 @@ TEST(RunRecorder, BadOptions_Throw) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

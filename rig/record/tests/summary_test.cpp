@@ -1,11 +1,11 @@
 // Expected values are worked out by hand in the comments, not by the code under test.
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/summary.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 ManipulationSample sample(double t) {
@@ -160,4 +160,4 @@ TEST(MaxRms, ThreeFourTwelve_HandComputed) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

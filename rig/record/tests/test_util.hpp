@@ -6,7 +6,7 @@
 #include <random>
 #include <string>
 
-namespace handrig::record::testing {
+namespace handrig::rig_record::testing {
 
 class ScratchDir {
  public:
@@ -28,4 +28,4 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
-}  // namespace handrig::record::testing
+}  // namespace handrig::rig_record::testing

@@ -1,10 +1,10 @@
 // plant.csv and signals.csv written by the recorder, read back, and joined by sync into the
-// summary's measures against the truth (record::joined_metrics), as the bus runner does after a
+// summary's measures against the truth (rig_record::joined_metrics), as the bus runner does after a
 // run. Expected values are worked out by hand in the comments.
-#include "handrig/record/plant_truth.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
-#include "handrig/record/table_reader.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
+#include "handrig/rig_record/table_reader.hpp"
 #include "test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include <cmath>
 #include <fstream>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 namespace {
 
 ManipulationSample controller_cycle(std::uint64_t cycle, std::uint64_t sync) {
@@ -176,4 +176,4 @@ TEST(TruthJoin, DamagedSyncs_CountedNeverSizeAnything) {
 }
 
 }  // namespace
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

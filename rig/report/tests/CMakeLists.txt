@@ -1,7 +1,7 @@
 # A synthetic manipulation run written through the record library, for the report's lift and
 # regrasp figures (the controller that will write real ones comes later).
 add_executable(rig_synthetic_run synthetic_run.cpp)
-target_link_libraries(rig_synthetic_run PRIVATE handrig::run_record handrig::build_options)
+target_link_libraries(rig_synthetic_run PRIVATE handrig::rig_record handrig::build_options)
 
 # rig run / report / compare as a user meets them: paper-simulation against the optimizer's
 # independent reference fixtures, the figures, report.md against summary.json, the refusals.

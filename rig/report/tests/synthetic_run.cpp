@@ -7,17 +7,17 @@
 // them, the object rising 100 mm in 2 s with a 0.5 mm lag (the estimate) and a 0.3 mm lag (the
 // truth), true contact forces between desired and measured, and for the regrasp contact
 // coordinates moving to the symmetric grasp.
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/plant_truth.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <string>
 
-using namespace handrig::record;
+using namespace handrig::rig_record;
 
 int main(int argc, char** argv) {
   if (argc < 3 || argc > 4 || (std::string(argv[2]) != "lift" && std::string(argv[2]) != "regrasp") ||

@@ -11,12 +11,12 @@ namespace handrig::rig_resolve {
 
 using rig_experiment::ManipulationExperiment;
 
-control::GraspControllerConfig controller_config(const ManipulationExperiment& e) {
-  control::GraspControllerConfig k{};
+grasp_controller::GraspControllerConfig controller_config(const ManipulationExperiment& e) {
+  grasp_controller::GraspControllerConfig k{};
   k.solver.algorithm = *gfo::algorithm_from_string(e.algorithm);  // a name the reader checked
   k.representation = e.representation == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
   k.friction_mu = e.controller_mu;
-  manip::ComplianceMatrix compliance{manip::ComplianceMatrix::Zero()};
+  manipulation::ComplianceMatrix compliance{manipulation::ComplianceMatrix::Zero()};
   compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kin::Mat3::Identity();
   k.manipulation.compliance = {compliance, compliance, compliance};
   k.manipulation.object_radius_m = e.object_radius_m;
@@ -35,16 +35,16 @@ control::GraspControllerConfig controller_config(const ManipulationExperiment& e
   k.motion.amount = e.amount;
   k.motion.regrasp = e.regrasp;
   k.manipulation.command_mode =
-      e.command_mode == "velocity" ? manip::CommandMode::Velocity : manip::CommandMode::Position;
+      e.command_mode == "velocity" ? manipulation::CommandMode::Velocity : manipulation::CommandMode::Position;
   return k;
 }
 
-std::array<manip::Vec2, hand::kFingers> initial_contacts_rad(const ManipulationExperiment& e,
+std::array<manipulation::Vec2, hand::kFingers> initial_contacts_rad(const ManipulationExperiment& e,
                                                              const hand::HandGeometry& geometry) {
   constexpr double kDeg = std::numbers::pi / 180.0;
-  std::array<manip::Vec2, hand::kFingers> contacts{};
+  std::array<manipulation::Vec2, hand::kFingers> contacts{};
   for (std::size_t i = 0; i < hand::kFingers; ++i)
-    contacts[i] = manip::Vec2{e.contacts_deg[i][0] * kDeg, e.contacts_deg[i][1] * kDeg};
+    contacts[i] = manipulation::Vec2{e.contacts_deg[i][0] * kDeg, e.contacts_deg[i][1] * kDeg};
   return rig_loop::nearest_finger_grasp(geometry, contacts).alpha_o;
 }
 

@@ -16,11 +16,11 @@
 #include "child_process.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 #include "handrig/can/interfaces.hpp"
-#include "handrig/record/plant_truth.hpp"
-#include "handrig/record/run_directory.hpp"
-#include "handrig/record/summary.hpp"
-#include "handrig/record/table_reader.hpp"
-#include "handrig/rig/stop_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
+#include "handrig/rig_record/run_directory.hpp"
+#include "handrig/rig_record/summary.hpp"
+#include "handrig/rig_record/table_reader.hpp"
+#include "handrig/rig_support/stop_signals.hpp"
 #include "run_progress.hpp"
 #include "run_watchdog.hpp"
 
@@ -117,26 +117,26 @@ json faults_json(const ManipulationExperiment& e) {
 // position at the last cycle's sync and its height at the fault's, from the emulator's
 // plant.csv. Left null where plant.csv has no such row (the summary's "truth" says why).
 void join_end_truth(const std::filesystem::path& plant, json& end) {
-  const record::CsvSchema& schema = record::plant_truth_schema();
-  const record::TableRead table = record::read_table(plant, schema);
+  const rig_record::CsvSchema& schema = rig_record::plant_truth_schema();
+  const rig_record::TableRead table = rig_record::read_table(plant, schema);
   const std::size_t sync = schema.index_of("sync");
   const std::size_t x = schema.index_of("object_x_m");
   const std::size_t y = schema.index_of("object_y_m");
   const std::size_t z = schema.index_of("object_z_m");
-  auto row_at = [&](const json& key) -> const record::Row* {
+  auto row_at = [&](const json& key) -> const rig_record::Row* {
     if (!key.is_number_unsigned()) return nullptr;
     const std::uint64_t wanted = key.get<std::uint64_t>();
-    for (const record::Row& row : table.rows) {
-      if (record::row_count(row.values[sync], ~std::uint64_t{0}) == wanted) return &row;
+    for (const rig_record::Row& row : table.rows) {
+      if (rig_record::row_count(row.values[sync], ~std::uint64_t{0}) == wanted) return &row;
     }
     return nullptr;
   };
-  if (const record::Row* last = row_at(end.value("sync", json(nullptr)))) {
-    end["object_position_m"] = {record::number_or_null(last->values[x]), record::number_or_null(last->values[y]),
-                                record::number_or_null(last->values[z])};
+  if (const rig_record::Row* last = row_at(end.value("sync", json(nullptr)))) {
+    end["object_position_m"] = {rig_record::number_or_null(last->values[x]), rig_record::number_or_null(last->values[y]),
+                                rig_record::number_or_null(last->values[z])};
   }
   if (end.contains("fault_sync")) {
-    if (const record::Row* at_fault = row_at(end["fault_sync"])) end["object_z_at_fault_m"] = record::number_or_null(at_fault->values[z]);
+    if (const rig_record::Row* at_fault = row_at(end["fault_sync"])) end["object_z_at_fault_m"] = rig_record::number_or_null(at_fault->values[z]);
   }
 }
 
@@ -149,8 +149,8 @@ std::vector<std::string> interface_arguments(const std::vector<std::string>& int
   return out;
 }
 
-bool stop_requested(const record::RunDirectory& run) {
-  return rig::stop_signal_received() != 0 || std::filesystem::exists(run.file(kStopRequest));
+bool stop_requested(const rig_record::RunDirectory& run) {
+  return rig_support::stop_signal_received() != 0 || std::filesystem::exists(run.file(kStopRequest));
 }
 
 bool progress_wanted(ProgressDisplay display) {
@@ -166,15 +166,15 @@ struct Ending {
   int exit_status{kExitCompleted};
 };
 
-int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const record::RunDirectory& run,
+int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rig_record::RunDirectory& run,
               std::chrono::system_clock::time_point started) {
   const auto wall_start = std::chrono::steady_clock::now();
   const std::vector<std::string>& ifaces = o.interfaces;
-  record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
-  record::write_new_file(run.file("emulator.yaml"),
+  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
+  rig_record::write_new_file(run.file("emulator.yaml"),
                          rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, ifaces, o.lockstep)));
 
-  const rig::StopSignals signals;
+  const rig_support::StopSignals signals;
   const bool progress = progress_wanted(o.progress);
   const std::string rig = o.rig_executable.string();
   const char* time_flag = o.lockstep ? "--lockstep" : "--realtime";
@@ -228,8 +228,8 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
     while (true) {
       if (stop_requested(run)) {
         ending = {"aborted",
-                  rig::stop_signal_received() != 0
-                      ? std::string("stopped by signal ") + ::sigabbrev_np(rig::stop_signal_received())
+                  rig_support::stop_signal_received() != 0
+                      ? std::string("stopped by signal ") + ::sigabbrev_np(rig_support::stop_signal_received())
                       : std::string("stopped on request (Ctrl-C)"),
                   kExitStopped};
         break;
@@ -282,7 +282,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   // The controller's summary is the run's metrics; the rest is the supervisor's.
   json summary = read_json_file(run.file("controller-summary.json"));
   if (!summary.is_object() || summary.value("status", "") == "incomplete") {
-    summary = record::incomplete_summary(e.name, "manipulation", started);
+    summary = rig_record::incomplete_summary(e.name, "manipulation", started);
     if (ending.status == "completed") {
       ending = {"aborted", "rig control " + (control ? control->describe() : std::string("not started")) +
                                " without a summary: " + tail_of(run.file("controller.out"), 3), kExitAborted};
@@ -299,13 +299,13 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
               kExitAborted};
   }
   // The metrics against the truth: the controller's record joined with the emulator's plant.csv,
-  // measured as in process (record::joined_metrics). They replace the controller's own, which
+  // measured as in process (rig_record::joined_metrics). They replace the controller's own, which
   // could only compare with its estimate; a missing or partial plant.csv is said in "truth".
   if (std::filesystem::exists(run.file("signals.csv"))) {
     const std::string algorithm = summary.contains("gfo") && summary["gfo"].is_object()
                                       ? summary["gfo"].value("algorithm", e.algorithm)
                                       : e.algorithm;
-    summary.update(record::joined_metrics(run.file("signals.csv"), run.file("plant.csv"), algorithm));
+    summary.update(rig_record::joined_metrics(run.file("signals.csv"), run.file("plant.csv"), algorithm));
     if (summary.contains("end") && summary["end"].is_object()) join_end_truth(run.file("plant.csv"), summary["end"]);
   }
   if (summary.contains("end") && summary["end"].is_object() && summary["end"]["time_s"].is_number())
@@ -316,7 +316,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   if (!ending.reason.empty()) summary["reason"] = ending.reason;
   summary["mode"] = "bus";
   summary["time"] = o.lockstep ? "lockstep" : "realtime";
-  summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  summary["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
   summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const std::map<std::string, std::uint64_t> logged = logged_frames(run.file("bus.log"));
   json bus = json::object();
@@ -352,7 +352,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
   }
   summary["emulator_events"] = emulator_events;
   summary["processes"] = processes;
-  record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+  rig_record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
 
   const json& force = summary["force_tracking_error_n"];
   const json& position = summary["object_position_error_mm"];
@@ -371,7 +371,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rec
 // The provider: no interfaces named, so rig/bus/with_can_bus.sh gives a bus and this command runs
 // again inside it; this process follows the run directory and relays Ctrl-C.
 
-int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& o, const record::RunDirectory& run,
+int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& o, const rig_record::RunDirectory& run,
                           std::chrono::system_clock::time_point started) {
   const std::string layout_ifaces = e.bus_layout == "one_bus"
                                         ? "--iface \"$HANDRIG_VCAN_IFACE\""
@@ -390,18 +390,18 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
       o.rig_executable.string(),
       std::filesystem::absolute(o.experiment_file).string(),
       run.path().string()};
-  const rig::StopSignals signals;
+  const rig_support::StopSignals signals;
   const bool progress = progress_wanted(o.progress);
   ChildProcess bus{"the bus (rig/bus/with_can_bus.sh)", argv, run.file("bus-provider.out"), run.file("bus-provider.out")};
   RunProgress watch{run.path()};
   int relayed_signal = 0;
   auto relayed_at = std::chrono::steady_clock::now();
   while (bus.running()) {
-    if (rig::stop_signal_received() != 0 && relayed_signal == 0) {
+    if (rig_support::stop_signal_received() != 0 && relayed_signal == 0) {
       // Inside User-Mode Linux a signal cannot reach the supervisor: ask through the run directory.
-      relayed_signal = rig::stop_signal_received();
+      relayed_signal = rig_support::stop_signal_received();
       relayed_at = std::chrono::steady_clock::now();
-      record::replace_file_atomically(run.file(kStopRequest), "stop\n");
+      rig_record::replace_file_atomically(run.file(kStopRequest), "stop\n");
     }
     // SIGTERM first: with_can_bus.sh then kills User-Mode Linux's process group and removes what
     // it made; a SIGKILL would leave that to the parent-death signals and the watchdog.
@@ -415,14 +415,14 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
   const json summary = read_json_file(run.file("summary.json"));
   if (summary.is_object() && summary.value("status", "") != "incomplete") return bus.exit_code() < 0 ? kExitAborted : bus.exit_code();
   // The supervisor never wrote its summary: no bus, or the machine under it died.
-  json aborted = record::incomplete_summary(e.name, "manipulation", started);
+  json aborted = rig_record::incomplete_summary(e.name, "manipulation", started);
   aborted["status"] = "aborted";
   aborted["mode"] = "bus";
   aborted["reason"] = (bus.exit_code() == kExitNoBus ? "no SocketCAN bus could be had: " : "the bus ") + bus.describe() +
                       " before the run's summary was written: " + tail_of(run.file("bus-provider.out"), 5);
   aborted["processes"] = {{bus.name(), bus.describe()}};
-  aborted["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
-  record::replace_file_atomically(run.file("summary.json"), aborted.dump(2) + "\n");
+  aborted["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
+  rig_record::replace_file_atomically(run.file("summary.json"), aborted.dump(2) + "\n");
   std::fprintf(stderr, "rig run: %s\n", aborted["reason"].get<std::string>().c_str());
   return bus.exit_code() == kExitNoBus ? kExitNoBus : kExitAborted;
 }
@@ -448,11 +448,11 @@ int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
   (void)rig_resolve::in_process_config(e);
 
   const auto started = std::chrono::system_clock::now();
-  std::optional<record::RunDirectory> run;
+  std::optional<rig_record::RunDirectory> run;
   if (!o.run_directory.empty()) {
-    run = record::RunDirectory::open(o.run_directory);
+    run = rig_record::RunDirectory::open(o.run_directory);
   } else {
-    run = record::RunDirectory::create(o.out, e.name, "manipulation", started);
+    run = rig_record::RunDirectory::create(o.out, e.name, "manipulation", started);
     std::printf("rig run: %s (on the bus%s) -> %s\n", e.name.c_str(),
                 named.empty() ? ", provided by rig/bus/with_can_bus.sh" : "", run->path().c_str());
     std::fflush(stdout);

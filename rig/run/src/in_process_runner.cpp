@@ -1,9 +1,9 @@
 #include "handrig/rig_run/in_process_runner.hpp"
 
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/run_directory.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/run_directory.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
 #include "handrig/rig_loop/run_end.hpp"
 #include "handrig/rig_loop/signals.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
@@ -37,23 +37,23 @@ json faults_json(const ManipulationExperiment& e) {
 
 // The recorded loop and the summary, once the run directory exists.
 InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InProcessRun& run_loop,
-                                  const record::RunDirectory& run, std::chrono::system_clock::time_point started,
+                                  const rig_record::RunDirectory& run, std::chrono::system_clock::time_point started,
                                   std::chrono::steady_clock::time_point wall_start) {
   const double period = e.control_period_s;
   const auto planned = static_cast<std::size_t>(std::ceil(e.max_duration_s / period)) + 2;
-  record::RecorderOptions options;
+  rig_record::RecorderOptions options;
   options.row_capacity = std::min<std::size_t>(planned, std::size_t{1} << 14);
-  record::RunRecorder recorder(run, "signals.csv", record::manipulation_schema(), options);
+  rig_record::RunRecorder recorder(run, "signals.csv", rig_record::manipulation_schema(), options);
   // The plant's truth beside the controller's record, as the emulator writes it on the bus.
-  record::RunRecorder truth_recorder(run.file("plant.csv"), {}, record::plant_truth_schema(), options);
+  rig_record::RunRecorder truth_recorder(run.file("plant.csv"), {}, rig_record::plant_truth_schema(), options);
   // In-process time is simulated: a full ring makes the loop wait for the writer (no row lost,
   // no deadline at stake).
   rig_loop::ControlLoop& loop = run_loop.loop();
   loop.set_record(rig_loop::LoopRecord{.signals = &recorder, .truth = &truth_recorder, .wait_when_full = true});
-  const auto push_waiting = [&recorder](const record::Event& event) {
+  const auto push_waiting = [&recorder](const rig_record::Event& event) {
     while (!recorder.push(event)) std::this_thread::sleep_for(std::chrono::microseconds(200));
   };
-  push_waiting(record::make_event(0.0, record::EventKind::Info, "rig",
+  push_waiting(rig_record::make_event(0.0, rig_record::EventKind::Info, "rig",
                                   "run started in process (controller and plant, no bus)"));
 
   // The loop: nothing below allocates until it ends.
@@ -68,7 +68,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
       // The device as the bus names it (the emulator's ft<finger>, 0-based like faults[].finger).
       std::array<char, 24> source{};
       std::snprintf(source.data(), source.size(), "ft%zu", f.finger);
-      push_waiting(record::make_event(t_next, record::EventKind::FaultInjected, source.data(), text.data()));
+      push_waiting(rig_record::make_event(t_next, rig_record::EventKind::FaultInjected, source.data(), text.data()));
       ++next_fault;
     }
     if (!run_loop.step()) break;
@@ -76,17 +76,17 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
 
   // The end, by the rule the loop applied (rig_loop::EndRule), summarized as on the bus.
   const bool plant_failed = run_loop.plant_failed();
-  const control::CycleRecord* last = loop.last_record();
+  const grasp_controller::CycleRecord* last = loop.last_record();
   const json end = rig_loop::end_summary(loop.end_rule(), last, loop.end_truth());
   const std::string status = end["status"].get<std::string>();
   const std::string why = end.value("reason", std::string{});
-  recorder.push(record::make_event(last != nullptr ? last->time_s : 0.0, record::EventKind::Info, "rig",
+  recorder.push(rig_record::make_event(last != nullptr ? last->time_s : 0.0, rig_record::EventKind::Info, "rig",
                                    "run ended: " + status + (why.empty() ? "" : ": " + why)));
-  const record::RecorderStats stats = recorder.finish();
-  const record::RecorderStats truth_stats = truth_recorder.finish();
+  const rig_record::RecorderStats stats = recorder.finish();
+  const rig_record::RecorderStats truth_stats = truth_recorder.finish();
 
-  json done = record::incomplete_summary(e.name, "manipulation", started);
-  done["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
+  json done = rig_record::incomplete_summary(e.name, "manipulation", started);
+  done["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
   done["duration_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   done["mode"] = "in-process";
   done.update(loop.summary_json(e.algorithm, stats));
@@ -98,7 +98,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
                           "the control period (cycle_compute_us); the plant's time is simulated";
   done["faults_injected"] = faults_json(e);
   done["contact_plan"] = e.regrasp ? "regrasp" : "hold";
-  record::replace_file_atomically(run.file("summary.json"), done.dump(2) + "\n");
+  rig_record::replace_file_atomically(run.file("summary.json"), done.dump(2) + "\n");
 
   const json& force = done["force_tracking_error_n"];
   const json& position = done["object_position_error_mm"];
@@ -143,8 +143,8 @@ InProcessResult run_in_process(const ManipulationExperiment& e, const std::files
 
   const auto started = std::chrono::system_clock::now();
   const auto wall_start = std::chrono::steady_clock::now();
-  const record::RunDirectory run = record::RunDirectory::create(out, e.name, "manipulation", started);
-  record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "in-process"));
+  const rig_record::RunDirectory run = rig_record::RunDirectory::create(out, e.name, "manipulation", started);
+  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "in-process"));
   std::printf("rig run: %s (in process) -> %s\n", e.name.c_str(), run.path().c_str());
   std::fflush(stdout);
 
@@ -152,12 +152,12 @@ InProcessResult run_in_process(const ManipulationExperiment& e, const std::files
     return record_in_process(e, *loop, run, started, wall_start);
   } catch (const std::exception& error) {
     // The run had begun: say in its summary how it ended, then report the error.
-    json summary = record::incomplete_summary(e.name, "manipulation", started);
+    json summary = rig_record::incomplete_summary(e.name, "manipulation", started);
     summary["status"] = "aborted";
     summary["mode"] = "in-process";
     summary["error"] = error.what();
-    summary["finished_utc"] = record::utc_iso8601(std::chrono::system_clock::now());
-    record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
+    summary["finished_utc"] = rig_record::utc_iso8601(std::chrono::system_clock::now());
+    rig_record::replace_file_atomically(run.file("summary.json"), summary.dump(2) + "\n");
     throw;
   }
 }

@@ -1,6 +1,6 @@
-#include "handrig/rig/stop_signals.hpp"
+#include "handrig/rig_support/stop_signals.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_support {
 namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
@@ -30,4 +30,4 @@ std::chrono::microseconds steady_now() noexcept {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch());
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_support

@@ -1,11 +1,11 @@
-#include "handrig/rig/yaml_map.hpp"
+#include "handrig/rig_support/yaml_map.hpp"
 
 #include <algorithm>
 #include <sstream>
 #include <vector>
 #include <stdexcept>
 
-namespace handrig::rig {
+namespace handrig::rig_support {
 
 void yaml_fail(const std::string& where, const std::string& what) { throw std::invalid_argument{where + ": " + what}; }
 
@@ -67,4 +67,4 @@ std::vector<double> YamlMap::numbers(const YAML::Node& v, const std::string& whe
   return out;
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_support

@@ -1,8 +1,8 @@
-#include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_support/yaml_reader.hpp"
 
 #include <cmath>
 
-namespace handrig::rig {
+namespace handrig::rig_support {
 
 namespace {
 
@@ -118,4 +118,4 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
 }
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_support

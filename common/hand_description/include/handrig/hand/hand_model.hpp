@@ -74,7 +74,7 @@ struct ContactSite {
 
 /// The site of the paper's object coordinates alpha_o = (u_o, v_o) [rad]: longitude v_o,
 /// latitude -u_o (u_o > 0 is south: the sign that makes the paper's chart right-handed,
-/// docs/manipulation.md "Charts", as manip::SphereChart::object has it). The one conversion of
+/// docs/manipulation.md "Charts", as manipulation::SphereChart::object has it). The one conversion of
 /// (u_o, v_o) to a place on the object: the plant's placement, the emulator's configuration and
 /// the optimizer experiment's contacts all go through it.
 ContactSite object_chart_site(double u_o_rad, double v_o_rad) noexcept;

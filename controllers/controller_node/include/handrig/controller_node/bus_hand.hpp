@@ -1,5 +1,5 @@
 #pragma once
-// The hand on the bus, as the grasp controller meets it (control::HandInterface): a BusMaster
+// The hand on the bus, as the grasp controller meets it (grasp_controller::HandInterface): a BusMaster
 // per channel (NMT master, SYNC and heartbeat producer, node 0x01) and the nine proxies of
 // drivers/nodes (joint controller 0x10+f, F/T sensor 0x20+f, tactile array 0x30+f for finger f).
 // docs/controller.md "On the bus". One cycle:
@@ -37,7 +37,7 @@
 
 namespace handrig::controller_node {
 
-inline constexpr std::size_t kFingers = control::kFingers;
+inline constexpr std::size_t kFingers = grasp_controller::kFingers;
 
 enum class BusLayout : std::uint8_t {
   one_bus,         ///< all nine devices on one channel
@@ -61,7 +61,7 @@ struct BusHandConfig {
 /// The grasp controller as it must be configured to read this bus: the bus's tactile scale
 /// (8-bit codes of canopen::kTactilePressureKpaPerCount) and the SYNC period as its cycle.
 /// Throws std::invalid_argument for a period that is not > 0.
-control::GraspControllerConfig controller_config_on_bus(const control::GraspControllerConfig& controller,
+grasp_controller::GraspControllerConfig controller_config_on_bus(const grasp_controller::GraspControllerConfig& controller,
                                                         std::chrono::microseconds period);
 
 struct BusHandCounters {
@@ -85,7 +85,7 @@ struct FingerProxies {
   std::unique_ptr<nodes::TactileProxy> tactile{};
 };
 
-class BusHand final : public control::HandInterface {
+class BusHand final : public grasp_controller::HandInterface {
  public:
   /// `channels` (not owned, must outlive this): 1 for one_bus, 3 for bus_per_finger. `diagnostics`
   /// (not owned, may be null) receives every frame a proxy drops. Throws std::invalid_argument.
@@ -97,11 +97,11 @@ class BusHand final : public control::HandInterface {
   /// through CiA 402 to operation enabled (JointControllerProxy::enable). `now` starts the
   /// controller's clock. The supervisor's bring_up phase waits for the devices.
   void start(std::chrono::microseconds now) noexcept override;
-  control::HandRead read(std::chrono::microseconds now, control::ControllerInputs& inputs) noexcept override;
+  grasp_controller::HandRead read(std::chrono::microseconds now, grasp_controller::ControllerInputs& inputs) noexcept override;
   /// Sends the set-points: the commanded fingers' own; a finger whose feedback was not fresh
   /// gets its last position set-point again (a CSP drive holds it, and its RPDO watchdog stays
   /// fed); in bring_up a drive already enabled is held where it is. Then the RPDOs go out.
-  void write(std::chrono::microseconds now, const control::CycleRecord* record) noexcept override;
+  void write(std::chrono::microseconds now, const grasp_controller::CycleRecord* record) noexcept override;
   /// NMT stop, then reset node, to every device: the end of a run.
   void stop() noexcept override;
 
@@ -120,7 +120,7 @@ class BusHand final : public control::HandInterface {
   /// The controller's clock [s]: now - the time of start().
   [[nodiscard]] double time_s(std::chrono::microseconds now) const noexcept;
   /// Health of finger f's three devices, as the supervisor sees it.
-  [[nodiscard]] control::FingerHealth health(std::size_t f) const noexcept;
+  [[nodiscard]] grasp_controller::FingerHealth health(std::size_t f) const noexcept;
   /// Device d of finger d / 3: d % 3 = 0 joint controller, 1 F/T sensor, 2 tactile array.
   [[nodiscard]] const nodes::DeviceProxy& device(std::size_t d) const noexcept;
   static constexpr std::size_t kDevices = 3 * kFingers;
@@ -128,7 +128,7 @@ class BusHand final : public control::HandInterface {
  private:
   [[nodiscard]] std::size_t channel_of(std::size_t finger) const noexcept;
   bool receive(std::chrono::microseconds now) noexcept;
-  void fill_inputs(std::chrono::microseconds now, control::ControllerInputs& inputs) const noexcept;
+  void fill_inputs(std::chrono::microseconds now, grasp_controller::ControllerInputs& inputs) const noexcept;
 
   BusHandConfig config_{};
   std::vector<can::Channel*> channels_{};

@@ -33,13 +33,13 @@
 #include <memory>
 #include <optional>
 
-namespace handrig::control {
+namespace handrig::grasp_controller {
 
 using hand::FingerJoints;
 using hand::kFingers;
-using manip::Vec2;
-using manip::Vec4;
-using manip::Vec6;
+using manipulation::Vec2;
+using manipulation::Vec4;
+using manipulation::Vec6;
 
 /// What the object does during the motion phase.
 struct MotionPlan {
@@ -59,7 +59,7 @@ struct MotionPlan {
 /// In CSV the drives' velocity loops yield under the squeeze (a velocity servo is a damper to an
 /// external torque), and in the in-process check the grasp is lost within 0.3 s; integrated
 /// positions hold it (docs/controller.md).
-manip::ManipulationConfig default_manipulation_config();
+manipulation::ManipulationConfig default_manipulation_config();
 
 /// The optimizer's settings in the cycle: the defaults, with an iteration budget that fits the
 /// 1 ms period (docs/gfo.md: about 2.5 us per Newton step at k = 3, so 30 + 30 steps stay far
@@ -79,7 +79,7 @@ struct GraspLossConfig {
 
 struct GraspControllerConfig {
   hand::HandGeometry geometry{};
-  manip::ManipulationConfig manipulation{default_manipulation_config()};
+  manipulation::ManipulationConfig manipulation{default_manipulation_config()};
   SupervisorConfig supervisor{};
   GraspLossConfig grasp_loss{};
   MotionPlan motion{};
@@ -113,7 +113,7 @@ struct ControllerInputs {
 
 struct FingerCommandOut {
   bool send{false};
-  manip::CommandMode mode{manip::CommandMode::Velocity};
+  manipulation::CommandMode mode{manipulation::CommandMode::Velocity};
   FingerJoints position_rad{FingerJoints::Zero()};
   FingerJoints velocity_rad_s{FingerJoints::Zero()};
 };
@@ -129,15 +129,15 @@ struct CycleRecord {
   std::array<Vec4, kFingers> x_desired{};   ///< x_i^d used by the law, in L_fi [N, N, N, N m]
   std::array<Vec4, kFingers> x_measured{};  ///< x_i from the F/T sensor, in L_fi
   std::array<bool, kFingers> force_reading_used{};
-  std::array<manip::ContactCoordinates, kFingers> eta{};
+  std::array<manipulation::ContactCoordinates, kFingers> eta{};
   /// The plan's contact coordinates this cycle: alpha_o^d and psi^d from the contact plan,
   /// alpha_f^d integrated from the rates it implies [rad].
-  std::array<manip::ContactCoordinates, kFingers> eta_desired{};
+  std::array<manipulation::ContactCoordinates, kFingers> eta_desired{};
   std::array<FingerJoints, kFingers> q_rad{};
   std::array<FingerCommandOut, kFingers> commands{};
   kin::Se3 object_desired_w{};
   kin::Se3 object_estimated_w{};
-  manip::StepStatus law_status{manip::StepStatus::Ok};
+  manipulation::StepStatus law_status{manipulation::StepStatus::Ok};
   /// What each finger measured of its contact this cycle (the supervisor sees it next cycle).
   std::array<ContactEvidence, kFingers> contact_evidence{};
 };
@@ -168,28 +168,28 @@ class GraspController {
   [[nodiscard]] const GraspControllerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const ControllerCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const Supervisor& supervisor() const noexcept { return supervisor_; }
-  [[nodiscard]] const manip::ManipulationModel& model() const noexcept { return model_; }
+  [[nodiscard]] const manipulation::ManipulationModel& model() const noexcept { return model_; }
 
  private:
   void solve_forces(const SupervisorDecision& decision, double trajectory_time_s) noexcept;
 
   GraspControllerConfig config_{};
-  manip::ManipulationModel model_;
+  manipulation::ManipulationModel model_;
   Supervisor supervisor_;
-  manip::ObjectTrajectory trajectory_;
-  std::optional<manip::ContactPlan> plan_{};
+  manipulation::ObjectTrajectory trajectory_;
+  std::optional<manipulation::ContactPlan> plan_{};
   gfo::Formulation formulation_;
   gfo::Workspace workspace_;
   std::array<gfo::Contact, kFingers> contacts_{};
-  manip::ManipulationWorkspace law_workspace_{};
+  manipulation::ManipulationWorkspace law_workspace_{};
   bool law_started_{false};
   bool have_admissible_{false};
   std::array<Vec4, kFingers> last_admissible_{};
-  std::array<manip::ContactCoordinates, kFingers> eta_{};
-  manip::CycleInput law_in_{};
-  manip::CycleOutput law_out_{};
+  std::array<manipulation::ContactCoordinates, kFingers> eta_{};
+  manipulation::CycleInput law_in_{};
+  manipulation::CycleOutput law_out_{};
   CycleRecord record_{};
   ControllerCounters counters_{};
 };
 
-}  // namespace handrig::control
+}  // namespace handrig::grasp_controller

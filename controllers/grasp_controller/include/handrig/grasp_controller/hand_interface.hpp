@@ -19,7 +19,7 @@
 #include <chrono>
 #include <cstdint>
 
-namespace handrig::control {
+namespace handrig::grasp_controller {
 
 /// What one read() found.
 struct HandRead {
@@ -57,4 +57,4 @@ class HandInterface {
   virtual void stop() noexcept = 0;
 };
 
-}  // namespace handrig::control
+}  // namespace handrig::grasp_controller

@@ -19,7 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace handrig::control {
+namespace handrig::grasp_controller {
 
 inline constexpr std::size_t kSupervisedFingers{3};
 
@@ -187,4 +187,4 @@ class Supervisor {
   SupervisorCounters counters_{};
 };
 
-}  // namespace handrig::control
+}  // namespace handrig::grasp_controller

@@ -32,7 +32,7 @@
 
 #include <cstdint>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 using kin::Mat3;
 using kin::Mat6;
@@ -154,4 +154,4 @@ ContactFromPose contact_from_pose(const SphereChart& object, const SphereChart& 
 ContactFromPose contact_from_pose(const SphereChart& object, const SphereChart& fingertip, const Se3& g_ot,
                                   const Vec2& alpha_f) noexcept;
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

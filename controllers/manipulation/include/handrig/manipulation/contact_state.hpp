@@ -9,7 +9,7 @@
 
 #include <cstdint>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 using Vec4 = Eigen::Vector4d;
 
@@ -79,4 +79,4 @@ Vec4 contact_force_from_wrench(const Vec6& wrench_s, const Se3& g_ts, const Se3&
 bool contact_point_from_wrench(const Vec6& wrench_s, const Se3& g_ts, double fingertip_radius_m, double min_force_n,
                                Vec3& point_t_m) noexcept;
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -30,7 +30,7 @@
 #include <array>
 #include <cstdint>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 /// C_i (6 x d, d = 3 or 4; the columns beyond d are ignored): maps a force error in L_f
 /// [N, N, N, N m] to a relative twist in L_f [m/s, rad/s]. Units [m/(N s)] and [rad/(N s)].
@@ -166,4 +166,4 @@ struct ContactFrameO {
 };
 ContactFrameO contact_frame_in_object(const ManipulationModel& model, const ContactCoordinates& eta) noexcept;
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

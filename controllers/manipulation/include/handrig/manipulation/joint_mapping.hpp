@@ -5,7 +5,7 @@
 #include "handrig/hand/hand_model.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 using hand::FingerJoints;
 
@@ -52,4 +52,4 @@ JointCommand map_fingertip_twist(const hand::FingerChain& chain, const FingerJoi
 /// margin < 0, threshold or damping < 0).
 void validate(const JointMappingConfig& config);
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -10,7 +10,7 @@
 
 #include <array>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 /// What one finger contributes: its fingertip's spatial twist and its contact, all in W.
 struct FingerMotion {
@@ -41,4 +41,4 @@ ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::k
 /// g <- exp(V^s dt) g: advances a pose g_{W,O} by a spatial twist (in W) held for dt [s].
 Se3 integrate_spatial(const Se3& pose_w, const Vec6& twist_spatial_w, double dt_s) noexcept;
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

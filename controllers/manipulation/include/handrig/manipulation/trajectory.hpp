@@ -10,7 +10,7 @@
 
 #include <array>
 
-namespace handrig::manip {
+namespace handrig::manipulation {
 
 /// The quintic time law s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / T clamped to [0, 1]:
 /// s runs from 0 to 1 with zero velocity and acceleration at both ends.
@@ -89,4 +89,4 @@ std::array<Vec2, hand::kFingers> symmetric_equator_goals(const std::array<Vec2, 
 /// alpha_o2 = (0, (-1/2 - 1/40) pi), alpha_o3 = (0, (1/6 + 1/40) pi).
 std::array<Vec2, hand::kFingers> paper_experiment_contacts();
 
-}  // namespace handrig::manip
+}  // namespace handrig::manipulation

@@ -4,12 +4,12 @@
 // configuration from it) and `rig control` (the controller node's configuration) both start
 // from ManipulationExperiment.
 //
-// Errors are thrown at set-up as rig::ConfigError (a std::invalid_argument), naming the file,
+// Errors are thrown at set-up as rig_support::ConfigError (a std::invalid_argument), naming the file,
 // the key and its line:
 //   rig run: lift.yaml: controller.phases.hold_s (line 31): must be >= 0
 // Unknown keys are errors, except the top-level section `emulator` (reserved).
 
-#include "handrig/rig/yaml_reader.hpp"
+#include "handrig/rig_support/yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -75,7 +75,7 @@ struct ManipulationExperiment {
   std::string command_mode{"position"};
   double heartbeat_timeout_s{0.15};  ///< the controller's heartbeat consumer [s]
   // controller.grasp_lost: when a finger's measured contact counts as lost (docs/controller.md
-  // "Grasp lost"; control::GraspLossConfig, control::SupervisorConfig::grasp_lost_after_s).
+  // "Grasp lost"; grasp_controller::GraspLossConfig, grasp_controller::SupervisorConfig::grasp_lost_after_s).
   double grasp_lost_after_s{0.02};                    ///< evidence this long in a row is a lost grasp [s]
   double grasp_lost_min_normal_force_share{0.25};     ///< force evidence: F/T normal below this share of the desired
   double grasp_lost_min_checked_normal_force_n{0.5};  ///< ... where the desired normal force is at least this [N]
@@ -91,7 +91,7 @@ struct ManipulationExperiment {
   std::vector<ScheduledFault> faults{};
 };
 
-/// Reads a `kind: manipulation` document (`root`, from `file`). Throws rig::ConfigError.
+/// Reads a `kind: manipulation` document (`root`, from `file`). Throws rig_support::ConfigError.
 ManipulationExperiment parse_manipulation(const YAML::Node& root, const std::string& file);
 
 /// The resolved configuration (every default filled in) as YAML, for the run's config.yaml;

@@ -1,5 +1,5 @@
 #pragma once
-// The one control loop of the rig, for every hand (control::HandInterface): `rig control` (the
+// The one control loop of the rig, for every hand (grasp_controller::HandInterface): `rig control` (the
 // hand on the bus, controller_node::BusHand), `rig run --in-process` (the plant in process,
 // PlantHand) and the tests of both. One cycle:
 //
@@ -15,10 +15,10 @@
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/grasp_controller/hand_interface.hpp"
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/plant_truth.hpp"
-#include "handrig/record/run_recorder.hpp"
-#include "handrig/record/summary.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
+#include "handrig/rig_record/summary.hpp"
 #include "handrig/rig_loop/run_end.hpp"
 
 #include <nlohmann/json.hpp>
@@ -39,15 +39,15 @@ class TruthSource {
   virtual ~TruthSource() = default;
   /// The plant's state after `sync` steps as a plant.csv row (null: not known). Called after
   /// read() in the same cycle; must not allocate.
-  virtual const record::PlantTruthSample* truth(std::uint64_t sync) noexcept = 0;
+  virtual const rig_record::PlantTruthSample* truth(std::uint64_t sync) noexcept = 0;
 };
 
 /// Where a loop writes its record. Not owned; null members are not written.
 struct LoopRecord {
   /// signals.csv and events.jsonl.
-  record::RunRecorder* signals{nullptr};
+  rig_record::RunRecorder* signals{nullptr};
   /// plant.csv (only with a TruthSource).
-  record::RunRecorder* truth{nullptr};
+  rig_record::RunRecorder* truth{nullptr};
   /// A full ring: wait for the writer (simulated time, no deadline at stake: nothing is lost),
   /// or drop and count (real time and the bus: the cycle must not wait).
   bool wait_when_full{false};
@@ -68,7 +68,7 @@ class ControlLoop {
  public:
   /// `hand`, `controller`, `truth` (may be null) and the record's recorders are not owned and
   /// must outlive the loop. Throws std::invalid_argument naming a bad field.
-  ControlLoop(const ControlLoopConfig& config, control::HandInterface& hand, control::GraspController& controller,
+  ControlLoop(const ControlLoopConfig& config, grasp_controller::HandInterface& hand, grasp_controller::GraspController& controller,
               const LoopRecord& record = {}, TruthSource* truth = nullptr);
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
@@ -89,14 +89,14 @@ class ControlLoop {
   /// The controller stepped in the last cycle.
   [[nodiscard]] bool stepped() const noexcept { return record_ != nullptr; }
   /// The last stepped cycle's record (a default one, phase bring_up, before the first).
-  [[nodiscard]] const control::CycleRecord& record() const noexcept;
+  [[nodiscard]] const grasp_controller::CycleRecord& record() const noexcept;
   /// The last stepped cycle's record, or null before the first.
-  [[nodiscard]] const control::CycleRecord* last_record() const noexcept { return last_; }
-  [[nodiscard]] const control::ControllerInputs& inputs() const noexcept { return inputs_; }
-  [[nodiscard]] const control::HandRead& last_read() const noexcept { return read_; }
+  [[nodiscard]] const grasp_controller::CycleRecord* last_record() const noexcept { return last_; }
+  [[nodiscard]] const grasp_controller::ControllerInputs& inputs() const noexcept { return inputs_; }
+  [[nodiscard]] const grasp_controller::HandRead& last_read() const noexcept { return read_; }
   [[nodiscard]] const EndRule& end_rule() const noexcept { return end_; }
-  [[nodiscard]] const record::ManipulationSummary& summary() const noexcept { return summary_; }
-  [[nodiscard]] const control::GraspController& controller() const noexcept { return controller_; }
+  [[nodiscard]] const rig_record::ManipulationSummary& summary() const noexcept { return summary_; }
+  [[nodiscard]] const grasp_controller::GraspController& controller() const noexcept { return controller_; }
   /// Cycles run so far (read() calls).
   [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
   /// The last cycle's step and write [us of wall time].
@@ -104,32 +104,32 @@ class ControlLoop {
   /// The truth at the end, where the loop saw it (TruthSource).
   [[nodiscard]] EndTruth end_truth() const noexcept;
 
-  /// The part of summary.json every loop writes alike: the metrics (record::ManipulationSummary),
+  /// The part of summary.json every loop writes alike: the metrics (rig_record::ManipulationSummary),
   /// the end (end_summary), the controller's counters and `record` (of `signals_stats`). Not
   /// const: the metrics sort their samples for the percentiles.
   [[nodiscard]] nlohmann::json summary_json(const std::string& algorithm,
-                                            const record::RecorderStats& signals_stats);
+                                            const rig_record::RecorderStats& signals_stats);
 
  private:
   template <typename Entry>
-  void push(record::RunRecorder* recorder, const Entry& entry) noexcept;
-  void record_cycle(const control::CycleRecord& rec) noexcept;
+  void push(rig_record::RunRecorder* recorder, const Entry& entry) noexcept;
+  void record_cycle(const grasp_controller::CycleRecord& rec) noexcept;
 
   ControlLoopConfig config_{};
-  control::HandInterface& hand_;
-  control::GraspController& controller_;
+  grasp_controller::HandInterface& hand_;
+  grasp_controller::GraspController& controller_;
   LoopRecord record_sinks_{};
   TruthSource* truth_{nullptr};
   EndRule end_;
-  record::ManipulationSummary summary_;
-  control::ControllerInputs inputs_{};
-  control::HandRead read_{};
-  const control::CycleRecord* record_{nullptr};
-  const control::CycleRecord* last_{nullptr};
-  control::CycleRecord idle_record_{};
-  record::ManipulationSample sample_{};
-  record::Row row_{};
-  control::Phase phase_{control::Phase::bring_up};
+  rig_record::ManipulationSummary summary_;
+  grasp_controller::ControllerInputs inputs_{};
+  grasp_controller::HandRead read_{};
+  const grasp_controller::CycleRecord* record_{nullptr};
+  const grasp_controller::CycleRecord* last_{nullptr};
+  grasp_controller::CycleRecord idle_record_{};
+  rig_record::ManipulationSample sample_{};
+  rig_record::Row row_{};
+  grasp_controller::Phase phase_{grasp_controller::Phase::bring_up};
   std::uint64_t cycles_{0};
   std::uint64_t stepped_cycles_{0};
   double compute_us_{0.0};

@@ -25,7 +25,7 @@ namespace handrig::rig_loop {
 /// Contacts (u_o, v_o) [rad] given in any order, each given to the finger whose base is nearest
 /// in longitude (greedily, in the fingers' order); the other fields keep their defaults.
 InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
-                                  const std::array<manip::Vec2, hand::kFingers>& contacts_rad);
+                                  const std::array<manipulation::Vec2, hand::kFingers>& contacts_rad);
 
 /// The paper's first experiment's contacts, each given to the finger whose base is nearest in
 /// longitude (the paper lists them in its own order).
@@ -33,7 +33,7 @@ InitialGrasp paper_initial_grasp(const hand::HandGeometry& geometry);
 
 struct InProcessConfig {
   plant::HandPlantConfig plant{};
-  control::GraspControllerConfig controller{};
+  grasp_controller::GraspControllerConfig controller{};
   InitialGrasp grasp{};
   int tactile_period_cycles{10};
   /// Stop after this much time [s] even if the controller has not finished (EndRule).
@@ -44,7 +44,7 @@ struct InProcessConfig {
 
 /// One cycle's view for a recorder: the controller's record and the plant's truth.
 struct InProcessSample {
-  const control::CycleRecord* controller{nullptr};
+  const grasp_controller::CycleRecord* controller{nullptr};
   const plant::HandState* plant{nullptr};
 };
 
@@ -63,7 +63,7 @@ class InProcessRun {
   bool step() noexcept;
   [[nodiscard]] const EndRule& end_rule() const noexcept { return loop_->end_rule(); }
   [[nodiscard]] InProcessSample sample() const noexcept;
-  [[nodiscard]] const control::GraspController& controller() const noexcept { return *controller_; }
+  [[nodiscard]] const grasp_controller::GraspController& controller() const noexcept { return *controller_; }
   [[nodiscard]] const plant::HandPlant& plant() const noexcept { return hand_->plant(); }
   [[nodiscard]] PlantHand& hand() noexcept { return *hand_; }
   [[nodiscard]] ControlLoop& loop() noexcept { return *loop_; }
@@ -81,7 +81,7 @@ class InProcessRun {
  private:
   InProcessConfig config_{};
   std::unique_ptr<PlantHand> hand_;
-  std::unique_ptr<control::GraspController> controller_;
+  std::unique_ptr<grasp_controller::GraspController> controller_;
   std::unique_ptr<ControlLoop> loop_;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// The plant in process as the grasp controller meets a hand (control::HandInterface), with the
+// The plant in process as the grasp controller meets a hand (grasp_controller::HandInterface), with the
 // timing the bus gives it: read() of cycle k steps the plant once under cycle k-1's commands
 // (none before cycle 0) and samples it; write() turns the cycle's commands into the plant's. The
 // readings are what the devices would send: joint positions, the F/T sample in the sensor frame,
@@ -26,12 +26,12 @@ struct InitialGrasp {
   /// 6 coaxial), and a 100 mm lift from 0.40 m stays clear of it (docs/manipulation.md).
   kin::Vec3 object_center_w_m{0.0, 0.0, 0.40};
   /// (u_o, v_o) [rad] per finger (fingers in the hand description's order).
-  std::array<manip::Vec2, hand::kFingers> alpha_o{};
+  std::array<manipulation::Vec2, hand::kFingers> alpha_o{};
   /// The fingertips start this far inside the sphere [m], so the first grasp holds.
   double squeeze_depth_m{0.5e-3};
 };
 
-class PlantHand final : public control::HandInterface, public TruthSource {
+class PlantHand final : public grasp_controller::HandInterface, public TruthSource {
  public:
   /// Builds the plant and places the grasp. Throws std::invalid_argument / std::runtime_error (an
   /// unreachable grasp) with a message naming what is wrong.
@@ -40,12 +40,12 @@ class PlantHand final : public control::HandInterface, public TruthSource {
 
   void start(std::chrono::microseconds now) noexcept override;
   /// The controller's time is the plant's: steps x sync_period_s (`now` is not needed).
-  control::HandRead read(std::chrono::microseconds now, control::ControllerInputs& inputs) noexcept override;
+  grasp_controller::HandRead read(std::chrono::microseconds now, grasp_controller::ControllerInputs& inputs) noexcept override;
   /// No command for a finger: a CSP drive holds its last set-point; a CSV drive's RPDO watchdog
   /// stops it. CSP carries positions only (no velocity feed-forward), as on the bus.
-  void write(std::chrono::microseconds now, const control::CycleRecord* record) noexcept override;
+  void write(std::chrono::microseconds now, const grasp_controller::CycleRecord* record) noexcept override;
   void stop() noexcept override {}
-  const record::PlantTruthSample* truth(std::uint64_t sync) noexcept override;
+  const rig_record::PlantTruthSample* truth(std::uint64_t sync) noexcept override;
 
   /// Fault injection for the in-process checks: the finger's F/T sensor stops answering (its
   /// readings arrive stale) and, if `lost`, its devices are reported lost.
@@ -61,7 +61,7 @@ class PlantHand final : public control::HandInterface, public TruthSource {
   plant::HandCommand command_{};
   std::array<bool, hand::kFingers> ft_silent_{};
   std::array<bool, hand::kFingers> ft_lost_{};
-  record::PlantTruthSample truth_{};
+  rig_record::PlantTruthSample truth_{};
   std::uint64_t steps_{0};
   std::uint64_t reads_{0};
 };

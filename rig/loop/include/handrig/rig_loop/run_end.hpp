@@ -11,7 +11,7 @@
 // which summary.json writes as `aborted` with the reason.
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
-#include "handrig/record/run_recorder.hpp"
+#include "handrig/rig_record/run_recorder.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -58,7 +58,7 @@ class EndRule {
   /// One cycle the controller stepped, decided at `time_s` [s] (the controller's time) on the
   /// readings of plant step `sync` (signals.csv's and plant.csv's key). Returns true when the
   /// run ends with this cycle (it stays ended; later calls change nothing).
-  bool observe(double time_s, std::uint64_t sync, const control::SupervisorDecision& decision) noexcept;
+  bool observe(double time_s, std::uint64_t sync, const grasp_controller::SupervisorDecision& decision) noexcept;
   /// Ends the run from outside (a cycle limit, a signal, the plant's failure): `reason` must
   /// outlive the rule (a string literal). A run already ended keeps its outcome; a run in fault
   /// ends faulted.
@@ -72,7 +72,7 @@ class EndRule {
   [[nodiscard]] std::uint64_t fault_sync() const noexcept { return fault_sync_; }
   [[nodiscard]] std::uint64_t last_sync() const noexcept { return last_sync_; }
   /// The phase of the last cycle observed (bring_up before any).
-  [[nodiscard]] control::Phase last_phase() const noexcept { return last_phase_; }
+  [[nodiscard]] grasp_controller::Phase last_phase() const noexcept { return last_phase_; }
   /// What stop() was given, or "" (the rule's own ends need no reason beyond the outcome).
   [[nodiscard]] const char* stop_reason() const noexcept { return stop_reason_; }
   [[nodiscard]] const EndRuleConfig& config() const noexcept { return config_; }
@@ -80,7 +80,7 @@ class EndRule {
  private:
   EndRuleConfig config_{};
   RunOutcome outcome_{RunOutcome::running};
-  control::Phase last_phase_{control::Phase::bring_up};
+  grasp_controller::Phase last_phase_{grasp_controller::Phase::bring_up};
   double fault_at_s_{0.0};
   std::uint64_t fault_sync_{0};
   std::uint64_t last_sync_{0};
@@ -90,13 +90,13 @@ class EndRule {
 
 /// The events.jsonl text of a phase change, "holding -> fault". Does not allocate; truncates to
 /// `out` (at least 1 byte).
-void format_phase_change(control::Phase from, control::Phase to, std::span<char> out) noexcept;
+void format_phase_change(grasp_controller::Phase from, grasp_controller::Phase to, std::span<char> out) noexcept;
 
 /// The events.jsonl text of the controller's fault, "cause device_lost, finger 0: motion stopped,
 /// the other fingers hold" (grasp_lost adds ", evidence force+gap" after the finger). The finger
 /// is 0-based, as the experiment's faults[].finger and summary.json's fault_finger (-1: none).
 /// Does not allocate; truncates to `out` (at least 1 byte).
-void format_fault_event(const control::SupervisorDecision& decision, std::span<char> out) noexcept;
+void format_fault_event(const grasp_controller::SupervisorDecision& decision, std::span<char> out) noexcept;
 
 /// The plant's truth at the end of a run, where the loop knows it (in process; on the bus the
 /// runner joins it from plant.csv).
@@ -113,17 +113,17 @@ struct EndTruth {
 /// `object_position_m`, and after a fault `fault_at_s`, `fault_sync`, `object_z_at_fault_m`};
 /// the truth's numbers are null where `truth` is not known. `last` is the last cycle's record
 /// (nullptr: the controller never stepped).
-[[nodiscard]] nlohmann::json end_summary(const EndRule& rule, const control::CycleRecord* last,
+[[nodiscard]] nlohmann::json end_summary(const EndRule& rule, const grasp_controller::CycleRecord* last,
                                          const EndTruth& truth);
 
 /// summary.json's `controller` counters of the grasp controller, the same on the bus and in
 /// process: `infeasible_cycles`, `unsolved_cycles`, `contact_doubt_cycles` (the supervisor's),
 /// `budget_exhausted_solves`, `unused_force_readings`, `stale_joint_cycles`, `velocity_clamps`,
 /// `position_clamps` (the controller's). The bus adds its node's counters beside them.
-[[nodiscard]] nlohmann::json controller_counters_json(const control::GraspController& controller);
+[[nodiscard]] nlohmann::json controller_counters_json(const grasp_controller::GraspController& controller);
 
 /// summary.json's `record`: `rows_written`, `rows_dropped`, `events_written`, `events_dropped`,
 /// `write_errors` of the run's signals recorder.
-[[nodiscard]] nlohmann::json record_json(const record::RecorderStats& stats);
+[[nodiscard]] nlohmann::json record_json(const rig_record::RecorderStats& stats);
 
 }  // namespace handrig::rig_loop

@@ -6,8 +6,8 @@
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 #include "handrig/plant/hand_plant.hpp"
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/plant_truth.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
 
 #include <cstdint>
 
@@ -15,14 +15,14 @@ namespace handrig::rig_loop {
 
 /// Fills every field of `sample` the record knows; `sync` is the plant step whose readings the
 /// cycle used (the key that joins it with plant.csv). Does not allocate.
-void fill_sample(const control::CycleRecord& record, std::uint64_t cycle, std::uint64_t sync,
-                 record::ManipulationSample& sample) noexcept;
+void fill_sample(const grasp_controller::CycleRecord& record, std::uint64_t cycle, std::uint64_t sync,
+                 rig_record::ManipulationSample& sample) noexcept;
 
 /// The charts the truth's contact coordinates and contact frames are read in: the object's and
 /// the fingertip's spheres (the plant's radii). Built at set-up (the charts throw on a bad radius).
 struct TruthCharts {
-  manip::SphereChart object;
-  manip::SphereChart fingertip;
+  manipulation::SphereChart object;
+  manipulation::SphereChart fingertip;
   static TruthCharts of(const plant::HandPlantConfig& plant);
 };
 
@@ -31,6 +31,6 @@ struct TruthCharts {
 /// frame at the true contact, the depth, the true contact coordinates and the joints. Does not
 /// allocate.
 void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
-                      record::PlantTruthSample& sample) noexcept;
+                      rig_record::PlantTruthSample& sample) noexcept;
 
 }  // namespace handrig::rig_loop

@@ -22,11 +22,11 @@ namespace handrig::rig_resolve {
 /// controller models them. What depends on how it meets the hand is set for each: in process by
 /// in_process_config (the plant's geometry, fingertip, gravity, cycle and tactile scale), on the
 /// bus by controller_node::controller_config_on_bus (the bus's tactile scale and the SYNC period).
-control::GraspControllerConfig controller_config(const rig_experiment::ManipulationExperiment& experiment);
+grasp_controller::GraspControllerConfig controller_config(const rig_experiment::ManipulationExperiment& experiment);
 
 /// The experiment's contacts (u_o, v_o) [rad], each given to the finger whose base is nearest in
 /// longitude (rig_loop::nearest_finger_grasp), in the fingers' order.
-std::array<manip::Vec2, hand::kFingers> initial_contacts_rad(const rig_experiment::ManipulationExperiment& experiment,
+std::array<manipulation::Vec2, hand::kFingers> initial_contacts_rad(const rig_experiment::ManipulationExperiment& experiment,
                                                              const hand::HandGeometry& geometry);
 
 /// The scale of the tactile codes the bus carries (docs/protocol.md: 8-bit taxel codes of

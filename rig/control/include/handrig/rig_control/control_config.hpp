@@ -13,13 +13,13 @@
 #include "handrig/controller_node/bus_hand.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_control {
 
 struct ControlConfig {
   std::string experiment{};
   /// The controller, every field resolved (geometry, object, motion, supervisor), and set for
   /// the bus (controller_node::controller_config_on_bus: the bus's tactile scale, the period).
-  control::GraspControllerConfig controller{};
+  grasp_controller::GraspControllerConfig controller{};
   /// The hand on the bus: layout, SYNC period, heartbeat and tactile schedules.
   controller_node::BusHandConfig hand{};
   /// SocketCAN interfaces from manipulation.bus.interfaces; `--iface` overrides.
@@ -29,7 +29,7 @@ struct ControlConfig {
   /// Where finger f touches the object at the start, (u_o, v_o) [rad], each contact of
   /// initial_contacts_deg given to the finger whose base is nearest in longitude (as
   /// rig_loop::paper_initial_grasp): what the emulator must be configured with.
-  std::array<manip::Vec2, control::kFingers> initial_contacts_rad{};
+  std::array<manipulation::Vec2, grasp_controller::kFingers> initial_contacts_rad{};
   /// In fault, keep running this long [s] to show the reaction, then stop.
   double run_on_after_fault_s{1.0};
   /// The whole run's length if nothing ends it earlier [s] (run.max_duration_s: by default
@@ -39,10 +39,10 @@ struct ControlConfig {
 
 /// The controller's side of an experiment (the plant's is the emulator's).
 ControlConfig control_config(const rig_experiment::ManipulationExperiment& experiment);
-/// Parses an experiment document of kind manipulation. Throws rig::ConfigError (a
+/// Parses an experiment document of kind manipulation. Throws rig_support::ConfigError (a
 /// std::invalid_argument) naming the key at fault; `source` (a file name) prefixes the message.
 ControlConfig parse_control_config(const std::string& yaml_text, const std::string& source = "experiment");
 /// Reads and parses a file; throws std::invalid_argument (also if it cannot be read).
 ControlConfig load_control_config(const std::filesystem::path& path);
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_control

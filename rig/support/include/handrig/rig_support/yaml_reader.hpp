@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::rig {
+namespace handrig::rig_support {
 
 /// A configuration error: the message names the file, the key and the line.
 struct ConfigError : std::invalid_argument {
@@ -59,4 +59,4 @@ class YamlReader {
 /// Loads a YAML file; throws ConfigError naming the file (and the line of a syntax error).
 YAML::Node load_yaml_file(const std::string& path);
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_support

@@ -3,14 +3,14 @@
 // must be the schema's, every line must have its columns, numbers read back exactly (the writer
 // uses the shortest exact form), labels back to their index. For the end of a run, not the cycle.
 
-#include "handrig/record/csv.hpp"
+#include "handrig/rig_record/csv.hpp"
 
 #include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 struct TableRead {
   std::vector<Row> rows{};
@@ -26,4 +26,4 @@ struct TableRead {
 /// Reads `path` against `schema`. Allocates; never throws for the file's content.
 TableRead read_table(const std::filesystem::path& path, const CsvSchema& schema);
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 /// Most columns a row can carry: rows are fixed-size so that a ring of them is preallocated.
 inline constexpr std::size_t kMaxColumns = 128;
@@ -59,4 +59,4 @@ inline constexpr std::size_t kMaxRowChars = kMaxColumns * 25 + 1;
 /// Does not allocate.
 std::size_t format_row(const CsvSchema& schema, const Row& row, std::span<char> out) noexcept;
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

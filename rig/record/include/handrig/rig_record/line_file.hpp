@@ -18,7 +18,7 @@
 #include <span>
 #include <system_error>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 /// The unit within which the kernel copies a write in one piece [bytes].
 inline constexpr std::size_t kPageBytes = 4096;
@@ -55,4 +55,4 @@ class LineFile {
   std::uint64_t offset_{0};
 };
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

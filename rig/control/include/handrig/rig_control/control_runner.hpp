@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::rig {
+namespace handrig::rig_control {
 
 struct ControlOptions {
   std::filesystem::path config{};
@@ -41,4 +41,4 @@ struct ControlOptions {
 /// ended in fault or without bring-up, 3 stopped by a signal or --cycles before its end.
 int run_control(const ControlOptions& options);
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_control

@@ -3,8 +3,8 @@
 // construction, O(1) per cycle except the solve times, which go into a buffer sized at set-up
 // for the run's cycles (their percentiles need them all; they are sorted once, at the end).
 
-#include "handrig/record/manipulation_signals.hpp"
-#include "handrig/record/plant_truth.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
+#include "handrig/rig_record/plant_truth.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 /// max and root mean square of a stream of non-negative values (NaN skipped and counted).
 class MaxRms {
@@ -137,4 +137,4 @@ nlohmann::json bus_json(std::span<const BusCounters> interfaces);
 /// A double as JSON: null for NaN or infinity (JSON has neither).
 nlohmann::json number_or_null(double value);
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -9,10 +9,10 @@
 // One producer at a time per ring: the control thread during the loop; set-up code before the
 // loop starts (or after it ends) may push too, since starting and joining threads orders them.
 
-#include "handrig/record/csv.hpp"
-#include "handrig/record/events.hpp"
-#include "handrig/record/line_file.hpp"
-#include "handrig/record/run_directory.hpp"
+#include "handrig/rig_record/csv.hpp"
+#include "handrig/rig_record/events.hpp"
+#include "handrig/rig_record/line_file.hpp"
+#include "handrig/rig_record/run_directory.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -21,7 +21,7 @@
 #include <string>
 #include <thread>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 struct RecorderOptions {
   /// Rows the signal ring holds: at 1 kHz, 4096 rows give the writer 4 s of slack (4 MiB).
@@ -78,4 +78,4 @@ class RunRecorder {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

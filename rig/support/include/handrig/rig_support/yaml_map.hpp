@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::rig {
+namespace handrig::rig_support {
 
 /// Throws std::invalid_argument "<where>: <what>".
 [[noreturn]] void yaml_fail(const std::string& where, const std::string& what);
@@ -65,4 +65,4 @@ class YamlMap {
   std::string where_;
 };
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_support

@@ -9,7 +9,7 @@
 #include <span>
 #include <string_view>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 enum class EventKind : std::uint8_t {
   Info,           ///< a milestone of the run (started, finished, an algorithm done)
@@ -46,4 +46,4 @@ inline constexpr std::size_t kMaxEventChars = 1024;
 /// Returns the length, or 0 if `out` is too small. Does not allocate.
 std::size_t format_event(const Event& event, std::span<char> out) noexcept;
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

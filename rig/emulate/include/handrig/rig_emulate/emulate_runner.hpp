@@ -12,7 +12,7 @@
 
 #include "handrig/emulator/hand_emulator.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_emulate {
 
 struct EmulateOptions {
   std::filesystem::path config{};
@@ -35,4 +35,4 @@ struct EmulateOptions {
 /// errors, naming what is wrong; returns the exit status (0) otherwise.
 int run_emulate(const EmulateOptions& options);
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_emulate

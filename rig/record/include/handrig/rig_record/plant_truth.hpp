@@ -10,13 +10,13 @@
 // frame of the controller's x_i: x, y tangential, z pressing). Contact coordinates are the true
 // (u_o, v_o) on the object and (u_f, v_f) on the fingertip.
 
-#include "handrig/record/csv.hpp"
-#include "handrig/record/manipulation_signals.hpp"
+#include "handrig/rig_record/csv.hpp"
+#include "handrig/rig_record/manipulation_signals.hpp"
 
 #include <array>
 #include <cstdint>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 struct FingerTruth {
   bool in_contact{false};  ///< the plant has a contact between fingertip and object this step
@@ -47,4 +47,4 @@ void pack(const PlantTruthSample& sample, Row& row) noexcept;
 /// The inverse of pack (a row read back from plant.csv).
 void unpack(const Row& row, PlantTruthSample& sample) noexcept;
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

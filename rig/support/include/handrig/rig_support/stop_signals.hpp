@@ -6,7 +6,7 @@
 #include <chrono>
 #include <csignal>
 
-namespace handrig::rig {
+namespace handrig::rig_support {
 
 class StopSignals {
  public:
@@ -27,4 +27,4 @@ class StopSignals {
 /// The monotonic clock as the nodes take their time [us].
 [[nodiscard]] std::chrono::microseconds steady_now() noexcept;
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_support

@@ -9,7 +9,7 @@
 
 #include "handrig/emulator/hand_emulator.hpp"
 
-namespace handrig::rig {
+namespace handrig::rig_emulate {
 
 struct EmulateConfig {
   emulator::EmulatorConfig emulator{};
@@ -26,4 +26,4 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
 EmulateConfig load_emulate_config(const std::filesystem::path& path,
                                   const std::vector<std::string>& interfaces_override = {});
 
-}  // namespace handrig::rig
+}  // namespace handrig::rig_emulate

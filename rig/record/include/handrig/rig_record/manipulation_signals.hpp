@@ -10,13 +10,13 @@
 // pose is in the palm (spatial) frame: position [m], orientation a unit quaternion (w, x, y, z).
 
 #include "handrig/gfo/solver.hpp"
-#include "handrig/record/csv.hpp"
+#include "handrig/rig_record/csv.hpp"
 
 #include <array>
 #include <cstdint>
 #include <limits>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 inline constexpr int kFingers = 3;
 inline constexpr int kJointsPerFinger = 6;
@@ -74,4 +74,4 @@ void pack(const ManipulationSample& sample, Row& row) noexcept;
 /// The inverse of pack (a row read back from signals.csv).
 void unpack(const Row& row, ManipulationSample& sample) noexcept;
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record

@@ -17,7 +17,7 @@
 #include <string>
 #include <string_view>
 
-namespace handrig::record {
+namespace handrig::rig_record {
 
 class RunDirectory {
  public:
@@ -70,4 +70,4 @@ std::string read_file(const std::filesystem::path& path);
 nlohmann::json incomplete_summary(std::string_view experiment, std::string_view kind,
                                   std::chrono::system_clock::time_point start);
 
-}  // namespace handrig::record
+}  // namespace handrig::rig_record
