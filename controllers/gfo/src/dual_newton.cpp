@@ -344,7 +344,7 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   }
   // The primal point of the dual's optimum, certified like every primal answer: a dual that
   // converged in its own decrement but left forces off G x = w or outside the cones is no answer.
-  const bool certified = certify(f, s, w, 0.0, result.duality_gap);
+  const bool certified = certify(f, s, w, result.duality_gap);
   if (converged && !certified) {
     result.status = SolveStatus::NumericalFailure;
     result.reason = SolveReason::NotCertified;

@@ -132,6 +132,7 @@ Workspace::Data::Data(const Formulation& f, int capacity, int inequality_capacit
   y_hessian = Eigen::MatrixXd::Zero(kl + 1, kl + 1);
   hv = Eigen::MatrixXd::Zero(kl, kl + 1);
   inequalities.reserve(static_cast<std::size_t>(std::max(inequality_capacity, 0)));
+  inequality_multipliers = Eigen::VectorXd::Zero(std::max(inequality_capacity, 0));
   dual_sigma = Eigen::VectorXd::Zero(6 * k);
   dual_dsigma = Eigen::VectorXd::Zero(6 * k);
   dual_cross = Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(6 * k, 6);
@@ -310,21 +311,32 @@ Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::V
 // machine epsilon times the forces, and would put a floor under the gap that grows with them.
 // What is certified is that x is optimal for the wrench G x, which certify() requires to be
 // within 1e-10 (relative) of w.
-double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
+double duality_gap(const Formulation& f, Workspace::Data& w) {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   if (!w.inequalities.empty()) {
-    if (!(barrier_t > 0.0)) return kInfinity;
-    // The multipliers of the inequalities at the barrier's centre, lambda_r = 1 / (t slack_r),
-    // enter the gradient before the wrench multipliers are estimated.
+    // The multipliers of the inequalities (the interior point's estimate at its centre) enter
+    // the gradient before the wrench multipliers are estimated.
     const double decrement = w.decrement;
+    int r = 0;
     for (const ForceInequality& inequality : w.inequalities) {
       const ContactBlock& block = f.blocks()[static_cast<std::size_t>(inequality.contact)];
-      const double lambda = 1.0 / (barrier_t * inequality_slack(f, inequality, w.x));
+      const double lambda = w.inequality_multipliers(r++);
       w.gradient.segment(block.x_offset, block.force_dim) += lambda * inequality.coefficients.head(block.force_dim);
     }
     const bool ok = compute_newton_direction(f, w);
     w.decrement = decrement;
     if (!ok) return kInfinity;
+  }
+  return gap_at_multipliers(f, w);
+}
+
+double gap_at_multipliers(const Formulation& f, Workspace::Data& w) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  double inequality_gap = 0.0;  // sum lambda_r slack_r
+  for (int r = 0; r < w.ineq_count(); ++r) {
+    const double lambda = w.inequality_multipliers(r);
+    if (!(lambda >= 0.0)) return kInfinity;
+    inequality_gap += lambda * inequality_slack(f, w.inequalities[static_cast<std::size_t>(r)], w.x);
   }
   double gap = 0.0;
   int index = 0;
@@ -337,9 +349,10 @@ double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
       VecNN s_flat;
       s_flat.noalias() = -(block.wrench_basis.template topRows<N * N>() * w.multipliers);
       for (int k = 0; k < N; ++k) s_flat(k + N * k) += block.cost_weight;
-      for (const ForceInequality& inequality : w.inequalities) {
+      for (int r = 0; r < w.ineq_count(); ++r) {
+        const ForceInequality& inequality = w.inequalities[static_cast<std::size_t>(r)];
         if (inequality.contact != index) continue;
-        const double lambda = 1.0 / (barrier_t * inequality_slack(f, inequality, w.x));
+        const double lambda = w.inequality_multipliers(r);
         const Eigen::Matrix<double, L, 1> coefficients =
             block.metric_inverse.template topLeftCorner<L, L>() * inequality.coefficients.template head<L>();
         s_flat.noalias() += lambda * (ConeMap<N, L>(block.A.data()) * coefficients);
@@ -392,13 +405,16 @@ double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t) {
     if (!feasible) return kInfinity;
     ++index;
   }
-  if (!w.inequalities.empty()) gap += w.ineq_count() / barrier_t;  // sum lambda_r slack_r
+  gap += inequality_gap;
   return std::isfinite(gap) ? gap : kInfinity;
 }
 
-bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double barrier_t,
-             double& gap) {
-  gap = duality_gap(f, w, barrier_t);
+bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double& gap) {
+  gap = duality_gap(f, w);
+  return gap_certifies(f, s, w, gap);
+}
+
+bool gap_certifies(const Formulation& f, const SolverSettings& s, const Workspace::Data& w, double gap) {
   const double tolerance = s.stopping == StoppingRule::Paper ? s.paper_gap_tolerance : s.gap_tolerance;
   const double scale = std::max(f.wrench().lpNorm<Eigen::Infinity>(), w.x.lpNorm<Eigen::Infinity>());
   return gap <= tolerance && residual_norm(f, w.x) <= 1e-10 * std::max(1.0, scale);
@@ -497,7 +513,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
   };
   // `optimal` only with a proof: a small d2 is the stopping test, the duality gap the verdict.
   auto certified = [&]() {
-    return certify(f, s, w, 0.0, result.duality_gap);
+    return certify(f, s, w, result.duality_gap);
   };
   // Where the iterates can go no further: optimal if the dual point proves it, else no answer.
   auto settle = [&](int iterations) {
@@ -626,7 +642,7 @@ SolveResult finish(const Formulation& f, Workspace::Data& w, SolveResult result)
     result.residual = residual_norm(f, w.x);
     // The last iterate of a solve that ran out of iterations: how far it is, certified.
     if (result.status == SolveStatus::MaxIterations && w.inequalities.empty()) {
-      result.duality_gap = duality_gap(f, w, 0.0);
+      result.duality_gap = duality_gap(f, w);
     }
   }
   return result;

@@ -56,6 +56,9 @@ struct Workspace::Data {
   // Extra inequalities a^T x <= b for the interior point (capacity max_inequalities).
   std::vector<ForceInequality> inequalities;
   int ineq_count() const { return static_cast<int>(inequalities.size()); }
+  // Their multipliers lambda_r >= 0 in the certificate, set by the interior point (capacity
+  // max_inequalities).
+  Eigen::VectorXd inequality_multipliers;
 
   // Dual Newton: multipliers of the wrench (a) and structure (sigma) constraints.
   Eigen::Matrix<double, 6, 1> dual_a{Eigen::Matrix<double, 6, 1>::Zero()};  // zero beyond the rank
@@ -396,14 +399,19 @@ Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::V
 /// its rounding level where rounding leaves it indefinite. False when even that fails.
 bool factor_schur_complement(const Formulation& f, Eigen::Matrix<double, 6, 6>& gamma,
                              Eigen::LLT<Eigen::Matrix<double, 6, 6>>& llt);
-/// A certified bound on Phi(w.x) - Phi* (for the wrench G x) from the dual point built from w.multipliers (and, with
-/// extra inequalities, their multipliers 1 / (t slack) at barrier weight t): +infinity when that
-/// point is not dual feasible. Needs w.x evaluated and compute_newton_direction done there.
-double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t);
+/// A certified bound on Phi(w.x) - Phi* (for the wrench G x) from the dual point built from
+/// w.multipliers (and, with extra inequalities, their multipliers w.inequality_multipliers, which
+/// the interior point sets): +infinity when that point is not dual feasible. Needs w.x evaluated
+/// and compute_newton_direction done there.
+double duality_gap(const Formulation& f, Workspace::Data& w);
 /// Whether w.x is certified optimal under the settings' rule: its duality gap (into `gap`) within
 /// the tolerance, and G x = w to 1e-10 relative.
-bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double barrier_t,
-             double& gap);
+bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double& gap);
+/// The gap of the dual point of w.multipliers and w.inequality_multipliers as they are (the
+/// second half of duality_gap). Needs w.x evaluated.
+double gap_at_multipliers(const Formulation& f, Workspace::Data& w);
+/// Whether `gap` certifies w.x under the settings' rule (the test of certify()).
+bool gap_certifies(const Formulation& f, const SolverSettings& s, const Workspace::Data& w, double gap);
 /// Generalized eigenvalues of (A delta, P) per block, P as last evaluated by evaluate_all, into
 /// w.eig_values.
 void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,

@@ -103,6 +103,27 @@ TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
   }
 }
 
+// Algorithm 5 with strongly active normal-force limits (its closed-form line search and the
+// certificate from the centre's Newton step), cold. (A warm start from such an optimum does not
+// solve yet: docs/gfo.md, "Force limits and the certificate".)
+TEST(NoAllocationWithLimits, InteriorPointWithActiveLimits_ColdSolveAllocatesNothing) {
+  for (const Representation representation : {Representation::HHM, Representation::BHM}) {
+    SCOPED_TRACE(representation == Representation::HHM ? "hhm" : "bhm");
+    const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+    Formulation f(models, representation);
+    SolverSettings settings;
+    settings.algorithm = Algorithm::InteriorPoint;
+    const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
+    Workspace ws(f, 0, 2);
+    ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(), handrig::gfo::test_grasps::paper_wrench()));
+    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::Optimal);
+    SolveResult cold;
+    const long count = allocations_during([&] { cold = solve(f, settings, ws, limits); });
+    EXPECT_EQ(cold.status, SolveStatus::Optimal);
+    EXPECT_EQ(count, 0);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     AllAlgorithms, NoAllocation,
     ::testing::Combine(::testing::ValuesIn(kAllAlgorithms),

@@ -94,6 +94,83 @@ TEST(InteriorPoint, LimitBelowWhatFrictionNeeds_IsInfeasible) {
   EXPECT_EQ(result.reason, SolveReason::NoAdmissibleForce);
 }
 
+// The paper's grasp (unconstrained normal forces 5.0455 N) with strongly active limits: one
+// contact held to 4.54 N (90 %), or two to 4.5 N. These ended `numerical_failure` (duality gap
+// 3.3e-8 for the two) from every initial point until the centring's line search compared
+// values of Psi ~ t Phi (1e12 at t = 1e11) whose rounding exceeded a Newton step's decrease, and
+// the certificate took the limits' multipliers as 1 / (t slack) at a centre that was off along the
+// limit (docs/gfo.md, "Force limits and the certificate").
+//
+// Expected values: the numpy/cvxopt reference, cvxopt.solvers.cp with the limits as linear
+// inequalities, then Newton on the face of the active limits (KKT residual <= 1.1e-15, every
+// multiplier positive):
+//   /usr/bin/python3 -c 'import sys, json; sys.path.insert(0, "controllers/gfo/tests/reference");
+//     import gfo_reference as ref; p = json.load(open("controllers/gfo_cli/tests/problems/paper.json"));
+//     p["contacts"][0]["max_normal_force"] = 4.54; r = ref.solve(p, "hhm");
+//     print(repr(r["objective"]), [c["x"] for c in r["contacts"]], r["active_limits"])'
+// (and likewise with contacts 0 and 1 at 4.5, and in "bhm").
+struct LimitedPaperCase {
+  std::vector<ForceInequality> limits;
+  Representation representation;
+  double objective;
+  std::vector<double> normal_forces;
+};
+
+void expect_reference_optimum(const LimitedPaperCase& expected, InitialPointMethod initial) {
+  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  Formulation f(models, expected.representation);
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+  Workspace ws(f, 0, 3);
+  SolverSettings s = interior_point();
+  s.initial_point = initial;
+  const SolveResult result = solve(f, s, ws, expected.limits);
+  ASSERT_EQ(result.status, SolveStatus::Optimal) << describe(result.reason) << " gap " << result.duality_gap;
+  EXPECT_LE(result.duality_gap, s.gap_tolerance);
+  // Phi(x) - Phi* <= duality_gap <= 1e-9: the reference's optimum is within the gap.
+  EXPECT_GE(result.objective, expected.objective - 1e-12);
+  EXPECT_LE(result.objective, expected.objective + result.duality_gap + 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(ws.forces()(3 * i + 2), expected.normal_forces[static_cast<std::size_t>(i)], 1e-8) << i;
+  for (const ForceInequality& limit : expected.limits) EXPECT_LT(ws.forces()(3 * limit.contact + 2), limit.bound);
+  // No centring runs into the cap of 100 Newton steps at the rounding floor (12 centrings).
+  EXPECT_LT(result.inner_iterations, 100);
+}
+
+const LimitedPaperCase kOneAt90Percent{
+    {normal_force_limit(0, 4.54)}, Representation::HHM, 12.56664804079547,
+    {4.54, 4.938888932295054, 4.9388889322950575}};
+const LimitedPaperCase kTwoAt4_5{
+    {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::HHM, 12.797655030512853,
+    {4.5, 4.5, 4.766367085449776}};
+
+TEST(InteriorPoint, PaperGraspOneContactAt90Percent_IsCertifiedAtTheReferenceOptimum) {
+  for (const InitialPointMethod initial : {InitialPointMethod::Auto, InitialPointMethod::HanBlocks,
+                                           InitialPointMethod::Han, InitialPointMethod::Gradient}) {
+    SCOPED_TRACE(to_string(initial));
+    expect_reference_optimum(kOneAt90Percent, initial);
+  }
+  // The grasp is symmetric: the limit on contact 1 (whose frame differs) gives the same optimum.
+  expect_reference_optimum({{normal_force_limit(1, 4.54)}, Representation::HHM, 12.566648040795473,
+                            {4.938888932295054, 4.54, 4.9388889322950575}},
+                           InitialPointMethod::Auto);
+}
+
+TEST(InteriorPoint, PaperGraspTwoContactsAt4_5N_IsCertifiedAtTheReferenceOptimum) {
+  for (const InitialPointMethod initial : {InitialPointMethod::Auto, InitialPointMethod::HanBlocks,
+                                           InitialPointMethod::Han, InitialPointMethod::Gradient}) {
+    SCOPED_TRACE(to_string(initial));
+    expect_reference_optimum(kTwoAt4_5, initial);
+  }
+}
+
+TEST(InteriorPoint, PaperGraspWithActiveLimitsInBhm_IsCertifiedAtTheReferenceOptimum) {
+  expect_reference_optimum({{normal_force_limit(0, 4.54)}, Representation::BHM, 17.080342317851873,
+                            {4.54, 4.728952991638584, 4.728952991638589}},
+                           InitialPointMethod::Auto);
+  expect_reference_optimum({{normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::BHM,
+                            17.175080985104334, {4.5, 4.5, 4.662179381236301}},
+                           InitialPointMethod::Auto);
+}
+
 TEST(InteriorPoint, LimitsWithAnotherAlgorithm_AreRejected) {
   OpposingPair pair;
   Workspace ws(pair.formulation, 0, 1);

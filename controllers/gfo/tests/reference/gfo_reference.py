@@ -35,6 +35,14 @@ Solution pipeline (``solve``):
    lambda = sqrt(dx^T H dx) < 1e-13 (or stagnates at round-off), then the
    KKT residual is asserted below 1e-10.
 
+Normal-force limits: a contact may carry "max_normal_force" (N, > 0), the
+inequality x3 <= limit. Phase I then also asks limit - x3 >= t, cp gets the
+limits as linear inequalities, and the polish is Newton on the face where the
+limits that cp found active (multiplier above slack) hold with equality; the
+result lists each active limit's multiplier, asserted positive (KKT: grad +
+G^T nu + sum lambda e_3 = 0, lambda > 0). An infeasible verdict with limits
+is not certified (phase I's Farkas check knows no limit rows): it raises.
+
 Only numpy / scipy / cvxopt are used. Run with /usr/bin/python3.
 """
 
@@ -116,11 +124,17 @@ def parse_contact(spec):
         if not mu_t > 0:
             raise ValueError("mu_t must be > 0, got %r" % (mu_t,))
     cw = float(spec.get("cost_weight", 1.0))
+    limit = spec.get("max_normal_force")
+    if limit is not None:
+        limit = float(limit)
+        if not (math.isfinite(limit) and limit > 0):
+            raise ValueError("max_normal_force must be > 0, got %r" % (limit,))
     p = np.asarray(spec["position"], dtype=float).reshape(3)
     n = _unit(spec["normal"], "normal")
     R = contact_frame(n, spec.get("tangent"))
     return {"p": p, "n": n, "R": R, "model": model, "l": MODEL_DIM[model],
-            "mu": mu, "mu_t": mu_t, "cost_weight": cw}
+            "mu": mu, "mu_t": mu_t, "cost_weight": cw,
+            "max_normal_force": limit}
 
 
 def contact_wrench_basis(c):
@@ -231,6 +245,9 @@ def build(problem, representation="hhm"):
     cvec = np.concatenate([
         c["cost_weight"] * np.trace(A, axis1=1, axis2=2).real
         for c, A in zip(contacts, bases)])
+    # Normal-force limits x3 <= limit: (index of x3 in x, limit) per limited contact.
+    limits = [(sl.start + 2, c["max_normal_force"]) for c, sl in zip(contacts, slices)
+              if c["max_normal_force"] is not None]
     U, s, Vt = np.linalg.svd(G, full_matrices=False)
     r = int(np.sum(s > RANK_RTOL * s[0])) if s[0] > 0 else 0
     Ur = U[:, :r]
@@ -238,7 +255,7 @@ def build(problem, representation="hhm"):
     range_res = float(np.linalg.norm(w - Ur @ wr))
     return {"contacts": contacts, "G": G, "w": w, "slices": slices, "N": off,
             "bases": bases, "c": cvec, "A": Vt[:r].copy(), "b": wr / s[:r],
-            "rank": r, "range_residual": range_res,
+            "rank": r, "range_residual": range_res, "limits": limits,
             "representation": representation}
 
 
@@ -289,8 +306,16 @@ def _sdp_data(model):
     """
     N = model["N"]
     c = matrix(np.r_[np.zeros(N), -1.0])
-    Gl = matrix(np.r_[np.zeros(N), 1.0].reshape(1, -1))
-    hl = matrix([1.0])
+    # t <= 1, and x3 + t <= limit for every normal-force limit (slack at least t).
+    rows = [np.r_[np.zeros(N), 1.0]]
+    bounds = [1.0]
+    for j, limit in model["limits"]:
+        row = np.zeros(N + 1)
+        row[j] = row[N] = 1.0
+        rows.append(row)
+        bounds.append(limit)
+    Gl = matrix(np.array(rows))
+    hl = matrix(bounds)
     Gs, hs = [], []
     for sl, A in zip(model["slices"], model["bases"]):
         blocks = [realify(Aj) for Aj in A]
@@ -356,12 +381,16 @@ def phase1(model, options=None):
         # then require positive definiteness with margin.
         x = x + model["A"].T @ (model["b"] - model["A"] @ x)
         if t > PHASE1_TOL * scale and evaluate(model, x, False) is not None \
-                and min_cone_eig(model, x) > 0.5 * t:
+                and min_cone_eig(model, x) > 0.5 * t \
+                and all(limit - x[j] > 0.5 * t for j, limit in model["limits"]):
             return {"feasible": True, "t": t, "x": x,
                     "sdp_status": sol["status"], "reason": None}
     if sol["status"] != "optimal":
         raise RuntimeError("phase I: sdp status %r, no sound verdict"
                            % (sol["status"],))
+    if model["limits"]:
+        raise RuntimeError("phase I with normal-force limits: no verified point, and "
+                           "an infeasibility certificate with limits is not implemented")
     t = float(np.array(sol["x"]).ravel()[N])
     cert = _farkas_residual(model, sol)
     tol = 1e-6
@@ -405,9 +434,52 @@ def run_cp(model, x0, options=None):
     opts = dict(CVXOPT_OPTIONS)
     if options:
         opts.update(options)
+    extra = {}
+    if model["limits"]:
+        Gin = np.zeros((len(model["limits"]), model["N"]))
+        for r, (j, _) in enumerate(model["limits"]):
+            Gin[r, j] = 1.0
+        extra = {"G": matrix(Gin), "h": matrix([lim for _, lim in model["limits"]])}
     sol = solvers.cp(cp_function(model, x0), A=matrix(model["A"]),
-                     b=matrix(model["b"]), options=opts)
+                     b=matrix(model["b"]), options=opts, **extra)
     return np.array(sol["x"]).ravel(), sol
+
+
+def active_face(model, x_cp, sol):
+    """The model with the limits cp found active (multiplier above slack) made
+    equalities x3 = limit: A, b gain those rows. Returns (face model, active
+    limits)."""
+    active = []
+    if model["limits"]:
+        z = np.array(sol["zl"]).ravel()
+        for (j, limit), zr in zip(model["limits"], z):
+            if zr > limit - x_cp[j]:
+                active.append((j, limit))
+    if not active:
+        return model, active
+    E = np.zeros((len(active), model["N"]))
+    for r, (j, _) in enumerate(active):
+        E[r, j] = 1.0
+    face = dict(model)
+    face["A"] = np.vstack([model["A"], E])
+    face["b"] = np.r_[model["b"], [lim for _, lim in active]]
+    face["rank"] = model["rank"] + len(active)
+    return face, active
+
+
+def limit_multipliers(model, x, active):
+    """KKT with active limits: grad + G^T nu + sum lambda_r e_{j_r} = 0.
+
+    Returns (lambda per active limit, stationarity inf-norm) from the least-squares
+    multipliers."""
+    g = evaluate(model, x, False)[1]
+    E = np.zeros((len(active), model["N"]))
+    for r, (j, _) in enumerate(active):
+        E[r, j] = 1.0
+    M = np.vstack([model["A"], E]).T
+    mult = np.linalg.lstsq(M, -g, rcond=None)[0]
+    stat = float(np.max(np.abs(g + M @ mult)))
+    return mult[model["rank"]:], stat
 
 
 def count_iterations(fn):
@@ -512,11 +584,23 @@ def solve(problem, representation="hhm", options=None):
     x_cp, sol = run_cp(model, p1["x"], options)
     if evaluate(model, x_cp, False) is None:
         x_cp = p1["x"]  # defensive; cp iterates stay in the domain
-    x, lam, nit = newton_polish(model, x_cp)
-    stat, prim = kkt_residual(model, x)
+    face, active = active_face(model, x_cp, sol)
+    x, lam, nit = newton_polish(face, x_cp)
+    limits = []
+    if active:
+        multipliers, stat = limit_multipliers(model, x, active)
+        assert np.all(multipliers > 0), multipliers
+        contact_of = {sl.start + 2: i for i, sl in enumerate(model["slices"])}
+        limits = [{"contact": contact_of[j], "max_normal_force": lim,
+                   "multiplier": float(m)} for (j, lim), m in zip(active, multipliers)]
+    else:
+        stat, _ = kkt_residual(model, x)
+    prim = float(np.max(np.abs(model["G"] @ x - model["w"])))
     assert stat < KKT_TOL and prim < KKT_TOL, (stat, prim)
+    assert all(limit - x[j] >= -KKT_TOL for j, limit in model["limits"])
     phi = evaluate(model, x, False)[0]
-    return dict(base, status="optimal", objective=phi,
+    extra = {"active_limits": limits} if model["limits"] else {}
+    return dict(base, status="optimal", objective=phi, **extra,
                 contacts=contact_results(model, x), x=[float(v) for v in x],
                 kkt={"stationarity": stat, "primal": prim,
                      "newton_decrement": lam},

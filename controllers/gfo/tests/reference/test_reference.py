@@ -171,6 +171,36 @@ def test_opposing_pair():
             assert close(c["x"], [0.0, 0.0, 2.0], 1e-12), c["x"]
 
 
+def test_normal_force_limits():
+    """Limits x3 <= limit, on the opposing pair of test_opposing_pair (HHM).
+
+    The squeeze keeps both normal forces equal (N) and Phi = 2 (2 mu N - 2 log(mu N))
+    falls on (0, 2): a limit 1.5 on contact 0 is active, N = 1.5,
+    Phi = 4 (0.75 - log 0.75), and its multiplier is -dPhi/dN = 4/N - 4 mu = 2/3.
+    A limit 2.5 is inactive and leaves the optimum alone; a limit <= 0 is refused.
+    """
+    problem = fx.opposing_pair_problem()
+    problem["contacts"][0]["max_normal_force"] = 1.5
+    res = ref.solve(problem, "hhm")
+    assert res["status"] == "optimal"
+    assert abs(res["objective"] - 4 * (0.75 - math.log(0.75))) < 1e-12, res["objective"]
+    for c in res["contacts"]:
+        assert close(c["x"], [0.0, 0.0, 1.5], 1e-12), c["x"]
+    (limit,) = res["active_limits"]
+    assert limit["contact"] == 0 and abs(limit["multiplier"] - 2.0 / 3.0) < 1e-12, limit
+    problem["contacts"][0]["max_normal_force"] = 2.5
+    res = ref.solve(problem, "hhm")
+    assert res["active_limits"] == [] and abs(res["objective"] - 4.0) < 1e-12
+    for bad in (0.0, -1.0, float("nan")):
+        problem["contacts"][0]["max_normal_force"] = bad
+        try:
+            ref.solve(problem, "hhm")
+        except ValueError as error:
+            assert "max_normal_force" in str(error)
+        else:
+            raise AssertionError("max_normal_force %r accepted" % (bad,))
+
+
 def check_optimum(problem, res, rep):
     """(ii)/(iii) KKT at an optimum, independently of solve()'s own assert."""
     model = ref.build(problem, rep)
