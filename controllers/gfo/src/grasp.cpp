@@ -31,6 +31,9 @@ std::string_view describe(InputError error) {
     case InputError::WrenchOutOfRange: return "wrench component beyond 1e9 N or N m (kMaxWrenchMagnitude)";
     case InputError::FrictionOutOfRange: return "mu or mu_t above 1e3 (kMaxFrictionCoefficient)";
     case InputError::CostWeightOutOfRange: return "cost_weight outside [1e-6, 1e6] (kMinCostWeight, kMaxCostWeight)";
+    case InputError::InvalidForceInequality:
+      return "force inequality names no contact of the grasp or is not finite";
+    case InputError::NonPositiveNormalForceLimit: return "max_normal_force must be finite and > 0";
   }
   return "unknown error";
 }

@@ -69,6 +69,9 @@ std::string_view describe(SolveReason reason) {
     case SolveReason::UnsupportedConstraint:
       return "extra force inequalities are supported by the interior-point algorithm only, and only "
              "as many as the workspace was sized for";
+    case SolveReason::InvalidInequality:
+      return "a force inequality names no contact of the grasp, is not finite, or limits a normal force "
+             "to <= 0 (max_normal_force must be > 0)";
     case SolveReason::IterationLimit:
       return "the iteration limit was reached before the optimum was certified";
     case SolveReason::InitialPointNotFound:
@@ -86,6 +89,25 @@ std::string_view describe(SolveReason reason) {
              "infeasibility";
   }
   return "unknown";
+}
+
+InputCheck check_inequalities(const Formulation& f, std::span<const ForceInequality> inequalities) {
+  for (const ForceInequality& inequality : inequalities) {
+    InputCheck check;
+    check.contact_index = inequality.contact;
+    if (inequality.contact < 0 || inequality.contact >= f.contact_count() ||
+        !inequality.coefficients.allFinite() || !std::isfinite(inequality.bound)) {
+      check.error = InputError::InvalidForceInequality;
+      return check;
+    }
+    const Eigen::Vector4d& a = inequality.coefficients;
+    const bool normal_force_only = a(2) > 0.0 && a(0) == 0.0 && a(1) == 0.0 && a(3) == 0.0;
+    if (normal_force_only && !(inequality.bound > 0.0)) {
+      check.error = InputError::NonPositiveNormalForceLimit;
+      return check;
+    }
+  }
+  return {};
 }
 
 ForceInequality normal_force_limit(int contact, double max_normal_force_n) {
@@ -666,16 +688,13 @@ SolveResult begin(const Formulation& f, const SolverSettings& s, Workspace::Data
     result.reason = SolveReason::UnsupportedConstraint;
     return result;
   }
-  w.inequalities.clear();
-  for (const ForceInequality& inequality : inequalities) {
-    if (inequality.contact < 0 || inequality.contact >= f.contact_count() ||
-        !inequality.coefficients.allFinite() || !std::isfinite(inequality.bound)) {
-      result.status = SolveStatus::InvalidInput;
-      result.reason = SolveReason::UnsupportedConstraint;
-      return result;
-    }
-    w.inequalities.push_back(inequality);
+  if (!check_inequalities(f, inequalities)) {
+    result.status = SolveStatus::InvalidInput;
+    result.reason = SolveReason::InvalidInequality;
+    return result;
   }
+  w.inequalities.clear();
+  for (const ForceInequality& inequality : inequalities) w.inequalities.push_back(inequality);
   if (!f.wrench_in_range()) {
     result.status = SolveStatus::Infeasible;
     result.reason = SolveReason::WrenchOutsideGraspRange;

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 namespace {
 
 using namespace handrig::gfo;
@@ -169,6 +172,57 @@ TEST(InteriorPoint, PaperGraspWithActiveLimitsInBhm_IsCertifiedAtTheReferenceOpt
   expect_reference_optimum({{normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::BHM,
                             17.175080985104334, {4.5, 4.5, 4.662179381236301}},
                            InitialPointMethod::Auto);
+}
+
+// A normal-force limit <= 0 (or not finite) admits no force strictly inside a friction cone: it
+// is refused as invalid input naming its contact, never solved into `infeasible`.
+TEST(InteriorPoint, NormalForceLimitNotPositive_IsRefusedNamingTheContact) {
+  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  Formulation f(models, Representation::HHM);
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+  Workspace ws(f, 0, 3);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double bound : {0.0, -0.0, -1.0, -inf, nan, inf}) {
+    SCOPED_TRACE(bound);
+    const ForceInequality limits[] = {normal_force_limit(0, 10.0), normal_force_limit(2, bound)};
+    const InputCheck check = check_inequalities(f, limits);
+    EXPECT_FALSE(check);
+    EXPECT_EQ(check.contact_index, 2);
+    EXPECT_EQ(check.error, std::isfinite(bound) ? InputError::NonPositiveNormalForceLimit
+                                                : InputError::InvalidForceInequality);
+    const SolveResult result = solve(f, interior_point(), ws, limits);
+    EXPECT_EQ(result.status, SolveStatus::InvalidInput);
+    EXPECT_EQ(result.reason, SolveReason::InvalidInequality);
+  }
+  EXPECT_NE(describe(InputError::NonPositiveNormalForceLimit).find("max_normal_force must be finite and > 0"),
+            std::string_view::npos);
+  EXPECT_NE(describe(SolveReason::InvalidInequality).find("max_normal_force must be > 0"), std::string_view::npos);
+  // A contact the grasp does not have.
+  const ForceInequality elsewhere = normal_force_limit(3, 5.0);
+  EXPECT_EQ(check_inequalities(f, std::span(&elsewhere, 1)).error, InputError::InvalidForceInequality);
+  EXPECT_EQ(solve(f, interior_point(), ws, std::span(&elsewhere, 1)).reason, SolveReason::InvalidInequality);
+  // Valid limits pass the check.
+  const ForceInequality valid[] = {normal_force_limit(0, 4.54), normal_force_limit(1, 1e-3)};
+  EXPECT_TRUE(check_inequalities(f, valid));
+}
+
+// Only the normal-force limit's form is held to a positive bound: -x3 <= -5.2 asks contact 0 for
+// a normal force of at least 5.2 N (above its unconstrained 5.05 N), and is solved.
+TEST(InteriorPoint, MinimumNormalForce_WithANegativeBound_IsSolved) {
+  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  Formulation f(models, Representation::HHM);
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+  Workspace ws(f, 0, 1);
+  ForceInequality at_least;
+  at_least.contact = 0;
+  at_least.coefficients = Eigen::Vector4d(0.0, 0.0, -1.0, 0.0);
+  at_least.bound = -5.2;
+  EXPECT_TRUE(check_inequalities(f, std::span(&at_least, 1)));
+  const SolveResult result = solve(f, interior_point(), ws, std::span(&at_least, 1));
+  ASSERT_EQ(result.status, SolveStatus::Optimal) << describe(result.reason);
+  EXPECT_GT(ws.forces()(2), 5.2);
+  EXPECT_NEAR(ws.forces()(2), 5.2, 1e-8);
 }
 
 TEST(InteriorPoint, LimitsWithAnotherAlgorithm_AreRejected) {

@@ -66,6 +66,13 @@ bad unknown-key 'contacts\[0\].max_normal_forse: unknown key' '{"contacts": [{"p
 bad unknown-top-key 'wrenchh: unknown key' "{\"contacts\": [$contact], \"wrench\": [0,0,0,0,0,0], \"wrenchh\": 1}"
 bad duplicate-key 'mu: duplicate key' '{"contacts": [{"position": [0.1,0,0], "normal": [-1,0,0], "model": "pcwf", "mu": 0.5, "mu": 0.9}], "wrench": [0,0,0,0,0,0]}'
 bad too-many-contacts 'contacts: 501 contacts: more than 500 contacts' "{\"contacts\": [$(for i in $(seq 501); do printf '%s,' "$contact"; done | sed 's/,$//')], \"wrench\": [0,0,0,0,0,0]}"
+# A normal-force limit must be > 0 (exit 1, the field named), whatever the algorithm.
+limited() { printf '{"contacts": [%s, {"position": [-0.1,0,0], "normal": [1,0,0], "model": "pcwf", "mu": 0.5, "max_normal_force": %s}], "wrench": [0,0,0,0,0,0]}' "$contact" "$1"; }
+bad limit-zero 'contacts\[1\].max_normal_force: must be > 0' "$(limited 0)"
+bad limit-negative 'contacts\[1\].max_normal_force: must be > 0' "$(limited -4.5)"
+bad limit-string 'contacts\[1\].max_normal_force: must be a number' "$(limited '"4.5"')"
+printf '%s' "$(limited 0)" >"$scratch/limit-zero-ip.json"
+expect limit-zero-interior-point 1 'contacts\[1\].max_normal_force: must be > 0' -- solve "$scratch/limit-zero-ip.json" --algorithm interior-point
 bad wrench-too-large 'wrench: wrench component beyond 1e9' "{\"contacts\": [$contact], \"wrench\": [0,0,2e9,0,0,0]}"
 # --repeat N: N more in-process cold solves, their median and p99 beside the first solve's time.
 expect repeat 0 "" -- solve "$problems/paper.json" --repeat 5

@@ -54,4 +54,22 @@ TEST(ProblemJson, EachBadField_IsNamed) {
   EXPECT_NE(error_of("{\"contacts\": [" + c + "], \"wrench\": [NaN,0,0,0,0,0]}").find("malformed JSON"), std::string::npos);
 }
 
+// A normal-force limit must be a finite number > 0 (every force inside a cone has a normal
+// force > 0): 0, -0, negative, non-numbers and overflow are refused naming the contact's field.
+TEST(ProblemJson, NormalForceLimitNotPositive_IsNamed) {
+  const auto with_limit = [](const std::string& limit) {
+    return R"({"contacts": [{"position": [0.1,0,0], "normal": [-1,0,0], "model": "pcwf", "mu": 0.5},
+                            {"position": [-0.1,0,0], "normal": [1,0,0], "model": "pcwf", "mu": 0.5,
+                             "max_normal_force": )" + limit + R"(}], "wrench": [0,0,0,0,0,0]})";
+  };
+  for (const char* limit : {"0", "-0.0", "-1", "-1e-300"}) {
+    EXPECT_EQ(error_of(with_limit(limit)), "contacts[1].max_normal_force: must be > 0") << limit;
+  }
+  EXPECT_EQ(error_of(with_limit("\"4\"")), "contacts[1].max_normal_force: must be a number");
+  EXPECT_EQ(error_of(with_limit("null")), "contacts[1].max_normal_force: must be a number");
+  EXPECT_NE(error_of(with_limit("1e999")).find("number overflow"), std::string::npos);
+  EXPECT_NE(error_of(with_limit("NaN")).find("malformed JSON"), std::string::npos);
+  EXPECT_EQ(error_of(with_limit("1e-3")), "");
+}
+
 }  // namespace

@@ -225,6 +225,8 @@ std::string field_of(const gfo::InputCheck& check, const std::vector<gfo::Contac
     case gfo::InputError::CostWeightOutOfRange: return where + ".cost_weight";
     case gfo::InputError::NonFiniteWrench:
     case gfo::InputError::WrenchOutOfRange: return "wrench";
+    case gfo::InputError::InvalidForceInequality:
+    case gfo::InputError::NonPositiveNormalForceLimit: return where + ".max_normal_force";
   }
   return "contacts";
 }

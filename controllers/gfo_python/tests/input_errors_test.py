@@ -64,6 +64,10 @@ class InputErrorsTest(unittest.TestCase):
             ("contacts[0].cost_weight", with_contact(0, cost_weight=1e7)),           # kMaxCostWeight
             ("contacts[0].max_normal_force", with_contact(0, max_normal_force=-1.0)),
             ("contacts[0].max_normal_force", with_contact(0, max_normal_force=nan)),
+            ("contacts[0].max_normal_force", with_contact(0, max_normal_force=0.0)),
+            ("contacts[0].max_normal_force", with_contact(0, max_normal_force=-0.0)),
+            ("contacts[0].max_normal_force", with_contact(0, max_normal_force=math.inf)),
+            ("contacts[0].max_normal_force", with_contact(0, max_normal_force="4.5")),
             ("contacts[0].mu_torsion", with_contact(0, mu_torsion=0.01)),             # unknown key
         ]
         for field, contacts in cases:
@@ -75,6 +79,16 @@ class InputErrorsTest(unittest.TestCase):
                         for g, c in zip(grasps.paper_contacts(), contacts)]
                 solver = gfo.Solver(good)
                 self.assert_refused(field, lambda: solver.solve(grasps.PAPER_WRENCH, contacts, algorithm="interior-point"))
+
+    def test_NormalForceLimitNotPositive_SaysItMustBePositive(self):
+        for bad in (0.0, -0.0, -4.5, float("nan"), math.inf, 0):
+            with self.subTest(max_normal_force=bad):
+                message = self.assert_refused("contacts[2].max_normal_force", lambda: gfo.solve(
+                    with_contact(2, max_normal_force=bad), grasps.PAPER_WRENCH, algorithm="interior-point"))
+                self.assertIn("> 0", message)
+        # A positive limit, however small, is a limit: here one no admissible force meets.
+        result = gfo.solve(with_contact(2, max_normal_force=1e-3), grasps.PAPER_WRENCH, algorithm="interior-point")
+        self.assertEqual(result.status, "infeasible")
 
     def test_BadContactList_NamesContacts(self):
         contact = grasps.paper_contacts()[0]

@@ -85,11 +85,18 @@ enum class InputError : std::uint8_t {
   WrenchOutOfRange,
   FrictionOutOfRange,
   CostWeightOutOfRange,
+  /// A force inequality (solver.hpp) names no contact of the grasp, or has a non-finite
+  /// coefficient or bound.
+  InvalidForceInequality,
+  /// A normal-force limit (normal_force_limit, "max_normal_force") that is not > 0: the normal
+  /// force inside a friction cone is > 0, so such a limit admits no force at all.
+  NonPositiveNormalForceLimit,
 };
 
 struct InputCheck {
   InputError error{InputError::None};
-  /// Index of the offending contact, or -1 when the error is not about one contact.
+  /// Index of the offending contact (for a force inequality: the contact it names), or -1 when
+  /// the error is not about one contact.
   int contact_index{-1};
   explicit operator bool() const { return error == InputError::None; }
 };

@@ -82,7 +82,17 @@ struct ForceInequality {
   double bound{0.0};                               ///< [N] or [N m] as the components
 };
 /// The inequality normal_force(contact) <= max_normal_force_n: a grasp that must not crush.
+/// max_normal_force_n must be finite and > 0 (check_inequalities; solve refuses it otherwise).
 ForceInequality normal_force_limit(int contact, double max_normal_force_n);
+
+/// Checks force inequalities against a formulation before a solve (solve() does it too and
+/// refuses a bad one as invalid_input, reason InvalidInequality): each must name a contact of
+/// the grasp and be finite, and a limit on a normal force alone (a = c e_3, c > 0, the form of
+/// normal_force_limit) must be > 0, since every force strictly inside a friction cone has a
+/// normal force > 0. The first offending inequality's contact is the check's contact_index.
+/// Other inequalities may have any finite bound (-x3 <= -1 asks for a normal force of at least
+/// 1 N).
+InputCheck check_inequalities(const Formulation& formulation, std::span<const ForceInequality> inequalities);
 
 struct SolverSettings {
   Algorithm algorithm{Algorithm::NewtonRecursive};
@@ -127,6 +137,8 @@ enum class SolveReason : std::uint8_t {
   NoAdmissibleForce,         ///< infeasible: G x = w has solutions, none strictly inside the cones
   UnsupportedConstraint,     ///< invalid: extra inequalities with an algorithm other than
                              ///< interior-point, or more than the workspace was sized for
+  InvalidInequality,         ///< invalid: a force inequality that check_inequalities refuses (no
+                             ///< such contact, not finite, or a normal-force limit <= 0)
   IterationLimit,            ///< max_iterations: the solver's iteration limit was reached
   InitialPointNotFound,      ///< max_iterations: the initial-point method ran out of iterations
                              ///< without finding a point or proving there is none
