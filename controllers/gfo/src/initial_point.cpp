@@ -160,6 +160,8 @@ bool gradient_method(const Formulation& f, Workspace::Data& w, int budget, int& 
 // `derivatives`, per contact: the gradient in x (w.gradient), the l x l Hessian in x with the
 // contact's inequalities folded in (compact, at the start of the contact's 16 slots of
 // w.hessian) and the mixed derivative in (x, s) (w.euclid_dir); the s-derivatives in `terms`.
+// No inverse Hessian: both Newton steps of the phase I factor their own systems (with the
+// inequalities folded in, which an inverse of the cone's Hessian alone would miss).
 // Returns false outside the domain.
 struct HanTerms {
   double value{0.0};
@@ -182,7 +184,7 @@ bool han_evaluate(const Formulation& f, Workspace::Data& w, const Eigen::VectorX
                                   w.chol_inverse.data() + block.flat_offset, log_det,
                                   g_x.data() + block.x_offset,
                                   derivatives ? w.hessian.data() + 16 * index : nullptr,
-                                  derivatives ? w.hessian_inverse.data() + 16 * index : nullptr, s)) {
+                                  nullptr, s)) {
         return false;
       }
       if (!derivatives) return true;

@@ -126,8 +126,9 @@ Eigen::Matrix<double, N, N> lower_inverse(const Eigen::LLT<Eigen::Matrix<double,
 
 /// Evaluates one contact at x_i: P_i, the inverse L^-1 of its Cholesky factor, P_i^-1, log det,
 /// the gradient g_i = c_i - w A^T vec(P^-1) and (optionally) the Hessian
-/// H_i = w A^T vec(P^-1 A_j P^-1) and its inverse. Returns false when P_i is not positive
-/// definite.
+/// H_i = w A^T vec(P^-1 A_j P^-1) and (if `hessian_inverse` is given too) its inverse. Returns
+/// false when P_i, or H_i where it is computed, is not positive definite (the Cholesky factor of
+/// H_i is formed either way; only the inverse is skipped).
 template <int N, int L>
 bool evaluate_contact(const ContactBlock& block, const double* x, double* P, double* P_inv,
                       double* chol_inverse, double& log_det, double* gradient, double* hessian,
@@ -162,6 +163,7 @@ bool evaluate_contact(const ContactBlock& block, const double* x, double* P, dou
   h.noalias() = block.weight * A.transpose().lazyProduct(z);
   const Eigen::LLT<MatL> h_llt(h);
   if (h_llt.info() != Eigen::Success) return false;
+  if (hessian_inverse == nullptr) return true;
   const MatL h_linv = lower_inverse<L>(h_llt);
   Eigen::Map<MatL> h_inverse(hessian_inverse);
   h_inverse.noalias() = h_linv.transpose() * h_linv;
@@ -216,6 +218,7 @@ bool evaluate_hermitian_contact(const ContactBlock& block, const double* x, doub
   if (hessian == nullptr) return true;
   Eigen::Map<MatL> h(hessian);
   h = (4.0 / (q * q)) * (jx * jx.transpose()) - (2.0 / q) * J;
+  if (hessian_inverse == nullptr) return true;
   Eigen::Map<MatL> h_inverse(hessian_inverse);
   h_inverse = xv * xv.transpose() - (0.5 * q) * block.determinant_form_inverse.template topLeftCorner<L, L>();
   return true;
