@@ -56,6 +56,9 @@ struct Workspace::Data {
   // Extra inequalities a^T x <= b for the interior point (capacity max_inequalities).
   std::vector<ForceInequality> inequalities;
   int ineq_count() const { return static_cast<int>(inequalities.size()); }
+  // Their multipliers lambda_r >= 0 in the certificate, set by the interior point (capacity
+  // max_inequalities).
+  Eigen::VectorXd inequality_multipliers;
 
   // Dual Newton: multipliers of the wrench (a) and structure (sigma) constraints.
   Eigen::Matrix<double, 6, 1> dual_a{Eigen::Matrix<double, 6, 1>::Zero()};  // zero beyond the rank
@@ -123,8 +126,9 @@ Eigen::Matrix<double, N, N> lower_inverse(const Eigen::LLT<Eigen::Matrix<double,
 
 /// Evaluates one contact at x_i: P_i, the inverse L^-1 of its Cholesky factor, P_i^-1, log det,
 /// the gradient g_i = c_i - w A^T vec(P^-1) and (optionally) the Hessian
-/// H_i = w A^T vec(P^-1 A_j P^-1) and its inverse. Returns false when P_i is not positive
-/// definite.
+/// H_i = w A^T vec(P^-1 A_j P^-1) and (if `hessian_inverse` is given too) its inverse. Returns
+/// false when P_i, or H_i where it is computed, is not positive definite (the Cholesky factor of
+/// H_i is formed either way; only the inverse is skipped).
 template <int N, int L>
 bool evaluate_contact(const ContactBlock& block, const double* x, double* P, double* P_inv,
                       double* chol_inverse, double& log_det, double* gradient, double* hessian,
@@ -159,6 +163,7 @@ bool evaluate_contact(const ContactBlock& block, const double* x, double* P, dou
   h.noalias() = block.weight * A.transpose().lazyProduct(z);
   const Eigen::LLT<MatL> h_llt(h);
   if (h_llt.info() != Eigen::Success) return false;
+  if (hessian_inverse == nullptr) return true;
   const MatL h_linv = lower_inverse<L>(h_llt);
   Eigen::Map<MatL> h_inverse(hessian_inverse);
   h_inverse.noalias() = h_linv.transpose() * h_linv;
@@ -213,6 +218,7 @@ bool evaluate_hermitian_contact(const ContactBlock& block, const double* x, doub
   if (hessian == nullptr) return true;
   Eigen::Map<MatL> h(hessian);
   h = (4.0 / (q * q)) * (jx * jx.transpose()) - (2.0 / q) * J;
+  if (hessian_inverse == nullptr) return true;
   Eigen::Map<MatL> h_inverse(hessian_inverse);
   h_inverse = xv * xv.transpose() - (0.5 * q) * block.determinant_form_inverse.template topLeftCorner<L, L>();
   return true;
@@ -396,14 +402,19 @@ Eigen::Matrix<double, 6, 1> primal_residual(const Formulation& f, const Eigen::V
 /// its rounding level where rounding leaves it indefinite. False when even that fails.
 bool factor_schur_complement(const Formulation& f, Eigen::Matrix<double, 6, 6>& gamma,
                              Eigen::LLT<Eigen::Matrix<double, 6, 6>>& llt);
-/// A certified bound on Phi(w.x) - Phi* (for the wrench G x) from the dual point built from w.multipliers (and, with
-/// extra inequalities, their multipliers 1 / (t slack) at barrier weight t): +infinity when that
-/// point is not dual feasible. Needs w.x evaluated and compute_newton_direction done there.
-double duality_gap(const Formulation& f, Workspace::Data& w, double barrier_t);
+/// A certified bound on Phi(w.x) - Phi* (for the wrench G x) from the dual point built from
+/// w.multipliers (and, with extra inequalities, their multipliers w.inequality_multipliers, which
+/// the interior point sets): +infinity when that point is not dual feasible. Needs w.x evaluated
+/// and compute_newton_direction done there.
+double duality_gap(const Formulation& f, Workspace::Data& w);
 /// Whether w.x is certified optimal under the settings' rule: its duality gap (into `gap`) within
 /// the tolerance, and G x = w to 1e-10 relative.
-bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double barrier_t,
-             double& gap);
+bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, double& gap);
+/// The gap of the dual point of w.multipliers and w.inequality_multipliers as they are (the
+/// second half of duality_gap). Needs w.x evaluated.
+double gap_at_multipliers(const Formulation& f, Workspace::Data& w);
+/// Whether `gap` certifies w.x under the settings' rule (the test of certify()).
+bool gap_certifies(const Formulation& f, const SolverSettings& s, const Workspace::Data& w, double gap);
 /// Generalized eigenvalues of (A delta, P) per block, P as last evaluated by evaluate_all, into
 /// w.eig_values.
 void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
