@@ -209,7 +209,7 @@ std::vector<gfo::Contact> contacts_of(const GraspSpec& g) {
     const Eigen::Vector3d outward = hand::outward_normal(hand::object_chart_site(c.u_deg * kDeg, c.v_deg * kDeg));
     contact.position_m = g.radius_m * outward;
     contact.normal = -outward;  // into the object
-    contact.model = c.model == "soft" ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+    contact.model = c.model == "soft" ? gfo::ContactModel::soft_finger : gfo::ContactModel::point_with_friction;
     contact.mu = c.mu;
     contact.mu_torsion_m = c.mu_torsion_m;
     contact.cost_weight = c.cost_weight;
@@ -265,9 +265,9 @@ gfo::SolverSettings settings_for(const OptimizerSpec& o, gfo::Algorithm algorith
                                  const std::string& stopping) {
   gfo::SolverSettings s;
   s.algorithm = algorithm;
-  s.stopping = stopping == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
+  s.stopping = stopping == "paper" ? gfo::StoppingRule::paper : gfo::StoppingRule::tight;
   s.initial_point = *gfo::initial_point_from_string(o.initial_point);
-  s.dikin_norm = o.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
+  s.dikin_norm = o.dikin_norm == "spectral" ? gfo::DikinNorm::spectral : gfo::DikinNorm::riemannian;
   s.max_iterations = o.max_iterations;
   return s;
 }
@@ -299,7 +299,7 @@ int run_optimizer(const ExperimentSpec& e, const std::string& source, const std:
   for (int i = 0; i < 6; ++i) wrench(i) = e.grasp.wrench[static_cast<std::size_t>(i)];
   // Check the grasp before making a run directory: a bad input leaves nothing behind.
   {
-    gfo::Formulation check(models, gfo::Representation::HHM);
+    gfo::Formulation check(models, gfo::Representation::hhm);
     const gfo::InputCheck result = check.update(contacts, wrench);
     if (!result) {
       throw ConfigError(source + ": grasp.contacts[" + std::to_string(result.contact_index) +
@@ -335,7 +335,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
   auto elapsed_s = [&wall_start] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   };
-  recorder.push(rig_record::make_event(0.0, rig_record::EventKind::Info, "rig", "run started: " + e.name));
+  recorder.push(rig_record::make_event(0.0, rig_record::EventKind::info, "rig", "run started: " + e.name));
 
   json cases = json::array();
   bool all_solved = true;
@@ -343,7 +343,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
   std::string recursion_csv = recursion_schema.header_line();
   std::vector<char> line(rig_record::kMaxRowChars);
   for (const std::string& rep_name : o.representations) {
-    const gfo::Representation rep = rep_name == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
+    const gfo::Representation rep = rep_name == "bhm" ? gfo::Representation::bhm : gfo::Representation::hhm;
     gfo::Formulation formulation(models, rep);
     (void)formulation.update(contacts, wrench);
     gfo::Workspace workspace(formulation, o.max_iterations + 1);
@@ -368,8 +368,8 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         }
         const Eigen::VectorXd final_forces = workspace.forces();
         const bool has_forces =
-            result.status == gfo::SolveStatus::Optimal || result.status == gfo::SolveStatus::MaxIterations;
-        if (result.status != gfo::SolveStatus::Optimal) all_solved = false;
+            result.status == gfo::SolveStatus::optimal || result.status == gfo::SolveStatus::max_iterations;
+        if (result.status != gfo::SolveStatus::optimal) all_solved = false;
 
         // One row per iterate. The optimizer keeps Phi, the step, Tr(dP^2) and d2 per iteration
         // but not the forces, so x(k) comes from the same solve stopped after k iterations: the
@@ -398,11 +398,11 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
             gfo::SolverSettings capped = settings_for(o, algorithm, stopping);
             capped.max_iterations = k;
             const gfo::SolveResult partial = gfo::solve(formulation, capped, workspace);
-            have_x = partial.status == gfo::SolveStatus::Optimal ||
-                     partial.status == gfo::SolveStatus::MaxIterations;
+            have_x = partial.status == gfo::SolveStatus::optimal ||
+                     partial.status == gfo::SolveStatus::max_iterations;
             x = workspace.forces();
           }
-          if (have_x && algorithm != gfo::Algorithm::DualNewton) {
+          if (have_x && algorithm != gfo::Algorithm::dual_newton) {
             // Phi and d2 at the row's own forces. The interior-point history keeps them after
             // each centring, one iterate later than the primal algorithms' history does, so
             // they are evaluated here for every algorithm alike. The dual keeps its history:
@@ -440,7 +440,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         c["representation"] = rep_name;
         c["stopping"] = stopping;
         c["status"] = gfo::to_string(result.status);
-        if (result.reason != gfo::SolveReason::None) c["reason"] = gfo::describe(result.reason);
+        if (result.reason != gfo::SolveReason::none) c["reason"] = gfo::describe(result.reason);
         c["iterations"] = result.iterations;
         c["initial_point"] = {
             {"method", result.initial_point_method ? std::string(gfo::to_string(*result.initial_point_method))
@@ -464,7 +464,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
         }
         c["forces"] = forces;
         cases.push_back(c);
-        recorder.push(rig_record::make_event(elapsed_s(), rig_record::EventKind::Info, "gfo",
+        recorder.push(rig_record::make_event(elapsed_s(), rig_record::EventKind::info, "gfo",
                                          name + " (" + rep_name + ", " + stopping +
                                              "): " + std::string(gfo::to_string(result.status)) + " in " +
                                              std::to_string(result.iterations) + " iterations"));
@@ -474,7 +474,7 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
       }
     }
   }
-  recorder.push(rig_record::make_event(elapsed_s(), rig_record::EventKind::Info, "rig", "run finished"));
+  recorder.push(rig_record::make_event(elapsed_s(), rig_record::EventKind::info, "rig", "run finished"));
   const rig_record::RecorderStats stats = recorder.finish();
   if (std::find(o.algorithms.begin(), o.algorithms.end(), "newton-recursive") != o.algorithms.end())
     rig_record::write_new_file(run.file("step_recursion.csv"), recursion_csv);

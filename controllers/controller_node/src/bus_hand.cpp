@@ -201,7 +201,7 @@ void BusHand::write(std::chrono::microseconds now, const grasp_controller::Cycle
     nodes::JointControllerProxy& joint{*fingers_[f].joint};
     const grasp_controller::FingerCommandOut& cmd{record->commands[f]};
     if (cmd.send) {
-      if (cmd.mode == manipulation::CommandMode::Position) {
+      if (cmd.mode == manipulation::CommandMode::position) {
         last_setpoint_[f] = to_array(cmd.position_rad);
         have_setpoint_[f] = true;
         joint.command_positions(last_setpoint_[f]);
@@ -209,7 +209,7 @@ void BusHand::write(std::chrono::microseconds now, const grasp_controller::Cycle
         joint.command_velocities(to_array(cmd.velocity_rad_s));
       }
     } else if (record->decision.command_finger[f] && !joints_fresh_[f] && have_setpoint_[f] &&
-               cmd.mode == manipulation::CommandMode::Position) {
+               cmd.mode == manipulation::CommandMode::position) {
       // Feedback not fresh: the law skips the finger; the drive holds its set-point, which is
       // sent again so that its RPDO watchdog does not take a missed feedback frame for a stall.
       joint.command_positions(last_setpoint_[f]);

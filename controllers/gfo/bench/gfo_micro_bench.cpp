@@ -19,7 +19,7 @@ std::vector<Contact> contacts_with_tangent(double v_offset) {
 }
 
 void Update(benchmark::State& state) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
   Formulation f(models, static_cast<Representation>(state.range(0)));
   const auto a = contacts_with_tangent(0.0);
   const auto b = contacts_with_tangent(1e-3 / 0.110);
@@ -29,7 +29,7 @@ void Update(benchmark::State& state) {
 BENCHMARK(Update)->Arg(0)->Arg(1);
 
 void Solve(benchmark::State& state) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
   Formulation f(models, static_cast<Representation>(state.range(1)));
   SolverSettings s;
   s.algorithm = static_cast<Algorithm>(state.range(0));

@@ -162,8 +162,8 @@ bool is_certificate(const Formulation& f, Workspace::Data& w, const Eigen::Matri
 void report_certificate(const Formulation& f, const Eigen::Matrix<double, 6, 1>& da, int iterations,
                         SolveResult& result) {
   // In wrench space y = T^T da: y.(G x) <= 0 for every admissible x while y.w > 0.
-  result.status = SolveStatus::Infeasible;
-  result.reason = SolveReason::NoAdmissibleForce;
+  result.status = SolveStatus::infeasible;
+  result.reason = SolveReason::no_admissible_force;
   result.certificate = f.wrench_transform().transpose() * da;
   const double norm = result.certificate.norm();
   if (norm > 0.0) result.certificate /= norm;
@@ -189,9 +189,9 @@ constexpr int kArbiterIteration = 30;
 SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Workspace::Data& w,
                             DualStart start) {
   SolveResult result;
-  result.algorithm = Algorithm::DualNewton;
+  result.algorithm = Algorithm::dual_newton;
   double dual_value = 0.0;
-  if (start == DualStart::FromMultipliers && w.has_dual_multipliers) {
+  if (start == DualStart::from_multipliers && w.has_dual_multipliers) {
     // The last cycle's multipliers: the orthonormalized B_i move continuously with the contacts,
     // so they stay dual feasible (C - sum a B > 0) for a small move, and cost no evaluation.
     result.warm_started = evaluate_dual(f, w, dual_value);
@@ -201,7 +201,7 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     w.dual_a.setZero();
     w.dual_sigma.setZero();
   }
-  if (start == DualStart::FromForces) {
+  if (start == DualStart::from_forces) {
     // Multipliers of the previous optimum: the projection of C - P(x)^-1 on the constraints.
     int index = 0;
     w.dual_a.setZero();
@@ -223,8 +223,8 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     }
   }
   if (!result.warm_started && !evaluate_dual(f, w, dual_value)) {
-    result.status = SolveStatus::NumericalFailure;  // C is not positive definite
-    result.reason = SolveReason::SingularSystem;
+    result.status = SolveStatus::numerical_failure;  // C is not positive definite
+    result.reason = SolveReason::singular_system;
     return result;
   }
   // Han's phase I as the sound judge of a dual that does not converge: true (with `result`
@@ -233,12 +233,12 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     result.iterations = iterations;
     const InitialPointOutcome phase_one = find_initial_point(f, SolverSettings{}, w);
     if (!phase_one.found && phase_one.certified_infeasible) {
-      result.status = SolveStatus::Infeasible;
-      result.reason = SolveReason::NoAdmissibleForce;
+      result.status = SolveStatus::infeasible;
+      result.reason = SolveReason::no_admissible_force;
       return true;
     }
-    result.status = SolveStatus::NumericalFailure;
-    result.reason = SolveReason::DualDiverged;
+    result.status = SolveStatus::numerical_failure;
+    result.reason = SolveReason::dual_diverged;
     return false;
   };
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
@@ -255,10 +255,10 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     if (k == kArbiterIteration) {
       if (arbitrate(k)) return result;
       // Han found forces: the grasp is feasible and the dual goes on towards its optimum.
-      result.status = SolveStatus::NumericalFailure;
-      result.reason = SolveReason::None;
+      result.status = SolveStatus::numerical_failure;
+      result.reason = SolveReason::none;
       if (!evaluate_dual(f, w, dual_value)) {  // it held at these multipliers before Han ran
-        result.reason = SolveReason::DualDiverged;
+        result.reason = SolveReason::dual_diverged;
         return result;
       }
     }
@@ -325,7 +325,7 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
     w.trial_P -= w.P;
     const double delta_p2 = f.trace_inner(w.trial_P, w.trial_P);
     w.push_history({before, alpha, delta_p2, decrement});
-    if (s.stopping == StoppingRule::Paper && delta_p2 < 1.0) {
+    if (s.stopping == StoppingRule::paper && delta_p2 < 1.0) {
       converged = true;
       ++k;
       break;
@@ -338,21 +338,21 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   f.forces_of_matrix(w.P, w.x);
   project_onto_constraints(f, w.x);
   if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w)) {
-    result.status = SolveStatus::NumericalFailure;
-    result.reason = SolveReason::SingularSystem;
+    result.status = SolveStatus::numerical_failure;
+    result.reason = SolveReason::singular_system;
     return result;
   }
   // The primal point of the dual's optimum, certified like every primal answer: a dual that
   // converged in its own decrement but left forces off G x = w or outside the cones is no answer.
   const bool certified = certify(f, s, w, result.duality_gap);
   if (converged && !certified) {
-    result.status = SolveStatus::NumericalFailure;
-    result.reason = SolveReason::NotCertified;
+    result.status = SolveStatus::numerical_failure;
+    result.reason = SolveReason::not_certified;
     result.iterations = k;
     return result;
   }
-  result.status = converged ? SolveStatus::Optimal : SolveStatus::MaxIterations;
-  if (!converged) result.reason = SolveReason::IterationLimit;
+  result.status = converged ? SolveStatus::optimal : SolveStatus::max_iterations;
+  if (!converged) result.reason = SolveReason::iteration_limit;
   w.has_dual_multipliers = converged;
   store_solution(f, w);
   result.objective = w.phi;

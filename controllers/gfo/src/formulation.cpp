@@ -12,7 +12,7 @@
 namespace handrig::gfo {
 
 std::string_view to_string(Representation representation) {
-  return representation == Representation::HHM ? "hhm" : "bhm";
+  return representation == Representation::hhm ? "hhm" : "bhm";
 }
 
 namespace {
@@ -26,11 +26,11 @@ void set_symmetric(Flat16& flat, int n, int r, int c, double value) {
 }
 
 int block_dim_of(ContactModel model, Representation representation) {
-  if (representation == Representation::HHM) {
+  if (representation == Representation::hhm) {
     // A Hermitian 2x2 block is held as its real 4x4 embedding.
-    return model == ContactModel::PointWithFriction ? 2 : 4;
+    return model == ContactModel::point_with_friction ? 2 : 4;
   }
-  return model == ContactModel::PointWithFriction ? 3 : 4;
+  return model == ContactModel::point_with_friction ? 3 : 4;
 }
 
 // dP_i/dx_j of the representation's cone matrix (eqs. 4, 5, 7, 8), flat column-major.
@@ -40,8 +40,8 @@ void fill_cone_map(ContactBlock& block, Representation representation, double mu
   Flat16 col;
   auto column = [&](int) { col.setZero(); };
   auto store = [&](int j) { block.A.col(j) = col; };
-  if (representation == Representation::HHM) {
-    if (block.model == ContactModel::PointWithFriction) {
+  if (representation == Representation::hhm) {
+    if (block.model == ContactModel::point_with_friction) {
       // P = [[mu x3 + x1, x2], [x2, mu x3 - x1]]
       column(0); col(0) = 1.0; col(3) = -1.0; store(0);
       column(1); set_symmetric(col, n, 0, 1, 1.0); store(1);
@@ -63,7 +63,7 @@ void fill_cone_map(ContactBlock& block, Representation representation, double mu
       store(3);
     }
   } else {
-    if (block.model == ContactModel::PointWithFriction) {
+    if (block.model == ContactModel::point_with_friction) {
       // Q = [[mu x3, 0, x1], [0, mu x3, x2], [x1, x2, mu x3]]
       column(0); set_symmetric(col, n, 0, 2, 1.0); store(0);
       column(1); set_symmetric(col, n, 1, 2, 1.0); store(1);
@@ -145,11 +145,11 @@ Formulation::Formulation(std::span<const ContactModel> models, Representation re
     block.model = models[i];
     block.force_dim = force_components(models[i]);
     block.block_dim = block_dim_of(models[i], representation);
-    block.weight = (representation == Representation::HHM &&
-                    models[i] == ContactModel::SoftFinger)
+    block.weight = (representation == Representation::hhm &&
+                    models[i] == ContactModel::soft_finger)
                        ? 0.5
                        : 1.0;
-    block.hermitian_2x2 = representation == Representation::HHM;
+    block.hermitian_2x2 = representation == Representation::hhm;
     block.x_offset = force_dim_;
     block.flat_offset = flat_dim_;
     block.eig_offset = eigen_count_;
@@ -157,7 +157,7 @@ Formulation::Formulation(std::span<const ContactModel> models, Representation re
     flat_dim_ += block.block_dim * block.block_dim;
     eigen_count_ += block.block_dim;
     weighted_dim_ += block.weight * block.block_dim;
-    if (representation == Representation::BHM) {
+    if (representation == Representation::bhm) {
       fill_cone_map(block, representation, 1.0, 1.0);
       fill_structure_basis(block);
     }
@@ -169,16 +169,16 @@ Formulation::Formulation(std::span<const ContactModel> models, Representation re
 
 InputCheck Formulation::update(std::span<const Contact> contacts, const Wrench& wrench) {
   // Validate everything before touching the stored problem, so a bad cycle leaves it intact.
-  if (contacts.size() != blocks_.size()) return {InputError::WrongContactCount, -1};
+  if (contacts.size() != blocks_.size()) return {InputError::wrong_contact_count, -1};
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     if (contacts[i].model != blocks_[i].model) {
-      return {InputError::ModelChanged, static_cast<int>(i)};
+      return {InputError::model_changed, static_cast<int>(i)};
     }
     const InputError error = check_contact(contacts[i]);
-    if (error != InputError::None) return {error, static_cast<int>(i)};
+    if (error != InputError::none) return {error, static_cast<int>(i)};
   }
-  if (!wrench.allFinite()) return {InputError::NonFiniteWrench, -1};
-  if (wrench.cwiseAbs().maxCoeff() > kMaxWrenchMagnitude) return {InputError::WrenchOutOfRange, -1};
+  if (!wrench.allFinite()) return {InputError::non_finite_wrench, -1};
+  if (wrench.cwiseAbs().maxCoeff() > kMaxWrenchMagnitude) return {InputError::wrench_out_of_range, -1};
 
   wrench_ = wrench;
   for (std::size_t i = 0; i < contacts.size(); ++i) {
@@ -210,7 +210,7 @@ InputCheck Formulation::update(std::span<const Contact> contacts, const Wrench& 
       g.block<3, 1>(0, j) = f;
       g.block<3, 1>(3, j) = p.cross(f);
     }
-    if (block.model == ContactModel::SoftFinger) g.block<3, 1>(3, 3) = block.frame.col(2);
+    if (block.model == ContactModel::soft_finger) g.block<3, 1>(3, 3) = block.frame.col(2);
   }
 
   // Modified Gram-Schmidt of the rows of G in the inner product <a, b> = a^T M^-1 b, which is

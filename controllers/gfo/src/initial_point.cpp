@@ -530,7 +530,7 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
 InitialPointOutcome find_initial_point(const Formulation& f, const SolverSettings& s,
                                        Workspace::Data& w) {
   InitialPointOutcome outcome = find_admissible_point(f, s, w);
-  if (outcome.found && s.initial_point == InitialPointMethod::Auto) {
+  if (outcome.found && s.initial_point == InitialPointMethod::automatic) {
     outcome.iterations += follow_cost_path(f, w, std::max(0, s.max_initial_iterations));
     // The path's last iterate: admissible by construction, checked as every initial point is.
     outcome.found = evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
@@ -544,26 +544,26 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
                                           Workspace::Data& w) {
   InitialPointOutcome outcome;
   int iterations = 0;
-  if (s.initial_point == InitialPointMethod::CentreRay || s.initial_point == InitialPointMethod::Auto) {
-    outcome.method = InitialPointMethod::CentreRay;
+  if (s.initial_point == InitialPointMethod::centre_ray || s.initial_point == InitialPointMethod::automatic) {
+    outcome.method = InitialPointMethod::centre_ray;
     if (centre_ray(f, w)) {
       outcome.found = true;
       return outcome;
     }
-    if (s.initial_point == InitialPointMethod::CentreRay) return outcome;
+    if (s.initial_point == InitialPointMethod::centre_ray) return outcome;
   }
   // Auto: the ray failed; Han's phase I in the block structure decides, in O(k).
-  if (s.initial_point == InitialPointMethod::Auto || s.initial_point == InitialPointMethod::HanBlocks) {
+  if (s.initial_point == InitialPointMethod::automatic || s.initial_point == InitialPointMethod::han_blocks) {
     bool certified = false;
-    outcome.method = InitialPointMethod::HanBlocks;
+    outcome.method = InitialPointMethod::han_blocks;
     outcome.found = han_method(f, w, s.max_initial_iterations, true, outcome.iterations, certified);
     outcome.certified_infeasible = certified;
     return outcome;
   }
   compute_reduced_basis(f, w);
   const bool gradient_allowed = w.inequalities.empty();
-  if (gradient_allowed && s.initial_point == InitialPointMethod::Gradient) {
-    outcome.method = InitialPointMethod::Gradient;
+  if (gradient_allowed && s.initial_point == InitialPointMethod::gradient) {
+    outcome.method = InitialPointMethod::gradient;
     int gradient_iterations = 0;
     if (gradient_method(f, w, s.max_initial_iterations, gradient_iterations)) {
       outcome.found = true;
@@ -576,7 +576,7 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
   // ascent it is also what certifies an infeasible grasp.)
   int han_iterations = 0;
   bool certified = false;
-  outcome.method = InitialPointMethod::Han;
+  outcome.method = InitialPointMethod::han;
   outcome.found = han_method(f, w, s.max_initial_iterations, false, han_iterations, certified);
   outcome.certified_infeasible = certified;
   outcome.iterations = iterations + han_iterations;

@@ -124,7 +124,7 @@ double newton_step_gap(const Formulation& f, Workspace::Data& w) {
 
 SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Workspace::Data& w) {
   SolveResult result;
-  result.algorithm = Algorithm::InteriorPoint;
+  result.algorithm = Algorithm::interior_point;
   const int q = f.force_dim() - f.wrench_rank();
   // The initial point may come from a warm start: the reduced basis is recomputed either way.
   compute_reduced_basis(f, w);
@@ -135,12 +135,12 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
   double t = s.barrier_t0;
   const double inequality_count = static_cast<double>(w.inequalities.size());
   auto fail = [&](SolveReason reason, int iterations) {
-    result.status = SolveStatus::NumericalFailure;
+    result.status = SolveStatus::numerical_failure;
     result.reason = reason;
     result.iterations = iterations;
     return result;
   };
-  if (!evaluate_all(f, w, w.x, true)) return fail(SolveReason::SingularSystem, 0);
+  if (!evaluate_all(f, w, w.x, true)) return fail(SolveReason::singular_system, 0);
   int uncertified = 0;
   double phi_previous = w.phi;
   for (int outer = 0; outer < s.max_iterations; ++outer) {
@@ -152,14 +152,14 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
     double previous_full_step = std::numeric_limits<double>::infinity();  // decrement2 before a full step
     for (int inner = 0;; ++inner) {
       if (!evaluate_all(f, w, w.x, true) || !strictly_inside_inequalities(f, w, w.x)) {
-        return fail(SolveReason::LineSearchFailed, outer);
+        return fail(SolveReason::line_search_failed, outer);
       }
       barrier_derivatives(f, w, t);
       auto step = w.y_step.head(q);
       step = -w.y_grad.head(q);
       Eigen::Ref<Eigen::MatrixXd> factored(w.y_hessian.topLeftCorner(q, q));  // in place
       const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(factored);
-      if (llt.info() != Eigen::Success) return fail(SolveReason::SingularSystem, outer);
+      if (llt.info() != Eigen::Success) return fail(SolveReason::singular_system, outer);
       llt.solveInPlace(step);
       w.newton_dir.noalias() = w.q_full.rightCols(q) * step;  // the step in x
       // Newton decrement of Psi = t phi is sqrt(t) times that of phi: centre to d2 < tolerance.
@@ -201,7 +201,7 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
     w.x_trial = w.newton_dir;  // the centre's Newton step, for its certificate
     // w.P may hold a rejected trial point: x is evaluated again.
     if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w)) {
-      return fail(SolveReason::SingularSystem, outer);
+      return fail(SolveReason::singular_system, outer);
     }
     const double moved = (y - w.y_trial.head(q)).norm();
     // Tr((P(k+1) - P(k))^2) between centres: P is linear in x and x - x' = V (y - y').
@@ -212,7 +212,7 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
     w.push_history({w.phi, last_step, delta_p2, w.decrement});
     const double change = w.phi - phi_previous;
     bool done = false;
-    if (s.stopping == StoppingRule::Paper) {
+    if (s.stopping == StoppingRule::paper) {
       done = outer > 0 && std::abs(change) < 1.0 &&
              std::abs(change / (phi_previous != 0.0 ? phi_previous : 1.0)) < 2.0;
     } else {
@@ -228,16 +228,16 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
       const double step_gap = newton_step_gap(f, w);
       result.duality_gap = std::min(step_gap, duality_gap(f, w));
       if (gap_certifies(f, s, w, result.duality_gap)) {
-        result.status = SolveStatus::Optimal;
+        result.status = SolveStatus::optimal;
         result.iterations = outer + 1;
         return result;
       }
-      if (++uncertified >= 2) return fail(SolveReason::NotCertified, outer + 1);
+      if (++uncertified >= 2) return fail(SolveReason::not_certified, outer + 1);
     }
     t *= s.barrier_growth;
   }
-  result.status = SolveStatus::MaxIterations;
-  result.reason = SolveReason::IterationLimit;
+  result.status = SolveStatus::max_iterations;
+  result.reason = SolveReason::iteration_limit;
   result.iterations = s.max_iterations;
   result.duality_gap = duality_gap(f, w);
   return result;

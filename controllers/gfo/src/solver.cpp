@@ -8,12 +8,12 @@ namespace handrig::gfo {
 
 std::string_view to_string(Algorithm algorithm) {
   switch (algorithm) {
-    case Algorithm::DikinEuclidean: return "dikin-euclidean";
-    case Algorithm::DikinRiemannian: return "dikin-riemannian";
-    case Algorithm::NewtonEstimated: return "newton-estimated";
-    case Algorithm::NewtonRecursive: return "newton-recursive";
-    case Algorithm::InteriorPoint: return "interior-point";
-    case Algorithm::DualNewton: return "dual-newton";
+    case Algorithm::dikin_euclidean: return "dikin-euclidean";
+    case Algorithm::dikin_riemannian: return "dikin-riemannian";
+    case Algorithm::newton_estimated: return "newton-estimated";
+    case Algorithm::newton_recursive: return "newton-recursive";
+    case Algorithm::interior_point: return "interior-point";
+    case Algorithm::dual_newton: return "dual-newton";
   }
   return "unknown";
 }
@@ -27,18 +27,18 @@ std::optional<Algorithm> algorithm_from_string(std::string_view name) {
 
 std::string_view to_string(InitialPointMethod method) {
   switch (method) {
-    case InitialPointMethod::Auto: return "auto";
-    case InitialPointMethod::Han: return "han";
-    case InitialPointMethod::Gradient: return "gradient";
-    case InitialPointMethod::CentreRay: return "centre-ray";
-    case InitialPointMethod::HanBlocks: return "han-blocks";
+    case InitialPointMethod::automatic: return "auto";
+    case InitialPointMethod::han: return "han";
+    case InitialPointMethod::gradient: return "gradient";
+    case InitialPointMethod::centre_ray: return "centre-ray";
+    case InitialPointMethod::han_blocks: return "han-blocks";
   }
   return "unknown";
 }
 
 bool has_forces(const SolveResult& result) {
-  return result.status == SolveStatus::Optimal ||
-         (result.status == SolveStatus::MaxIterations && result.reason == SolveReason::IterationLimit);
+  return result.status == SolveStatus::optimal ||
+         (result.status == SolveStatus::max_iterations && result.reason == SolveReason::iteration_limit);
 }
 
 std::optional<InitialPointMethod> initial_point_from_string(std::string_view name) {
@@ -50,41 +50,41 @@ std::optional<InitialPointMethod> initial_point_from_string(std::string_view nam
 
 std::string_view to_string(SolveStatus status) {
   switch (status) {
-    case SolveStatus::Optimal: return "optimal";
-    case SolveStatus::Infeasible: return "infeasible";
-    case SolveStatus::MaxIterations: return "max_iterations";
-    case SolveStatus::InvalidInput: return "invalid_input";
-    case SolveStatus::NumericalFailure: return "numerical_failure";
+    case SolveStatus::optimal: return "optimal";
+    case SolveStatus::infeasible: return "infeasible";
+    case SolveStatus::max_iterations: return "max_iterations";
+    case SolveStatus::invalid_input: return "invalid_input";
+    case SolveStatus::numerical_failure: return "numerical_failure";
   }
   return "unknown";
 }
 
 std::string_view describe(SolveReason reason) {
   switch (reason) {
-    case SolveReason::None: return "";
-    case SolveReason::WrenchOutsideGraspRange:
+    case SolveReason::none: return "";
+    case SolveReason::wrench_outside_grasp_range:
       return "the wrench is outside the range of the grasp map: no contact forces can exert it";
-    case SolveReason::NoAdmissibleForce:
+    case SolveReason::no_admissible_force:
       return "no contact forces strictly inside the friction cones exert the wrench";
-    case SolveReason::UnsupportedConstraint:
+    case SolveReason::unsupported_constraint:
       return "extra force inequalities are supported by the interior-point algorithm only, and only "
              "as many as the workspace was sized for";
-    case SolveReason::InvalidInequality:
+    case SolveReason::invalid_inequality:
       return "a force inequality names no contact of the grasp, is not finite, or limits a normal force "
              "to <= 0 (max_normal_force must be > 0)";
-    case SolveReason::IterationLimit:
+    case SolveReason::iteration_limit:
       return "the iteration limit was reached before the optimum was certified";
-    case SolveReason::InitialPointNotFound:
+    case SolveReason::initial_point_not_found:
       return "the initial-point method ran out of iterations: it neither found an admissible force "
              "nor proved that there is none";
-    case SolveReason::NotCertified:
+    case SolveReason::not_certified:
       return "the iterates stopped at a point that the duality gap does not certify as optimal";
-    case SolveReason::LineSearchFailed:
+    case SolveReason::line_search_failed:
       return "no step along the search direction stays inside the friction cones and improves the "
              "objective";
-    case SolveReason::SingularSystem:
+    case SolveReason::singular_system:
       return "the Newton system is singular to working precision";
-    case SolveReason::DualDiverged:
+    case SolveReason::dual_diverged:
       return "the dual iterates diverged without reaching an optimum or a certificate of "
              "infeasibility";
   }
@@ -97,13 +97,13 @@ InputCheck check_inequalities(const Formulation& f, std::span<const ForceInequal
     check.contact_index = inequality.contact;
     if (inequality.contact < 0 || inequality.contact >= f.contact_count() ||
         !inequality.coefficients.allFinite() || !std::isfinite(inequality.bound)) {
-      check.error = InputError::InvalidForceInequality;
+      check.error = InputError::invalid_force_inequality;
       return check;
     }
     const Eigen::Vector4d& a = inequality.coefficients;
     const bool normal_force_only = a(2) > 0.0 && a(0) == 0.0 && a(1) == 0.0 && a(3) == 0.0;
     if (normal_force_only && !(inequality.bound > 0.0)) {
-      check.error = InputError::NonPositiveNormalForceLimit;
+      check.error = InputError::non_positive_normal_force_limit;
       return check;
     }
   }
@@ -437,7 +437,7 @@ bool certify(const Formulation& f, const SolverSettings& s, Workspace::Data& w, 
 }
 
 bool gap_certifies(const Formulation& f, const SolverSettings& s, const Workspace::Data& w, double gap) {
-  const double tolerance = s.stopping == StoppingRule::Paper ? s.paper_gap_tolerance : s.gap_tolerance;
+  const double tolerance = s.stopping == StoppingRule::paper ? s.paper_gap_tolerance : s.gap_tolerance;
   const double scale = std::max(f.wrench().lpNorm<Eigen::Infinity>(), w.x.lpNorm<Eigen::Infinity>());
   return gap <= tolerance && residual_norm(f, w.x) <= 1e-10 * std::max(1.0, scale);
 }
@@ -528,7 +528,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
   SolveResult result;
   result.algorithm = s.algorithm;
   auto fail = [&](SolveReason reason, int iterations) {
-    result.status = SolveStatus::NumericalFailure;
+    result.status = SolveStatus::numerical_failure;
     result.reason = reason;
     result.iterations = iterations;
     return result;
@@ -539,12 +539,12 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
   };
   // Where the iterates can go no further: optimal if the dual point proves it, else no answer.
   auto settle = [&](int iterations) {
-    if (!certified()) return fail(SolveReason::NotCertified, iterations);
-    result.status = SolveStatus::Optimal;
+    if (!certified()) return fail(SolveReason::not_certified, iterations);
+    result.status = SolveStatus::optimal;
     result.iterations = iterations;
     return result;
   };
-  if (!compute_newton_direction(f, w)) return fail(SolveReason::SingularSystem, 0);
+  if (!compute_newton_direction(f, w)) return fail(SolveReason::singular_system, 0);
   Eigen::VectorXd& delta = w.x_scratch;
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
   int uncertified = 0;
@@ -554,14 +554,14 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     // that the dual point does not confirm is rounding in d2 itself: one more step, then give up.
     if (w.decrement < s.tolerance) {
       if (certified()) {
-        result.status = SolveStatus::Optimal;
+        result.status = SolveStatus::optimal;
         result.iterations = k;
         return result;
       }
-      if (++uncertified >= 2) return fail(SolveReason::NotCertified, k);
+      if (++uncertified >= 2) return fail(SolveReason::not_certified, k);
     }
     double alpha = 0.0;
-    if (s.algorithm == Algorithm::DikinEuclidean) {
+    if (s.algorithm == Algorithm::dikin_euclidean) {
       compute_euclidean_direction(f, w);
       delta = -w.euclid_dir;
     } else {
@@ -570,10 +570,10 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     project_onto_null_space(f, delta);
     compute_step_eigenvalues(f, w, delta);
     line.slope0 = w.gradient.dot(delta);
-    if (s.algorithm == Algorithm::DikinEuclidean || s.algorithm == Algorithm::DikinRiemannian) {
+    if (s.algorithm == Algorithm::dikin_euclidean || s.algorithm == Algorithm::dikin_riemannian) {
       // Normalize so that alpha in [0, 1] keeps P > 0 (Lemmas 1 and 2), then search exactly.
       double norm = 0.0;
-      if (s.dikin_norm == DikinNorm::Riemannian) {
+      if (s.dikin_norm == DikinNorm::riemannian) {
         for (int e = 0; e < f.eigen_count(); ++e) norm += w.eig_weights(e) * w.eig_values(e) * w.eig_values(e);
         norm = std::sqrt(norm);
       } else {
@@ -584,7 +584,7 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
       w.eig_values /= norm;
       line.slope0 /= norm;
       alpha = line.minimize(1.0);
-    } else if (s.algorithm == Algorithm::NewtonEstimated) {
+    } else if (s.algorithm == Algorithm::newton_estimated) {
       alpha = estimated_step(w.decrement);
     } else {
       // Algorithm 4: alpha(l+1) = alpha(l) - s(l) phi'/phi'', a monotone sequence to alpha*.
@@ -626,9 +626,9 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     if (!accepted) {
       // Leave w.x evaluated at the last accepted iterate (the failed trials overwrote it).
       (void)evaluate_all(f, w, w.x, true);
-      return fail(SolveReason::LineSearchFailed, k);
+      return fail(SolveReason::line_search_failed, k);
     }
-    if (!compute_newton_direction(f, w)) return fail(SolveReason::SingularSystem, k);
+    if (!compute_newton_direction(f, w)) return fail(SolveReason::singular_system, k);
     std::swap(w.x, w.x_trial);
     const double delta_p2 = alpha * alpha * matrix_norm2(f, delta);
     w.push_history({phi_before, alpha, delta_p2, d2_before});
@@ -638,32 +638,32 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     // gains in d2.)
     stalled = (w.phi < phi_before || w.decrement < d2_before) ? 0 : stalled + 1;
     if (stalled >= 2) return settle(k + 1);
-    if (s.stopping == StoppingRule::Paper && delta_p2 < 1.0 && certified()) {
-      result.status = SolveStatus::Optimal;
+    if (s.stopping == StoppingRule::paper && delta_p2 < 1.0 && certified()) {
+      result.status = SolveStatus::optimal;
       result.iterations = k + 1;
       return result;
     }
   }
-  result.status = SolveStatus::MaxIterations;
-  result.reason = SolveReason::IterationLimit;
+  result.status = SolveStatus::max_iterations;
+  result.reason = SolveReason::iteration_limit;
   result.iterations = s.max_iterations;
   return result;
 }
 
 SolveResult run_from_initial_point(const Formulation& f, const SolverSettings& s,
                                    Workspace::Data& w) {
-  if (s.algorithm == Algorithm::InteriorPoint) return run_interior_point(f, s, w);
+  if (s.algorithm == Algorithm::interior_point) return run_interior_point(f, s, w);
   return run_primal(f, s, w);
 }
 
 SolveResult finish(const Formulation& f, Workspace::Data& w, SolveResult result) {
-  if (result.status == SolveStatus::Optimal || result.status == SolveStatus::MaxIterations) {
+  if (result.status == SolveStatus::optimal || result.status == SolveStatus::max_iterations) {
     store_solution(f, w);
     result.objective = w.phi;
     result.d2 = w.decrement;
     result.residual = residual_norm(f, w.x);
     // The last iterate of a solve that ran out of iterations: how far it is, certified.
-    if (result.status == SolveStatus::MaxIterations && w.inequalities.empty()) {
+    if (result.status == SolveStatus::max_iterations && w.inequalities.empty()) {
       result.duality_gap = duality_gap(f, w);
     }
   }
@@ -678,26 +678,26 @@ SolveResult begin(const Formulation& f, const SolverSettings& s, Workspace::Data
   w.history.clear();
   w.step_recursion.clear();
   w.record = s.record_history;
-  if (!inequalities.empty() && s.algorithm != Algorithm::InteriorPoint) {
-    result.status = SolveStatus::InvalidInput;
-    result.reason = SolveReason::UnsupportedConstraint;
+  if (!inequalities.empty() && s.algorithm != Algorithm::interior_point) {
+    result.status = SolveStatus::invalid_input;
+    result.reason = SolveReason::unsupported_constraint;
     return result;
   }
   if (static_cast<int>(inequalities.size()) > w.max_inequalities) {
-    result.status = SolveStatus::InvalidInput;
-    result.reason = SolveReason::UnsupportedConstraint;
+    result.status = SolveStatus::invalid_input;
+    result.reason = SolveReason::unsupported_constraint;
     return result;
   }
   if (!check_inequalities(f, inequalities)) {
-    result.status = SolveStatus::InvalidInput;
-    result.reason = SolveReason::InvalidInequality;
+    result.status = SolveStatus::invalid_input;
+    result.reason = SolveReason::invalid_inequality;
     return result;
   }
   w.inequalities.clear();
   for (const ForceInequality& inequality : inequalities) w.inequalities.push_back(inequality);
   if (!f.wrench_in_range()) {
-    result.status = SolveStatus::Infeasible;
-    result.reason = SolveReason::WrenchOutsideGraspRange;
+    result.status = SolveStatus::infeasible;
+    result.reason = SolveReason::wrench_outside_grasp_range;
     result.certificate = f.range_certificate();
     result.has_certificate = true;
     return result;
@@ -714,23 +714,23 @@ SolveResult solve(const Formulation& f, const SolverSettings& s, Workspace& work
   bool stop = false;
   SolveResult early = begin(f, s, w, inequalities, stop);
   if (stop) return early;
-  if (s.algorithm == Algorithm::DualNewton) return run_dual_newton(f, s, w, DualStart::Zero);
+  if (s.algorithm == Algorithm::dual_newton) return run_dual_newton(f, s, w, DualStart::zero);
   const InitialPointOutcome initial = find_initial_point(f, s, w);
   if (!initial.found) {
     SolveResult result;
     result.algorithm = s.algorithm;
     result.initial_point_method = initial.method;
     result.initial_point_iterations = initial.iterations;
-    result.status = initial.certified_infeasible ? SolveStatus::Infeasible : SolveStatus::MaxIterations;
-    result.reason = initial.certified_infeasible ? SolveReason::NoAdmissibleForce
-                                                 : SolveReason::InitialPointNotFound;
+    result.status = initial.certified_infeasible ? SolveStatus::infeasible : SolveStatus::max_iterations;
+    result.reason = initial.certified_infeasible ? SolveReason::no_admissible_force
+                                                 : SolveReason::initial_point_not_found;
     return result;
   }
   if (!evaluate_all(f, w, w.x, true)) {
     SolveResult result;
     result.algorithm = s.algorithm;
-    result.status = SolveStatus::NumericalFailure;
-    result.reason = SolveReason::SingularSystem;
+    result.status = SolveStatus::numerical_failure;
+    result.reason = SolveReason::singular_system;
     return result;
   }
   SolveResult result = run_from_initial_point(f, s, w);
@@ -754,8 +754,8 @@ SolveResult solve_warm(const Formulation& f, const SolverSettings& s, Workspace&
   w.x = previous;
   project_onto_constraints(f, w.x);
   const bool admissible = evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
-  if (s.algorithm == Algorithm::DualNewton) {
-    return run_dual_newton(f, s, w, admissible ? DualStart::FromForces : DualStart::Zero);
+  if (s.algorithm == Algorithm::dual_newton) {
+    return run_dual_newton(f, s, w, admissible ? DualStart::from_forces : DualStart::zero);
   }
   if (!admissible) return solve(f, s, workspace, inequalities);
   SolveResult result = run_from_initial_point(f, s, w);
@@ -769,11 +769,11 @@ SolveResult solve_warm(const Formulation& f, const SolverSettings& s, Workspace&
   if (!w.has_solution) return solve(f, s, workspace, inequalities);
   // The dual restarts from its last multipliers when they are still dual feasible (not when a
   // contact frame jumped, which moves its structure constraints' multipliers off).
-  if (s.algorithm == Algorithm::DualNewton && dual_multipliers_admissible(f, w)) {
+  if (s.algorithm == Algorithm::dual_newton && dual_multipliers_admissible(f, w)) {
     bool stop = false;
     SolveResult early = begin(f, s, w, inequalities, stop);
     if (stop) return early;
-    return run_dual_newton(f, s, w, DualStart::FromMultipliers);
+    return run_dual_newton(f, s, w, DualStart::from_multipliers);
   }
   // The last solution's forces as they act on the object, in this cycle's contact frames: the
   // frames may turn between cycles (and jump where the tangent rule switches axis).

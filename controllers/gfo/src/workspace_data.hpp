@@ -427,7 +427,7 @@ double min_eigenvalue_at(const Formulation& f, Workspace::Data& w, const Eigen::
 struct InitialPointOutcome {
   bool found{false};
   bool certified_infeasible{false};
-  InitialPointMethod method{InitialPointMethod::Han};
+  InitialPointMethod method{InitialPointMethod::han};
   int iterations{0};
 };
 InitialPointOutcome find_initial_point(const Formulation& f, const SolverSettings& s,
@@ -437,7 +437,7 @@ InitialPointOutcome find_initial_point(const Formulation& f, const SolverSetting
 SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Workspace::Data& w);
 /// Where the dual starts: a = 0, the multipliers of P(w.x) (previous forces, already evaluated),
 /// or the multipliers the last dual solve ended with (kept in w).
-enum class DualStart : std::uint8_t { Zero, FromForces, FromMultipliers };
+enum class DualStart : std::uint8_t { zero, from_forces, from_multipliers };
 /// Whether the multipliers kept from the last dual solve are dual feasible for this formulation.
 bool dual_multipliers_admissible(const Formulation& f, Workspace::Data& w);
 SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Workspace::Data& w,

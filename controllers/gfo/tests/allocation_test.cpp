@@ -23,7 +23,7 @@ class NoAllocation : public ::testing::TestWithParam<std::tuple<Algorithm, Repre
 TEST_P(NoAllocation, UpdateAndWarmSolve_AllocateNothing) {
   const auto [algorithm, representation] = GetParam();
   std::vector<Contact> contacts = handrig::gfo::test_grasps::paper_contacts();
-  contacts.push_back(handrig::gfo::test_grasps::sphere_contact(0.11, 0.6, 1.0, ContactModel::SoftFinger, 0.6, 0.01));
+  contacts.push_back(handrig::gfo::test_grasps::sphere_contact(0.11, 0.6, 1.0, ContactModel::soft_finger, 0.6, 0.01));
   std::vector<ContactModel> models;
   for (const Contact& c : contacts) models.push_back(c.model);
   Formulation f(models, representation);
@@ -33,7 +33,7 @@ TEST_P(NoAllocation, UpdateAndWarmSolve_AllocateNothing) {
   settings.record_history = true;
   Workspace ws(f, 6000);
   ASSERT_TRUE(f.update(contacts, handrig::gfo::test_grasps::paper_wrench()));
-  ASSERT_EQ(solve(f, settings, ws).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve(f, settings, ws).status, SolveStatus::optimal);
   std::vector<Contact> moved = contacts;
   for (Contact& c : moved) c.position_m += Eigen::Vector3d(0.0, 0.0, 1e-3);
   SolveResult warm;
@@ -41,24 +41,24 @@ TEST_P(NoAllocation, UpdateAndWarmSolve_AllocateNothing) {
     (void)f.update(moved, handrig::gfo::test_grasps::paper_wrench());
     warm = solve_warm(f, settings, ws);
   });
-  EXPECT_EQ(warm.status, SolveStatus::Optimal);
+  EXPECT_EQ(warm.status, SolveStatus::optimal);
   EXPECT_TRUE(warm.warm_started);
   EXPECT_EQ(count, 0);
 }
 
 TEST_P(NoAllocation, ColdSolve_AllocatesNothing) {
   const auto [algorithm, representation] = GetParam();
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
   Formulation f(models, representation);
   SolverSettings settings;
   settings.algorithm = algorithm;
   settings.max_iterations = 5000;
   Workspace ws(f);
   ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(), handrig::gfo::test_grasps::paper_wrench()));
-  ASSERT_EQ(solve(f, settings, ws).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve(f, settings, ws).status, SolveStatus::optimal);
   SolveResult cold;
   const long count = allocations_during([&] { cold = solve(f, settings, ws); });
-  EXPECT_EQ(cold.status, SolveStatus::Optimal);
+  EXPECT_EQ(cold.status, SolveStatus::optimal);
   EXPECT_EQ(count, 0);
 }
 
@@ -80,9 +80,9 @@ TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
   }
   Wrench wrench = Wrench::Zero();
   wrench(2) = -38.52575089355499;
-  Formulation f(std::vector<ContactModel>(3, ContactModel::PointWithFriction), representation);
+  Formulation f(std::vector<ContactModel>(3, ContactModel::point_with_friction), representation);
   ASSERT_TRUE(f.update(contacts, wrench));
-  for (const InitialPointMethod method : {InitialPointMethod::Auto, InitialPointMethod::Han}) {
+  for (const InitialPointMethod method : {InitialPointMethod::automatic, InitialPointMethod::han}) {
     SCOPED_TRACE(to_string(method));
     SolverSettings settings;
     settings.algorithm = algorithm;
@@ -93,10 +93,10 @@ TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
     SolveResult cold;
     const long count = allocations_during([&] { cold = solve(f, settings, ws); });
     EXPECT_EQ(cold.status, first.status);
-    if (algorithm != Algorithm::DualNewton) {
+    if (algorithm != Algorithm::dual_newton) {
       // The ray failed, as meant: auto went on to the block-structured phase I.
       EXPECT_EQ(cold.initial_point_method,
-                method == InitialPointMethod::Auto ? InitialPointMethod::HanBlocks : InitialPointMethod::Han);
+                method == InitialPointMethod::automatic ? InitialPointMethod::han_blocks : InitialPointMethod::han);
       EXPECT_GT(cold.initial_point_iterations, 0);
     }
     EXPECT_EQ(count, 0);
@@ -107,19 +107,19 @@ TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
 // certificate from the centre's Newton step), cold. (A warm start from such an optimum does not
 // solve yet: docs/gfo.md, "Force limits and the certificate".)
 TEST(NoAllocationWithLimits, InteriorPointWithActiveLimits_ColdSolveAllocatesNothing) {
-  for (const Representation representation : {Representation::HHM, Representation::BHM}) {
-    SCOPED_TRACE(representation == Representation::HHM ? "hhm" : "bhm");
-    const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  for (const Representation representation : {Representation::hhm, Representation::bhm}) {
+    SCOPED_TRACE(representation == Representation::hhm ? "hhm" : "bhm");
+    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
     Formulation f(models, representation);
     SolverSettings settings;
-    settings.algorithm = Algorithm::InteriorPoint;
+    settings.algorithm = Algorithm::interior_point;
     const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
     Workspace ws(f, 0, 2);
     ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(), handrig::gfo::test_grasps::paper_wrench()));
-    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::Optimal);
+    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
     SolveResult cold;
     const long count = allocations_during([&] { cold = solve(f, settings, ws, limits); });
-    EXPECT_EQ(cold.status, SolveStatus::Optimal);
+    EXPECT_EQ(cold.status, SolveStatus::optimal);
     EXPECT_EQ(count, 0);
   }
 }
@@ -127,6 +127,6 @@ TEST(NoAllocationWithLimits, InteriorPointWithActiveLimits_ColdSolveAllocatesNot
 INSTANTIATE_TEST_SUITE_P(
     AllAlgorithms, NoAllocation,
     ::testing::Combine(::testing::ValuesIn(kAllAlgorithms),
-                       ::testing::Values(Representation::HHM, Representation::BHM)));
+                       ::testing::Values(Representation::hhm, Representation::bhm)));
 
 }  // namespace

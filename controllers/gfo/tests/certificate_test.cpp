@@ -24,7 +24,7 @@ TEST(Certificates, EveryReturnedCertificate_SeparatesTheWrenchFromTheReachableCo
   for (const auto& c : nlohmann::json::parse(text.str())) {
     if (c["expected"]["hhm"]["status"] != "infeasible") continue;
     const gfo_json::ProblemSpec problem = gfo_json::parse_problem(c["problem"]);
-    for (const gfo::Representation rep : {gfo::Representation::HHM, gfo::Representation::BHM}) {
+    for (const gfo::Representation rep : {gfo::Representation::hhm, gfo::Representation::bhm}) {
       for (const gfo::Algorithm algorithm : gfo::kAllAlgorithms) {
         SCOPED_TRACE(std::string(c["name"]) + " " + std::string(gfo::to_string(algorithm)));
         gfo::Formulation f(gfo_json::models_of(problem), rep);
@@ -33,7 +33,7 @@ TEST(Certificates, EveryReturnedCertificate_SeparatesTheWrenchFromTheReachableCo
         gfo::SolverSettings s;
         s.algorithm = algorithm;
         const gfo::SolveResult r = gfo::solve(f, s, ws);
-        ASSERT_EQ(r.status, gfo::SolveStatus::Infeasible);
+        ASSERT_EQ(r.status, gfo::SolveStatus::infeasible);
         ++infeasible;
         if (!r.has_certificate) continue;
         ++certificates;

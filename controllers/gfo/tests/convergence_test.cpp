@@ -43,7 +43,7 @@ TEST_P(PhiDecrease, EveryIteration_PhiStrictlyDecreasesUntilRounding) {
     settings.max_iterations = 5000;
     settings.record_history = true;
     const SolveResult result = solve(f, settings, workspace);
-    ASSERT_EQ(result.status, SolveStatus::Optimal);
+    ASSERT_EQ(result.status, SolveStatus::optimal);
     const auto history = workspace.history();
     ASSERT_EQ(static_cast<int>(history.size()), result.iterations);
     for (std::size_t k = 0; k + 1 < history.size(); ++k) {
@@ -63,29 +63,29 @@ TEST_P(PhiDecrease, EveryIteration_PhiStrictlyDecreasesUntilRounding) {
 
 INSTANTIATE_TEST_SUITE_P(
     Algorithms1To4, PhiDecrease,
-    ::testing::Combine(::testing::Values(Algorithm::DikinEuclidean, Algorithm::DikinRiemannian,
-                                         Algorithm::NewtonEstimated, Algorithm::NewtonRecursive),
-                       ::testing::Values(Representation::HHM, Representation::BHM),
-                       ::testing::Values(DikinNorm::Riemannian, DikinNorm::Spectral)));
+    ::testing::Combine(::testing::Values(Algorithm::dikin_euclidean, Algorithm::dikin_riemannian,
+                                         Algorithm::newton_estimated, Algorithm::newton_recursive),
+                       ::testing::Values(Representation::hhm, Representation::bhm),
+                       ::testing::Values(DikinNorm::riemannian, DikinNorm::spectral)));
 
 class QuadraticConvergence : public ::testing::TestWithParam<Representation> {};
 
 TEST_P(QuadraticConvergence, FullNewtonStepsNearTheOptimum_SquareD2) {
   // An admissible point near the optimum: between the optimum for C = I and the optimum for
   // another weighting C' (admissible for the same wrench, not optimal for C).
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
   std::vector<Contact> contacts = test_grasps::paper_contacts();
   Formulation f(models, GetParam());
   ASSERT_TRUE(f.update(contacts, test_grasps::paper_wrench()));
   Workspace ws(f);
-  ASSERT_EQ(solve(f, SolverSettings{}, ws).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve(f, SolverSettings{}, ws).status, SolveStatus::optimal);
   const Eigen::VectorXd optimum = ws.forces();
   contacts[0].cost_weight = 3.0;
   contacts[2].cost_weight = 0.5;
   Formulation other(models, GetParam());
   ASSERT_TRUE(other.update(contacts, test_grasps::paper_wrench()));
   Workspace other_ws(other);
-  ASSERT_EQ(solve(other, SolverSettings{}, other_ws).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve(other, SolverSettings{}, other_ws).status, SolveStatus::optimal);
   Eigen::VectorXd x = optimum + 0.05 * (other_ws.forces() - optimum);
   Eigen::VectorXd d(f.force_dim());
   double phi = 0.0, d2 = 0.0;
@@ -107,24 +107,24 @@ TEST_P(QuadraticConvergence, FullNewtonStepsNearTheOptimum_SquareD2) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothRepresentations, QuadraticConvergence,
-                         ::testing::Values(Representation::HHM, Representation::BHM));
+                         ::testing::Values(Representation::hhm, Representation::bhm));
 
 TEST(StoppingRules, PaperTolerance_StopsNoLaterThanTight) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
   for (const Algorithm algorithm : kAllAlgorithms) {
     Workspace ws(f);
     SolverSettings tight;
     tight.algorithm = algorithm;
     // From the paper's initial point (the centre ray already holds this grasp's optimum).
-    tight.initial_point = InitialPointMethod::Gradient;
+    tight.initial_point = InitialPointMethod::gradient;
     SolverSettings paper = tight;
-    paper.stopping = StoppingRule::Paper;
+    paper.stopping = StoppingRule::paper;
     const SolveResult a = solve(f, tight, ws);
     const SolveResult b = solve(f, paper, ws);
-    EXPECT_EQ(a.status, SolveStatus::Optimal) << to_string(algorithm);
-    EXPECT_EQ(b.status, SolveStatus::Optimal) << to_string(algorithm);
+    EXPECT_EQ(a.status, SolveStatus::optimal) << to_string(algorithm);
+    EXPECT_EQ(b.status, SolveStatus::optimal) << to_string(algorithm);
     EXPECT_LE(b.iterations, a.iterations) << to_string(algorithm);
   }
 }
@@ -138,16 +138,16 @@ namespace {
 // which phi'(alpha) = d/dalpha Phi(P_k + alpha Delta) vanishes - that derivative taken here by
 // central differences of Phi itself along the step the solver took, not by the solver's formula.
 TEST(StepRecursion, FirstStepOfThePaperProblem_IncreasesToTheLineMinimum) {
-  for (const Representation representation : {Representation::HHM, Representation::BHM}) {
-    Formulation f(std::vector<ContactModel>(3, ContactModel::PointWithFriction), representation);
+  for (const Representation representation : {Representation::hhm, Representation::bhm}) {
+    Formulation f(std::vector<ContactModel>(3, ContactModel::point_with_friction), representation);
     ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
     Workspace workspace(f, 100);
     SolverSettings settings;
-    settings.algorithm = Algorithm::NewtonRecursive;
+    settings.algorithm = Algorithm::newton_recursive;
     settings.record_history = true;
-    settings.initial_point = InitialPointMethod::Gradient;  // the paper's, as in its Fig. 12
+    settings.initial_point = InitialPointMethod::gradient;  // the paper's, as in its Fig. 12
     const SolveResult result = solve(f, settings, workspace);
-    ASSERT_EQ(result.status, SolveStatus::Optimal);
+    ASSERT_EQ(result.status, SolveStatus::optimal);
     std::vector<StepRecursionRecord> first;
     for (const StepRecursionRecord& r : workspace.step_recursion()) {
       if (r.iteration == 0) first.push_back(r);
@@ -193,7 +193,7 @@ TEST(StepRecursion, FirstStepOfThePaperProblem_IncreasesToTheLineMinimum) {
     EXPECT_LT(std::abs(slope_at_limit), 1e-4 * std::abs(slope_at_start))
         << "phi'(alpha*) " << slope_at_limit << ", phi'(0) " << slope_at_start;
     std::printf("%s: Algorithm 4's first step: alpha* = %.6f after %zu terms, lambda(-1) = %.4f\n",
-                representation == Representation::HHM ? "hhm" : "bhm", alpha_star, first.size() - 1,
+                representation == Representation::hhm ? "hhm" : "bhm", alpha_star, first.size() - 1,
                 first.front().lambda);
   }
 }
@@ -205,11 +205,11 @@ TEST(StepRecursion, FirstStepOfThePaperProblem_IncreasesToTheLineMinimum) {
 // 30%, 90% and 99% of the way to the boundary of every cone, point and soft contacts.
 TEST(NewtonSystem, HhmClosedForms_AgreeWithTheMatrixObjective) {
   std::vector<Contact> contacts = test_grasps::paper_contacts();
-  contacts[1].model = ContactModel::SoftFinger;
+  contacts[1].model = ContactModel::soft_finger;
   contacts[1].mu_torsion_m = 0.02;
   std::vector<ContactModel> models;
   for (const Contact& c : contacts) models.push_back(c.model);
-  Formulation f(models, Representation::HHM);
+  Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(contacts, test_grasps::paper_wrench()));
   Workspace ws(f);
   Eigen::VectorXd flat(f.flat_dim());
@@ -226,7 +226,7 @@ TEST(NewtonSystem, HhmClosedForms_AgreeWithTheMatrixObjective) {
       Eigen::VectorXd x = Eigen::VectorXd::Zero(f.force_dim());
       for (std::size_t i = 0; i < contacts.size(); ++i) {
         const ContactBlock& block = f.blocks()[i];
-        const bool soft = block.model == ContactModel::SoftFinger;
+        const bool soft = block.model == ContactModel::soft_finger;
         Eigen::Vector3d u(normal(rng), normal(rng), soft ? normal(rng) : 0.0);
         u *= ratio / u.norm();
         const double mu = contacts[i].mu;

@@ -13,7 +13,7 @@ namespace {
 
 using namespace handrig::gfo;
 
-Contact contact_at(Eigen::Vector3d p, Eigen::Vector3d n, ContactModel model = ContactModel::PointWithFriction) {
+Contact contact_at(Eigen::Vector3d p, Eigen::Vector3d n, ContactModel model = ContactModel::point_with_friction) {
   Contact c;
   c.position_m = p;
   c.normal = n;
@@ -42,8 +42,8 @@ TEST(ContactFrame, GivenTangent_IsMadeOrthogonalToTheNormal) {
 }
 
 TEST(GraspMap, OnePointContact_MatchesHandComputation) {
-  const std::vector<ContactModel> models{ContactModel::PointWithFriction};
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models{ContactModel::point_with_friction};
+  Formulation f(models, Representation::hhm);
   const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0})};
   ASSERT_TRUE(f.update(contacts, Wrench::Zero()));
   Eigen::MatrixXd expected(6, 3);
@@ -58,9 +58,9 @@ TEST(GraspMap, OnePointContact_MatchesHandComputation) {
 }
 
 TEST(GraspMap, SoftContact_TorsionColumnIsTheNormalAsMoment) {
-  const std::vector<ContactModel> models{ContactModel::SoftFinger};
-  Formulation f(models, Representation::HHM);
-  const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0}, ContactModel::SoftFinger)};
+  const std::vector<ContactModel> models{ContactModel::soft_finger};
+  Formulation f(models, Representation::hhm);
+  const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0}, ContactModel::soft_finger)};
   ASSERT_TRUE(f.update(contacts, Wrench::Zero()));
   Eigen::Matrix<double, 6, 1> expected;
   expected << 0, 0, 0, -1, 0, 0;
@@ -68,8 +68,8 @@ TEST(GraspMap, SoftContact_TorsionColumnIsTheNormalAsMoment) {
 }
 
 TEST(ConeMatrix, HhmPointContact_IsEquation7) {
-  const std::vector<ContactModel> models{ContactModel::PointWithFriction};
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models{ContactModel::point_with_friction};
+  Formulation f(models, Representation::hhm);
   const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0})};
   ASSERT_TRUE(f.update(contacts, Wrench::Zero()));
   Eigen::VectorXd x(3), flat(4);
@@ -84,8 +84,8 @@ TEST(ConeMatrix, HhmPointContact_IsEquation7) {
 }
 
 TEST(ConeMatrix, BhmPointContact_IsEquation4WithThreeStructureConstraints) {
-  const std::vector<ContactModel> models{ContactModel::PointWithFriction};
-  Formulation f(models, Representation::BHM);
+  const std::vector<ContactModel> models{ContactModel::point_with_friction};
+  Formulation f(models, Representation::bhm);
   const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0})};
   ASSERT_TRUE(f.update(contacts, Wrench::Zero()));
   Eigen::VectorXd x(3), flat(9);
@@ -100,9 +100,9 @@ TEST(ConeMatrix, BhmPointContact_IsEquation4WithThreeStructureConstraints) {
 }
 
 TEST(ConeMatrix, HhmSoftContact_ObjectiveEqualsTheHermitianFormula) {
-  const std::vector<ContactModel> models{ContactModel::SoftFinger};
-  Formulation f(models, Representation::HHM);
-  const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0}, ContactModel::SoftFinger)};
+  const std::vector<ContactModel> models{ContactModel::soft_finger};
+  Formulation f(models, Representation::hhm);
+  const std::vector<Contact> contacts{contact_at({0.1, 0, 0}, {-1, 0, 0}, ContactModel::soft_finger)};
   ASSERT_TRUE(f.update(contacts, Wrench::Zero()));
   Eigen::VectorXd x(4), flat(16);
   x << 0.2, -0.1, 1.5, 0.01;
@@ -118,8 +118,8 @@ TEST(ConeMatrix, HhmSoftContact_ObjectiveEqualsTheHermitianFormula) {
 }
 
 TEST(ConeMatrix, BhmSoftContact_HasSixStructureConstraints) {
-  const std::vector<ContactModel> models{ContactModel::SoftFinger};
-  Formulation f(models, Representation::BHM);
+  const std::vector<ContactModel> models{ContactModel::soft_finger};
+  Formulation f(models, Representation::bhm);
   EXPECT_EQ(f.blocks()[0].structure_count, 6);
 }
 
@@ -127,7 +127,7 @@ class Constraints : public ::testing::TestWithParam<Representation> {};
 
 TEST_P(Constraints, OrthonormalAndReproduceTheTransformedWrench) {
   std::vector<Contact> contacts = test_grasps::paper_contacts();
-  contacts.push_back(contact_at({0, 0, 0.11}, {0, 0, -1}, ContactModel::SoftFinger));
+  contacts.push_back(contact_at({0, 0, 0.11}, {0, 0, -1}, ContactModel::soft_finger));
   std::vector<ContactModel> models;
   for (const Contact& c : contacts) models.push_back(c.model);
   Formulation f(models, GetParam());
@@ -153,56 +153,56 @@ TEST_P(Constraints, OrthonormalAndReproduceTheTransformedWrench) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothRepresentations, Constraints,
-                         ::testing::Values(Representation::HHM, Representation::BHM));
+                         ::testing::Values(Representation::hhm, Representation::bhm));
 
 TEST(Update, NonFiniteNormal_ReportsContactAndKeepsProblem) {
   std::vector<Contact> contacts = test_grasps::paper_contacts();
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(contacts, test_grasps::paper_wrench()));
   const Eigen::MatrixXd before = f.grasp_map();
   contacts[1].normal(0) = std::nan("");
   const InputCheck check = f.update(contacts, test_grasps::paper_wrench());
-  EXPECT_EQ(check.error, InputError::NonFiniteNormal);
+  EXPECT_EQ(check.error, InputError::non_finite_normal);
   EXPECT_EQ(check.contact_index, 1);
   EXPECT_EQ(f.grasp_map(), before);
 }
 
 TEST(Update, EachBadValue_IsNamed) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   auto check = [&](auto mutate) {
     std::vector<Contact> contacts = test_grasps::paper_contacts();
     mutate(contacts);
     return f.update(contacts, test_grasps::paper_wrench()).error;
   };
-  EXPECT_EQ(check([](auto& c) { c[0].normal.setZero(); }), InputError::ZeroNormal);
-  EXPECT_EQ(check([](auto& c) { c[2].mu = 0.0; }), InputError::NonPositiveMu);
-  EXPECT_EQ(check([](auto& c) { c[2].mu = -1.0; }), InputError::NonPositiveMu);
-  EXPECT_EQ(check([](auto& c) { c[0].position_m(2) = INFINITY; }), InputError::NonFinitePosition);
-  EXPECT_EQ(check([](auto& c) { c[0].model = ContactModel::SoftFinger; }), InputError::ModelChanged);
-  EXPECT_EQ(check([](auto& c) { c.pop_back(); }), InputError::WrongContactCount);
-  EXPECT_EQ(check([](auto& c) { c[1].cost_weight = 0.0; }), InputError::NonPositiveCostWeight);
+  EXPECT_EQ(check([](auto& c) { c[0].normal.setZero(); }), InputError::zero_normal);
+  EXPECT_EQ(check([](auto& c) { c[2].mu = 0.0; }), InputError::non_positive_mu);
+  EXPECT_EQ(check([](auto& c) { c[2].mu = -1.0; }), InputError::non_positive_mu);
+  EXPECT_EQ(check([](auto& c) { c[0].position_m(2) = INFINITY; }), InputError::non_finite_position);
+  EXPECT_EQ(check([](auto& c) { c[0].model = ContactModel::soft_finger; }), InputError::model_changed);
+  EXPECT_EQ(check([](auto& c) { c.pop_back(); }), InputError::wrong_contact_count);
+  EXPECT_EQ(check([](auto& c) { c[1].cost_weight = 0.0; }), InputError::non_positive_cost_weight);
   EXPECT_EQ(check([](auto& c) { c[1].has_tangent = true; c[1].tangent = c[1].normal; }),
-            InputError::TangentParallelToNormal);
+            InputError::tangent_parallel_to_normal);
   std::vector<Contact> contacts = test_grasps::paper_contacts();
   Wrench w = test_grasps::paper_wrench();
   w(4) = std::nan("");
-  EXPECT_EQ(f.update(contacts, w).error, InputError::NonFiniteWrench);
+  EXPECT_EQ(f.update(contacts, w).error, InputError::non_finite_wrench);
 }
 
 TEST(Update, SoftContactWithoutTorsionalMu_IsRejected) {
-  const std::vector<ContactModel> models{ContactModel::SoftFinger};
-  Formulation f(models, Representation::HHM);
-  Contact c = contact_at({0.1, 0, 0}, {-1, 0, 0}, ContactModel::SoftFinger);
+  const std::vector<ContactModel> models{ContactModel::soft_finger};
+  Formulation f(models, Representation::hhm);
+  Contact c = contact_at({0.1, 0, 0}, {-1, 0, 0}, ContactModel::soft_finger);
   c.mu_torsion_m = 0.0;
   const std::vector<Contact> contacts{c};
-  EXPECT_EQ(f.update(contacts, Wrench::Zero()).error, InputError::NonPositiveTorsionalMu);
+  EXPECT_EQ(f.update(contacts, Wrench::Zero()).error, InputError::non_positive_torsional_mu);
 }
 
 TEST(RankDeficientGrasp, TorqueAboutTheLineThroughTwoPointContacts_IsOutsideTheRange) {
-  const std::vector<ContactModel> models(2, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(2, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   const std::vector<Contact> contacts{contact_at({0.05, 0, 0}, {-1, 0, 0}),
                                       contact_at({-0.05, 0, 0}, {1, 0, 0})};
   Wrench w = Wrench::Zero();
@@ -225,41 +225,41 @@ TEST(Update, NormalOfLength1e300_GivesTheFrameOfTheUnitNormal) {
   huge.normal = Eigen::Vector3d(-1e300, 0.0, 0.0);
   Contact tiny = unit;
   tiny.normal = Eigen::Vector3d(-1e-300, 0.0, 0.0);
-  ASSERT_EQ(check_contact(huge), InputError::None);
-  ASSERT_EQ(check_contact(tiny), InputError::None);
+  ASSERT_EQ(check_contact(huge), InputError::none);
+  ASSERT_EQ(check_contact(tiny), InputError::none);
   EXPECT_TRUE(contact_frame(huge).isApprox(contact_frame(unit), 1e-15));
   EXPECT_TRUE(contact_frame(tiny).isApprox(contact_frame(unit), 1e-15));
   Contact zero = unit;
   zero.normal.setZero();
-  EXPECT_EQ(check_contact(zero), InputError::ZeroNormal);
+  EXPECT_EQ(check_contact(zero), InputError::zero_normal);
 }
 
 TEST(Update, ValuesBeyondTheLimits_AreRefusedWithTheLimitNamed) {
   Contact c;
   c.position_m = Eigen::Vector3d(1.5e3, 0.0, 0.0);
   c.normal = Eigen::Vector3d(-1.0, 0.0, 0.0);
-  EXPECT_EQ(check_contact(c), InputError::PositionOutOfRange);
-  EXPECT_NE(describe(InputError::PositionOutOfRange).find("1e3 m"), std::string_view::npos);
+  EXPECT_EQ(check_contact(c), InputError::position_out_of_range);
+  EXPECT_NE(describe(InputError::position_out_of_range).find("1e3 m"), std::string_view::npos);
   c.position_m = Eigen::Vector3d(0.1, 0.0, 0.0);
   c.mu = 2e3;
-  EXPECT_EQ(check_contact(c), InputError::FrictionOutOfRange);
+  EXPECT_EQ(check_contact(c), InputError::friction_out_of_range);
   c.mu = 0.5;
   c.cost_weight = 1e-9;
-  EXPECT_EQ(check_contact(c), InputError::CostWeightOutOfRange);
+  EXPECT_EQ(check_contact(c), InputError::cost_weight_out_of_range);
   c.cost_weight = 1.0;
-  const std::vector<ContactModel> models(1, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(1, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   Wrench w = Wrench::Zero();
   w(2) = 2e9;
   const InputCheck check = f.update(std::vector<Contact>{c}, w);
-  EXPECT_EQ(check.error, InputError::WrenchOutOfRange);
+  EXPECT_EQ(check.error, InputError::wrench_out_of_range);
   EXPECT_NE(describe(check.error).find("1e9"), std::string_view::npos);
 }
 
 TEST(Formulation, MoreContactsThanTheLimit_ThrowsNamingIt) {
-  const std::vector<ContactModel> models(static_cast<std::size_t>(kMaxContacts) + 1, ContactModel::PointWithFriction);
+  const std::vector<ContactModel> models(static_cast<std::size_t>(kMaxContacts) + 1, ContactModel::point_with_friction);
   try {
-    Formulation f(models, Representation::HHM);
+    Formulation f(models, Representation::hhm);
     FAIL() << "501 contacts accepted";
   } catch (const std::invalid_argument& error) {
     EXPECT_NE(std::string(error.what()).find("kMaxContacts"), std::string::npos) << error.what();
@@ -278,7 +278,7 @@ TEST(ConeMargin, PointAndSoftContacts_ByHand) {
   point.mu = 0.5;
   EXPECT_NEAR(handrig::gfo::cone_margin(point, Eigen::Vector3d(0.3, 0.4, 2.0)), 1.0, 1e-15);
   handrig::gfo::Contact soft = point;
-  soft.model = handrig::gfo::ContactModel::SoftFinger;
+  soft.model = handrig::gfo::ContactModel::soft_finger;
   soft.mu_torsion_m = 0.01;
   EXPECT_NEAR(handrig::gfo::cone_margin(soft, Eigen::Vector4d(0.3, 0.4, 2.0, 0.02)), 2.0 - std::sqrt(5.0), 1e-15);
 }

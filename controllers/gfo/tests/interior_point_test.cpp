@@ -17,8 +17,8 @@ using namespace handrig::gfo;
 // minimized at mu N = 1: N = 2 N. Phi decreases on (0, 2), so a limit N <= 1.5 is active:
 // the constrained optimum is N = 1.5.
 struct OpposingPair {
-  std::vector<ContactModel> models{ContactModel::PointWithFriction, ContactModel::PointWithFriction};
-  Formulation formulation{models, Representation::HHM};
+  std::vector<ContactModel> models{ContactModel::point_with_friction, ContactModel::point_with_friction};
+  Formulation formulation{models, Representation::hhm};
   OpposingPair() {
     std::vector<Contact> contacts(2);
     contacts[0].position_m = {0.05, 0, 0};
@@ -31,14 +31,14 @@ struct OpposingPair {
 
 SolverSettings interior_point() {
   SolverSettings s;
-  s.algorithm = Algorithm::InteriorPoint;
+  s.algorithm = Algorithm::interior_point;
   return s;
 }
 
 TEST(InteriorPoint, WithoutLimits_NormalForcesAreTwoNewtons) {
   OpposingPair pair;
   Workspace ws(pair.formulation);
-  ASSERT_EQ(solve(pair.formulation, interior_point(), ws).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve(pair.formulation, interior_point(), ws).status, SolveStatus::optimal);
   EXPECT_NEAR(ws.forces()(2), 2.0, 1e-9);
   EXPECT_NEAR(ws.forces()(5), 2.0, 1e-9);
 }
@@ -52,7 +52,7 @@ SolveResult solve_with_active_limit(const OpposingPair& pair, Workspace& ws) {
 TEST(InteriorPoint, ActiveNormalForceLimit_HoldsTheForceAtTheLimit) {
   OpposingPair pair;
   Workspace ws(pair.formulation, 0, 1);
-  ASSERT_EQ(solve_with_active_limit(pair, ws).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve_with_active_limit(pair, ws).status, SolveStatus::optimal);
   EXPECT_LT(ws.forces()(2), 1.5);
   EXPECT_NEAR(ws.forces()(2), 1.5, 1e-8);
   EXPECT_NEAR(ws.forces()(5), 1.5, 1e-8);
@@ -66,13 +66,13 @@ TEST(InteriorPoint, ReportsItsNewtonStepsBesideItsCentrings) {
   OpposingPair pair;
   Workspace ws(pair.formulation, 0, 1);
   const SolveResult result = solve_with_active_limit(pair, ws);
-  ASSERT_EQ(result.status, SolveStatus::Optimal);
+  ASSERT_EQ(result.status, SolveStatus::optimal);
   EXPECT_GE(result.iterations, 5);  // m / t below the tolerance 1e-10 needs t >= 1e10: 11 centrings
   EXPECT_GE(result.inner_iterations, result.iterations - 1);
   SolverSettings newton;
-  newton.algorithm = Algorithm::NewtonRecursive;
+  newton.algorithm = Algorithm::newton_recursive;
   const SolveResult other = solve(pair.formulation, newton, ws);
-  ASSERT_EQ(other.status, SolveStatus::Optimal);
+  ASSERT_EQ(other.status, SolveStatus::optimal);
   EXPECT_EQ(other.inner_iterations, 0);
 }
 
@@ -80,21 +80,21 @@ TEST(InteriorPoint, InactiveLimit_LeavesTheOptimumUnchanged) {
   OpposingPair pair;
   Workspace ws(pair.formulation, 0, 2);
   const ForceInequality limits[] = {normal_force_limit(0, 2.5), normal_force_limit(1, 3.0)};
-  ASSERT_EQ(solve(pair.formulation, interior_point(), ws, limits).status, SolveStatus::Optimal);
+  ASSERT_EQ(solve(pair.formulation, interior_point(), ws, limits).status, SolveStatus::optimal);
   EXPECT_NEAR(ws.forces()(2), 2.0, 1e-8);
 }
 
 TEST(InteriorPoint, LimitBelowWhatFrictionNeeds_IsInfeasible) {
   // The paper's grasp: each finger carries 1.96 N tangentially, so needs N > 1.96 / 0.5 = 3.92 N.
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
   Workspace ws(f, 0, 3);
   const ForceInequality limits[] = {normal_force_limit(0, 3.5), normal_force_limit(1, 10.0),
                                     normal_force_limit(2, 10.0)};
   const SolveResult result = solve(f, interior_point(), ws, limits);
-  EXPECT_EQ(result.status, SolveStatus::Infeasible);
-  EXPECT_EQ(result.reason, SolveReason::NoAdmissibleForce);
+  EXPECT_EQ(result.status, SolveStatus::infeasible);
+  EXPECT_EQ(result.reason, SolveReason::no_admissible_force);
 }
 
 // The paper's grasp (unconstrained normal forces 5.0455 N) with strongly active limits: one
@@ -120,14 +120,14 @@ struct LimitedPaperCase {
 };
 
 void expect_reference_optimum(const LimitedPaperCase& expected, InitialPointMethod initial) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
   Formulation f(models, expected.representation);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
   Workspace ws(f, 0, 3);
   SolverSettings s = interior_point();
   s.initial_point = initial;
   const SolveResult result = solve(f, s, ws, expected.limits);
-  ASSERT_EQ(result.status, SolveStatus::Optimal) << describe(result.reason) << " gap " << result.duality_gap;
+  ASSERT_EQ(result.status, SolveStatus::optimal) << describe(result.reason) << " gap " << result.duality_gap;
   EXPECT_LE(result.duality_gap, s.gap_tolerance);
   // Phi(x) - Phi* <= duality_gap <= 1e-9: the reference's optimum is within the gap.
   EXPECT_GE(result.objective, expected.objective - 1e-12);
@@ -139,46 +139,46 @@ void expect_reference_optimum(const LimitedPaperCase& expected, InitialPointMeth
 }
 
 const LimitedPaperCase kOneAt90Percent{
-    {normal_force_limit(0, 4.54)}, Representation::HHM, 12.56664804079547,
+    {normal_force_limit(0, 4.54)}, Representation::hhm, 12.56664804079547,
     {4.54, 4.938888932295054, 4.9388889322950575}};
 const LimitedPaperCase kTwoAt4_5{
-    {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::HHM, 12.797655030512853,
+    {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::hhm, 12.797655030512853,
     {4.5, 4.5, 4.766367085449776}};
 
 TEST(InteriorPoint, PaperGraspOneContactAt90Percent_IsCertifiedAtTheReferenceOptimum) {
-  for (const InitialPointMethod initial : {InitialPointMethod::Auto, InitialPointMethod::HanBlocks,
-                                           InitialPointMethod::Han, InitialPointMethod::Gradient}) {
+  for (const InitialPointMethod initial : {InitialPointMethod::automatic, InitialPointMethod::han_blocks,
+                                           InitialPointMethod::han, InitialPointMethod::gradient}) {
     SCOPED_TRACE(to_string(initial));
     expect_reference_optimum(kOneAt90Percent, initial);
   }
   // The grasp is symmetric: the limit on contact 1 (whose frame differs) gives the same optimum.
-  expect_reference_optimum({{normal_force_limit(1, 4.54)}, Representation::HHM, 12.566648040795473,
+  expect_reference_optimum({{normal_force_limit(1, 4.54)}, Representation::hhm, 12.566648040795473,
                             {4.938888932295054, 4.54, 4.9388889322950575}},
-                           InitialPointMethod::Auto);
+                           InitialPointMethod::automatic);
 }
 
 TEST(InteriorPoint, PaperGraspTwoContactsAt4_5N_IsCertifiedAtTheReferenceOptimum) {
-  for (const InitialPointMethod initial : {InitialPointMethod::Auto, InitialPointMethod::HanBlocks,
-                                           InitialPointMethod::Han, InitialPointMethod::Gradient}) {
+  for (const InitialPointMethod initial : {InitialPointMethod::automatic, InitialPointMethod::han_blocks,
+                                           InitialPointMethod::han, InitialPointMethod::gradient}) {
     SCOPED_TRACE(to_string(initial));
     expect_reference_optimum(kTwoAt4_5, initial);
   }
 }
 
 TEST(InteriorPoint, PaperGraspWithActiveLimitsInBhm_IsCertifiedAtTheReferenceOptimum) {
-  expect_reference_optimum({{normal_force_limit(0, 4.54)}, Representation::BHM, 17.080342317851873,
+  expect_reference_optimum({{normal_force_limit(0, 4.54)}, Representation::bhm, 17.080342317851873,
                             {4.54, 4.728952991638584, 4.728952991638589}},
-                           InitialPointMethod::Auto);
-  expect_reference_optimum({{normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::BHM,
+                           InitialPointMethod::automatic);
+  expect_reference_optimum({{normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)}, Representation::bhm,
                             17.175080985104334, {4.5, 4.5, 4.662179381236301}},
-                           InitialPointMethod::Auto);
+                           InitialPointMethod::automatic);
 }
 
 // A normal-force limit <= 0 (or not finite) admits no force strictly inside a friction cone: it
 // is refused as invalid input naming its contact, never solved into `infeasible`.
 TEST(InteriorPoint, NormalForceLimitNotPositive_IsRefusedNamingTheContact) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
   Workspace ws(f, 0, 3);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -189,19 +189,19 @@ TEST(InteriorPoint, NormalForceLimitNotPositive_IsRefusedNamingTheContact) {
     const InputCheck check = check_inequalities(f, limits);
     EXPECT_FALSE(check);
     EXPECT_EQ(check.contact_index, 2);
-    EXPECT_EQ(check.error, std::isfinite(bound) ? InputError::NonPositiveNormalForceLimit
-                                                : InputError::InvalidForceInequality);
+    EXPECT_EQ(check.error, std::isfinite(bound) ? InputError::non_positive_normal_force_limit
+                                                : InputError::invalid_force_inequality);
     const SolveResult result = solve(f, interior_point(), ws, limits);
-    EXPECT_EQ(result.status, SolveStatus::InvalidInput);
-    EXPECT_EQ(result.reason, SolveReason::InvalidInequality);
+    EXPECT_EQ(result.status, SolveStatus::invalid_input);
+    EXPECT_EQ(result.reason, SolveReason::invalid_inequality);
   }
-  EXPECT_NE(describe(InputError::NonPositiveNormalForceLimit).find("max_normal_force must be finite and > 0"),
+  EXPECT_NE(describe(InputError::non_positive_normal_force_limit).find("max_normal_force must be finite and > 0"),
             std::string_view::npos);
-  EXPECT_NE(describe(SolveReason::InvalidInequality).find("max_normal_force must be > 0"), std::string_view::npos);
+  EXPECT_NE(describe(SolveReason::invalid_inequality).find("max_normal_force must be > 0"), std::string_view::npos);
   // A contact the grasp does not have.
   const ForceInequality elsewhere = normal_force_limit(3, 5.0);
-  EXPECT_EQ(check_inequalities(f, std::span(&elsewhere, 1)).error, InputError::InvalidForceInequality);
-  EXPECT_EQ(solve(f, interior_point(), ws, std::span(&elsewhere, 1)).reason, SolveReason::InvalidInequality);
+  EXPECT_EQ(check_inequalities(f, std::span(&elsewhere, 1)).error, InputError::invalid_force_inequality);
+  EXPECT_EQ(solve(f, interior_point(), ws, std::span(&elsewhere, 1)).reason, SolveReason::invalid_inequality);
   // Valid limits pass the check.
   const ForceInequality valid[] = {normal_force_limit(0, 4.54), normal_force_limit(1, 1e-3)};
   EXPECT_TRUE(check_inequalities(f, valid));
@@ -210,8 +210,8 @@ TEST(InteriorPoint, NormalForceLimitNotPositive_IsRefusedNamingTheContact) {
 // Only the normal-force limit's form is held to a positive bound: -x3 <= -5.2 asks contact 0 for
 // a normal force of at least 5.2 N (above its unconstrained 5.05 N), and is solved.
 TEST(InteriorPoint, MinimumNormalForce_WithANegativeBound_IsSolved) {
-  const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-  Formulation f(models, Representation::HHM);
+  const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+  Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
   Workspace ws(f, 0, 1);
   ForceInequality at_least;
@@ -220,7 +220,7 @@ TEST(InteriorPoint, MinimumNormalForce_WithANegativeBound_IsSolved) {
   at_least.bound = -5.2;
   EXPECT_TRUE(check_inequalities(f, std::span(&at_least, 1)));
   const SolveResult result = solve(f, interior_point(), ws, std::span(&at_least, 1));
-  ASSERT_EQ(result.status, SolveStatus::Optimal) << describe(result.reason);
+  ASSERT_EQ(result.status, SolveStatus::optimal) << describe(result.reason);
   EXPECT_GT(ws.forces()(2), 5.2);
   EXPECT_NEAR(ws.forces()(2), 5.2, 1e-8);
 }
@@ -230,10 +230,10 @@ TEST(InteriorPoint, LimitsWithAnotherAlgorithm_AreRejected) {
   Workspace ws(pair.formulation, 0, 1);
   const ForceInequality limit = normal_force_limit(0, 1.5);
   SolverSettings s;
-  s.algorithm = Algorithm::NewtonRecursive;
+  s.algorithm = Algorithm::newton_recursive;
   const SolveResult result = solve(pair.formulation, s, ws, std::span(&limit, 1));
-  EXPECT_EQ(result.status, SolveStatus::InvalidInput);
-  EXPECT_EQ(result.reason, SolveReason::UnsupportedConstraint);
+  EXPECT_EQ(result.status, SolveStatus::invalid_input);
+  EXPECT_EQ(result.reason, SolveReason::unsupported_constraint);
 }
 
 }  // namespace

@@ -51,16 +51,16 @@ TEST_P(ReferenceCases, Solve_MatchesReferenceOptimumOrInfeasibility) {
     gfo::Workspace workspace(formulation);
     gfo::SolverSettings settings;
     settings.algorithm = algorithm;
-    if (algorithm == gfo::Algorithm::DikinEuclidean) settings.max_iterations = 5000;
+    if (algorithm == gfo::Algorithm::dikin_euclidean) settings.max_iterations = 5000;
     const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
     if (expected["status"] == "infeasible") {
       ++infeasible_cases;
-      EXPECT_EQ(result.status, gfo::SolveStatus::Infeasible);
-      EXPECT_NE(result.reason, gfo::SolveReason::None);
+      EXPECT_EQ(result.status, gfo::SolveStatus::infeasible);
+      EXPECT_NE(result.reason, gfo::SolveReason::none);
       continue;
     }
     ++optimal_cases;
-    ASSERT_EQ(result.status, gfo::SolveStatus::Optimal) << gfo::to_string(result.status);
+    ASSERT_EQ(result.status, gfo::SolveStatus::optimal) << gfo::to_string(result.status);
     const double objective = expected["objective"];
     EXPECT_NEAR(result.objective, objective, 1e-9 * std::abs(objective));
     EXPECT_LT(result.residual, 1e-9);
@@ -82,7 +82,7 @@ TEST_P(ReferenceCases, Solve_MatchesReferenceOptimumOrInfeasibility) {
 INSTANTIATE_TEST_SUITE_P(
     AllAlgorithms, ReferenceCases,
     ::testing::Combine(::testing::ValuesIn(gfo::kAllAlgorithms),
-                       ::testing::Values(gfo::Representation::HHM, gfo::Representation::BHM)),
+                       ::testing::Values(gfo::Representation::hhm, gfo::Representation::bhm)),
     [](const auto& param_info) {
       std::string name = std::string(gfo::to_string(std::get<0>(param_info.param))) + "_" +
                          std::string(gfo::to_string(std::get<1>(param_info.param)));
@@ -95,14 +95,14 @@ TEST(ReferenceCases, InitialPointMethods_AllFindTheSameOptimum) {
     if (c.expected["hhm"]["status"] != "optimal") continue;
     SCOPED_TRACE(c.name);
     for (const gfo::InitialPointMethod method :
-         {gfo::InitialPointMethod::Han, gfo::InitialPointMethod::HanBlocks, gfo::InitialPointMethod::Gradient}) {
-      gfo::Formulation formulation(gfo_json::models_of(c.problem), gfo::Representation::HHM);
+         {gfo::InitialPointMethod::han, gfo::InitialPointMethod::han_blocks, gfo::InitialPointMethod::gradient}) {
+      gfo::Formulation formulation(gfo_json::models_of(c.problem), gfo::Representation::hhm);
       ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
       gfo::Workspace workspace(formulation);
       gfo::SolverSettings settings;
       settings.initial_point = method;
       const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
-      ASSERT_EQ(result.status, gfo::SolveStatus::Optimal);
+      ASSERT_EQ(result.status, gfo::SolveStatus::optimal);
       ASSERT_TRUE(result.initial_point_method.has_value());
       const double objective = c.expected["hhm"]["objective"];
       EXPECT_NEAR(result.objective, objective, 1e-9 * std::abs(objective));
@@ -116,15 +116,15 @@ TEST(ReferenceCases, InitialPointMethods_AllFindTheSameOptimum) {
 TEST(ReferenceCases, HanInBlocksAndHanDense_ReachTheReferenceVerdict) {
   int infeasible = 0;
   for (const Case& c : cases()) {
-    for (const gfo::Representation representation : {gfo::Representation::HHM, gfo::Representation::BHM}) {
-      const std::string rep = representation == gfo::Representation::HHM ? "hhm" : "bhm";
+    for (const gfo::Representation representation : {gfo::Representation::hhm, gfo::Representation::bhm}) {
+      const std::string rep = representation == gfo::Representation::hhm ? "hhm" : "bhm";
       const std::string expected = c.expected[rep]["status"];
       SCOPED_TRACE(c.name + " " + rep + " expected " + expected);
       gfo::Formulation formulation(gfo_json::models_of(c.problem), representation);
       ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
       if (!formulation.wrench_in_range()) continue;  // decided before any initial point
       gfo::Workspace workspace(formulation);
-      for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::Han, gfo::InitialPointMethod::HanBlocks}) {
+      for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::han, gfo::InitialPointMethod::han_blocks}) {
         SCOPED_TRACE(gfo::to_string(method));
         gfo::SolverSettings settings;
         settings.initial_point = method;
@@ -132,12 +132,12 @@ TEST(ReferenceCases, HanInBlocksAndHanDense_ReachTheReferenceVerdict) {
         const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
         ASSERT_EQ(result.initial_point_method, method);
         if (expected == "infeasible") {
-          EXPECT_EQ(result.status, gfo::SolveStatus::Infeasible);
-          EXPECT_EQ(result.reason, gfo::SolveReason::NoAdmissibleForce);
-          infeasible += method == gfo::InitialPointMethod::HanBlocks ? 1 : 0;
+          EXPECT_EQ(result.status, gfo::SolveStatus::infeasible);
+          EXPECT_EQ(result.reason, gfo::SolveReason::no_admissible_force);
+          infeasible += method == gfo::InitialPointMethod::han_blocks ? 1 : 0;
         } else {
           // Found: then zero iterations, unless the point is already certified optimal.
-          EXPECT_TRUE(result.status == gfo::SolveStatus::Optimal || result.reason == gfo::SolveReason::IterationLimit)
+          EXPECT_TRUE(result.status == gfo::SolveStatus::optimal || result.reason == gfo::SolveReason::iteration_limit)
               << gfo::to_string(result.status) << ": " << gfo::describe(result.reason);
         }
       }

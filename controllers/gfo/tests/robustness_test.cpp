@@ -59,7 +59,7 @@ Verified verify(const gfo_json::ProblemSpec& p, gfo::Representation rep, const E
   gfo::Wrench exerted = gfo::Wrench::Zero();
   int offset = 0;
   for (const gfo::Contact& c : p.contacts) {
-    const bool soft = c.model == gfo::ContactModel::SoftFinger;
+    const bool soft = c.model == gfo::ContactModel::soft_finger;
     const Eigen::Vector3d xi = x.segment<3>(offset);
     const double x4 = soft ? x(offset + 3) : 0.0;
     const Eigen::Matrix3d r = frame_of(c);
@@ -72,13 +72,13 @@ Verified verify(const gfo_json::ProblemSpec& p, gfo::Representation rep, const E
     if (!soft) {
       const double cone = c.mu * c.mu * xi(2) * xi(2) - t2;
       v.inside = v.inside && xi(2) > 0.0 && cone > 0.0;
-      trace = rep == gfo::Representation::HHM ? 2.0 * c.mu * xi(2) : 3.0 * c.mu * xi(2);
-      det = rep == gfo::Representation::HHM ? cone : c.mu * xi(2) * cone;
+      trace = rep == gfo::Representation::hhm ? 2.0 * c.mu * xi(2) : 3.0 * c.mu * xi(2);
+      det = rep == gfo::Representation::hhm ? cone : c.mu * xi(2) * cone;
     } else {
       const double cone = xi(2) * xi(2) - t2 / (c.mu * c.mu) - x4 * x4 / (c.mu_torsion_m * c.mu_torsion_m);
       v.inside = v.inside && xi(2) > 0.0 && cone > 0.0;
-      trace = rep == gfo::Representation::HHM ? 2.0 * xi(2) : 4.0 * xi(2);
-      det = rep == gfo::Representation::HHM ? cone : xi(2) * xi(2) * cone;
+      trace = rep == gfo::Representation::hhm ? 2.0 * xi(2) : 4.0 * xi(2);
+      det = rep == gfo::Representation::hhm ? cone : xi(2) * xi(2) * cone;
     }
     v.objective += c.cost_weight * trace - std::log(det);
     offset += soft ? 4 : 3;
@@ -98,7 +98,7 @@ Answer solve(const gfo_json::ProblemSpec& p, gfo::Algorithm algorithm, gfo::Repr
   gfo::Workspace ws(f);
   gfo::SolverSettings s;
   s.algorithm = algorithm;
-  if (algorithm == gfo::Algorithm::DikinEuclidean) s.max_iterations = 5000;
+  if (algorithm == gfo::Algorithm::dikin_euclidean) s.max_iterations = 5000;
   Answer a{gfo::solve(f, s, ws), ws.forces()};
   return a;
 }
@@ -112,7 +112,7 @@ std::vector<Answer> check_all(const gfo_json::ProblemSpec& p, gfo::Representatio
     answers.push_back(solve(p, a, rep));
     const Answer& ans = answers.back();
     SCOPED_TRACE(what + " " + std::string(gfo::to_string(a)));
-    if (ans.result.status == gfo::SolveStatus::Optimal) {
+    if (ans.result.status == gfo::SolveStatus::optimal) {
       const Verified v = verify(p, rep, ans.forces);
       EXPECT_TRUE(v.inside);
       EXPECT_LT(v.residual, 1e-7);
@@ -120,11 +120,11 @@ std::vector<Answer> check_all(const gfo_json::ProblemSpec& p, gfo::Representatio
       EXPECT_LE(ans.result.duality_gap, 1e-9 * std::max(1.0, std::abs(ans.result.objective)));
       if (v.inside && v.residual < 1e-7) best = std::min(best, v.objective);
     } else {
-      EXPECT_NE(ans.result.reason, gfo::SolveReason::None) << gfo::to_string(ans.result.status);
+      EXPECT_NE(ans.result.reason, gfo::SolveReason::none) << gfo::to_string(ans.result.status);
     }
   }
   for (std::size_t i = 0; i < answers.size(); ++i) {
-    if (answers[i].result.status != gfo::SolveStatus::Optimal) continue;
+    if (answers[i].result.status != gfo::SolveStatus::optimal) continue;
     EXPECT_LE(answers[i].result.objective - best, 1e-6 * std::max(1.0, std::abs(best)))
         << what << " " << gfo::to_string(gfo::kAllAlgorithms[i]) << ": optimal above the best verified optimum";
   }
@@ -147,21 +147,21 @@ double objective_of(const std::vector<Answer>& answers, gfo::Algorithm algorithm
 // ../shared/repro/gfo: dikin-euclidean said `optimal` at 8.12e7 where the optimum is 3439.41
 // (dikin-riemannian, interior-point, dual-newton and an independent solver agree).
 TEST(Repro, DikinEuclideanFalseOptimal_NoLongerClaimedOptimal) {
-  const auto answers = check_all(load("dikin-euclidean-false-optimal-23600x.json"), gfo::Representation::HHM, "23600x");
+  const auto answers = check_all(load("dikin-euclidean-false-optimal-23600x.json"), gfo::Representation::hhm, "23600x");
   for (std::size_t i = 0; i < answers.size(); ++i) {
-    if (answers[i].result.status == gfo::SolveStatus::Optimal) {
+    if (answers[i].result.status == gfo::SolveStatus::optimal) {
       EXPECT_NEAR(answers[i].result.objective, 3439.41123, 1e-3) << gfo::to_string(gfo::kAllAlgorithms[i]);
     }
   }
-  EXPECT_EQ(answers[static_cast<std::size_t>(gfo::Algorithm::DualNewton)].result.status, gfo::SolveStatus::Optimal);
+  EXPECT_EQ(answers[static_cast<std::size_t>(gfo::Algorithm::dual_newton)].result.status, gfo::SolveStatus::optimal);
 }
 
 // newton-recursive said `optimal` at 1.76e9 after one iteration; interior-point finds 1.08e7.
 TEST(Repro, NewtonRecursiveFalseOptimal_NoLongerClaimedOptimal) {
-  const auto answers = check_all(load("newton-recursive-false-optimal-163x.json"), gfo::Representation::HHM, "163x");
-  EXPECT_GE(count(answers, gfo::SolveStatus::Optimal), 1);
+  const auto answers = check_all(load("newton-recursive-false-optimal-163x.json"), gfo::Representation::hhm, "163x");
+  EXPECT_GE(count(answers, gfo::SolveStatus::optimal), 1);
   for (std::size_t i = 0; i < answers.size(); ++i) {
-    if (answers[i].result.status == gfo::SolveStatus::Optimal) {
+    if (answers[i].result.status == gfo::SolveStatus::optimal) {
       EXPECT_NEAR(answers[i].result.objective, 1.08e7, 0.01e7) << gfo::to_string(gfo::kAllAlgorithms[i]);
     }
   }
@@ -169,18 +169,18 @@ TEST(Repro, NewtonRecursiveFalseOptimal_NoLongerClaimedOptimal) {
 
 // A plain three-finger grasp holding 38.5 N (the dual: cone margins 82.8, 0.29, 0.065 N).
 TEST(Repro, ThreeFingerGravityGrasp_SolvedOrFailingWithAReason) {
-  const auto answers = check_all(load("gravity-3contacts-primal-numerical-failure.json"), gfo::Representation::HHM, "gravity");
-  EXPECT_EQ(answers[static_cast<std::size_t>(gfo::Algorithm::DualNewton)].result.status, gfo::SolveStatus::Optimal);
-  EXPECT_EQ(answers[static_cast<std::size_t>(gfo::Algorithm::NewtonRecursive)].result.status, gfo::SolveStatus::Optimal);
-  EXPECT_NEAR(objective_of(answers, gfo::Algorithm::DualNewton), objective_of(answers, gfo::Algorithm::NewtonRecursive), 1e-6);
+  const auto answers = check_all(load("gravity-3contacts-primal-numerical-failure.json"), gfo::Representation::hhm, "gravity");
+  EXPECT_EQ(answers[static_cast<std::size_t>(gfo::Algorithm::dual_newton)].result.status, gfo::SolveStatus::optimal);
+  EXPECT_EQ(answers[static_cast<std::size_t>(gfo::Algorithm::newton_recursive)].result.status, gfo::SolveStatus::optimal);
+  EXPECT_NEAR(objective_of(answers, gfo::Algorithm::dual_newton), objective_of(answers, gfo::Algorithm::newton_recursive), 1e-6);
 }
 
 // The paper's grasp with contact 1's normal written as [-1e300, 0, 0]: the same direction as
 // [-1, 0, 0], so the paper's optimum 12.3605 (gfo_reference_cases.json, "paper").
 TEST(Repro, NormalOfLength1e300_IsTheUnitNormal) {
-  const auto answers = check_all(load("normal-1e300-false-infeasible.json"), gfo::Representation::HHM, "1e300");
+  const auto answers = check_all(load("normal-1e300-false-infeasible.json"), gfo::Representation::hhm, "1e300");
   for (std::size_t i = 0; i < answers.size(); ++i) {
-    EXPECT_EQ(answers[i].result.status, gfo::SolveStatus::Optimal) << gfo::to_string(gfo::kAllAlgorithms[i]);
+    EXPECT_EQ(answers[i].result.status, gfo::SolveStatus::optimal) << gfo::to_string(gfo::kAllAlgorithms[i]);
     EXPECT_NEAR(answers[i].result.objective, 12.360549303417, 1e-9);
   }
 }
@@ -192,9 +192,9 @@ TEST(Repro, NormalOfLength1e300_IsTheUnitNormal) {
 // mu x3 - |xt| over G x = 0 with the normal forces summing to 1 finds -0.00464 N. The old
 // answer was a point at 1e-12 N whose margin (2.8e-14) was below the rounding of G x = 0.
 TEST(Repro, ZeroWrenchSquezeWithoutAdmissibleForce_NeverOptimal) {
-  const auto answers = check_all(load("zero-wrench-numerical-failure.json"), gfo::Representation::HHM, "zero wrench");
-  EXPECT_EQ(count(answers, gfo::SolveStatus::Optimal), 0);
-  EXPECT_GE(count(answers, gfo::SolveStatus::Infeasible), 5);
+  const auto answers = check_all(load("zero-wrench-numerical-failure.json"), gfo::Representation::hhm, "zero wrench");
+  EXPECT_EQ(count(answers, gfo::SolveStatus::optimal), 0);
+  EXPECT_GE(count(answers, gfo::SolveStatus::infeasible), 5);
 }
 
 // Random problems like those that found the cases above: 2-12 contacts, point, soft and mixed,
@@ -219,7 +219,7 @@ TEST(RandomProblems, EveryOptimalAnswerIsVerifiedAndNoneIsFalse) {
       const Eigen::Vector3d d = direction();
       c.position_m = radius * d;
       c.normal = (-d + 0.3 * direction()).normalized();
-      c.model = (mix == 1 || (mix == 2 && i % 2 == 1)) ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+      c.model = (mix == 1 || (mix == 2 && i % 2 == 1)) ? gfo::ContactModel::soft_finger : gfo::ContactModel::point_with_friction;
       c.mu = 0.1 + 1.9 * unit(rng);
       c.mu_torsion_m = 0.001 + 0.03 * unit(rng);
       p.contacts.push_back(c);
@@ -227,14 +227,14 @@ TEST(RandomProblems, EveryOptimalAnswerIsVerifiedAndNoneIsFalse) {
     const double magnitude = trial % 8 == 0 ? 0.0 : std::pow(10.0, -3.0 + 9.0 * unit(rng));
     p.wrench.head<3>() = magnitude * direction();
     p.wrench.tail<3>() = magnitude * radius * unit(rng) * direction();
-    for (const gfo::Representation rep : {gfo::Representation::HHM, gfo::Representation::BHM}) {
+    for (const gfo::Representation rep : {gfo::Representation::hhm, gfo::Representation::bhm}) {
       const auto answers = check_all(p, rep, "trial " + std::to_string(trial) + " " + std::string(gfo::to_string(rep)));
       ++problems;
       for (std::size_t i = 0; i < answers.size(); ++i) {
         ++statuses[std::string(gfo::to_string(gfo::kAllAlgorithms[i])) + ":" +
                    std::string(gfo::to_string(answers[i].result.status))];
       }
-      if (count(answers, gfo::SolveStatus::Optimal) == 0 && count(answers, gfo::SolveStatus::Infeasible) == 0) ++unsolved;
+      if (count(answers, gfo::SolveStatus::optimal) == 0 && count(answers, gfo::SolveStatus::infeasible) == 0) ++unsolved;
     }
     if (HasFailure()) break;
   }

@@ -27,7 +27,7 @@ inline std::vector<Contact> paper_contacts(double radius_m = 0.110, double v_off
   const double pi = std::numbers::pi;
   std::vector<Contact> contacts;
   for (const double v : {2.0 * pi / 3.0, 0.0, -2.0 * pi / 3.0}) {
-    contacts.push_back(sphere_contact(radius_m, 0.0, v + v_offset, ContactModel::PointWithFriction, 0.5));
+    contacts.push_back(sphere_contact(radius_m, 0.0, v + v_offset, ContactModel::point_with_friction, 0.5));
   }
   return contacts;
 }

@@ -88,7 +88,7 @@ gfo::SolverSettings settings_for(gfo::Algorithm algorithm, gfo::StoppingRule rul
   gfo::SolverSettings s;
   s.algorithm = algorithm;
   s.stopping = rule;
-  if (algorithm == gfo::Algorithm::DikinEuclidean) s.max_iterations = 5000;
+  if (algorithm == gfo::Algorithm::dikin_euclidean) s.max_iterations = 5000;
   return s;
 }
 
@@ -117,7 +117,7 @@ Timing time_solves(const std::vector<gfo::Contact>& a, const std::vector<gfo::Co
     samples.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
     iteration_sum += r.iterations;
     iteration_max = std::max(iteration_max, r.iterations);
-    if (r.status != gfo::SolveStatus::Optimal) status = std::string(gfo::to_string(r.status));
+    if (r.status != gfo::SolveStatus::optimal) status = std::string(gfo::to_string(r.status));
     if (warm && !r.warm_started) status = "not-warm";
   }
   return summarize(samples, iteration_sum, iteration_max, repeats, status);
@@ -125,7 +125,7 @@ Timing time_solves(const std::vector<gfo::Contact>& a, const std::vector<gfo::Co
 
 double time_update(const std::vector<gfo::Contact>& a, const std::vector<gfo::Contact>& b,
                    const gfo::Wrench& wrench, gfo::Representation representation, int repeats) {
-  std::vector<gfo::ContactModel> models(a.size(), gfo::ContactModel::PointWithFriction);
+  std::vector<gfo::ContactModel> models(a.size(), gfo::ContactModel::point_with_friction);
   gfo::Formulation f(models, representation);
   std::vector<double> samples;
   for (int k = 0; k < repeats; ++k) {
@@ -152,11 +152,11 @@ std::vector<gfo::Contact> random_grasp(int k, std::mt19937_64& rng) {
       c.mu = 0.5;
       contacts.push_back(c);
     }
-    std::vector<gfo::ContactModel> models(static_cast<std::size_t>(k), gfo::ContactModel::PointWithFriction);
-    gfo::Formulation f(models, gfo::Representation::HHM);
+    std::vector<gfo::ContactModel> models(static_cast<std::size_t>(k), gfo::ContactModel::point_with_friction);
+    gfo::Formulation f(models, gfo::Representation::hhm);
     (void)f.update(contacts, paper_wrench());
     gfo::Workspace ws(f);
-    if (gfo::solve(f, gfo::SolverSettings{}, ws).status == gfo::SolveStatus::Optimal) return contacts;
+    if (gfo::solve(f, gfo::SolverSettings{}, ws).status == gfo::SolveStatus::optimal) return contacts;
   }
 }
 
@@ -204,7 +204,7 @@ std::vector<gfo::Contact> random_user_grasp(int k, int index, gfo::Wrench& wrenc
       const Eigen::Vector3d tilt = direction().cross(d);
       c.normal = Eigen::AngleAxisd(0.2 * unit(rng), tilt.normalized()) * (-d);
       const int mix = index % 3;
-      c.model = (mix == 1 || (mix == 2 && i % 2 == 1)) ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+      c.model = (mix == 1 || (mix == 2 && i % 2 == 1)) ? gfo::ContactModel::soft_finger : gfo::ContactModel::point_with_friction;
       c.mu = 0.3 + 0.7 * unit(rng);
       c.mu_torsion_m = 0.005 + 0.015 * unit(rng);
       contacts.push_back(c);
@@ -213,13 +213,13 @@ std::vector<gfo::Contact> random_user_grasp(int k, int index, gfo::Wrench& wrenc
     wrench.tail<3>() = 0.5 * radius * wrench.head<3>().norm() * unit(rng) * direction();
     std::vector<gfo::ContactModel> models;
     for (const gfo::Contact& c : contacts) models.push_back(c.model);
-    gfo::Formulation f(models, gfo::Representation::HHM);
+    gfo::Formulation f(models, gfo::Representation::hhm);
     if (!f.update(contacts, wrench)) continue;
     gfo::Workspace ws(f);
-    for (const gfo::Algorithm judge : {gfo::Algorithm::InteriorPoint, gfo::Algorithm::DualNewton}) {
+    for (const gfo::Algorithm judge : {gfo::Algorithm::interior_point, gfo::Algorithm::dual_newton}) {
       gfo::SolverSettings s;
       s.algorithm = judge;
-      if (gfo::solve(f, s, ws).status == gfo::SolveStatus::Optimal) return contacts;
+      if (gfo::solve(f, s, ws).status == gfo::SolveStatus::optimal) return contacts;
     }
   }
 }
@@ -253,7 +253,7 @@ json random_cold_table(std::uint64_t seed) {
       for (int g = 0; g < grasps; ++g) {
         std::vector<gfo::ContactModel> models;
         for (const gfo::Contact& c : sample[static_cast<std::size_t>(g)]) models.push_back(c.model);
-        gfo::Formulation f(models, gfo::Representation::HHM);
+        gfo::Formulation f(models, gfo::Representation::hhm);
         (void)f.update(sample[static_cast<std::size_t>(g)], wrenches[static_cast<std::size_t>(g)]);
         gfo::Workspace ws(f);
         std::vector<double> times;
@@ -264,7 +264,7 @@ json random_cold_table(std::uint64_t seed) {
           times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
         }
         medians.push_back(percentile(times, 0.5));
-        optimal += r.status == gfo::SolveStatus::Optimal ? 1 : 0;
+        optimal += r.status == gfo::SolveStatus::optimal ? 1 : 0;
         iterations += r.iterations;
         initial_iterations += r.initial_point_iterations;
         inner_iterations += r.inner_iterations;
@@ -274,7 +274,7 @@ json random_cold_table(std::uint64_t seed) {
       inner_iterations /= grasps;
     };
     for (const gfo::Algorithm algorithm : gfo::kAllAlgorithms) {
-      const gfo::SolverSettings s = settings_for(algorithm, gfo::StoppingRule::Tight);
+      const gfo::SolverSettings s = settings_for(algorithm, gfo::StoppingRule::tight);
       std::vector<double> medians;
       int optimal = 0;
       double iterations = 0.0, initial_iterations = 0.0, inner_iterations = 0.0;
@@ -285,7 +285,7 @@ json random_cold_table(std::uint64_t seed) {
           {"mean_inner_iterations", inner_iterations}, {"mean_initial_iterations", initial_iterations}};
     }
     for (const gfo::InitialPointMethod method :
-         {gfo::InitialPointMethod::Auto, gfo::InitialPointMethod::HanBlocks, gfo::InitialPointMethod::Han}) {
+         {gfo::InitialPointMethod::automatic, gfo::InitialPointMethod::han_blocks, gfo::InitialPointMethod::han}) {
       gfo::SolverSettings s;
       s.initial_point = method;
       s.max_iterations = 0;
@@ -353,22 +353,22 @@ int run_bench(const BenchOptions& options) {
   out["problem"] = "paper Section VIII-A: R = 110 mm, mu = 0.5, alpha_o = (0, 2pi/3), (0, 0), (0, -2pi/3), f_o = (0, 0, -5.88, 0, 0, 0) N, C = I, pcwf";
   json rows = json::array();
   for (const gfo::Algorithm algorithm : gfo::kAllAlgorithms) {
-    for (const gfo::Representation representation : {gfo::Representation::BHM, gfo::Representation::HHM}) {
-      for (const gfo::StoppingRule rule : {gfo::StoppingRule::Tight, gfo::StoppingRule::Paper}) {
+    for (const gfo::Representation representation : {gfo::Representation::bhm, gfo::Representation::hhm}) {
+      for (const gfo::StoppingRule rule : {gfo::StoppingRule::tight, gfo::StoppingRule::paper}) {
         const gfo::SolverSettings s = settings_for(algorithm, rule);
         const Timing cold = time_solves(paper, paper_moved, wrench, representation, s, repeats, false);
         const Timing warm = time_solves(paper, paper_moved, wrench, representation, s, repeats, true);
         rows.push_back({{"algorithm", gfo::to_string(algorithm)},
                         {"representation", gfo::to_string(representation)},
-                        {"tolerance", rule == gfo::StoppingRule::Tight ? "tight" : "paper"},
+                        {"tolerance", rule == gfo::StoppingRule::tight ? "tight" : "paper"},
                         {"cold", timing_json(cold)},
                         {"warm", timing_json(warm)}});
       }
     }
   }
   out["paper_problem"] = rows;
-  out["update_us"] = {{"hhm", time_update(paper, paper_moved, wrench, gfo::Representation::HHM, repeats)},
-                      {"bhm", time_update(paper, paper_moved, wrench, gfo::Representation::BHM, repeats)}};
+  out["update_us"] = {{"hhm", time_update(paper, paper_moved, wrench, gfo::Representation::hhm, repeats)},
+                      {"bhm", time_update(paper, paper_moved, wrench, gfo::Representation::bhm, repeats)}};
 
   std::mt19937_64 rng(options.seed);
   json scaling = json::array();
@@ -381,10 +381,10 @@ int run_bench(const BenchOptions& options) {
     const int n = std::max(50, repeats / (k >= 20 ? 10 : 2));
     json entry = {{"contacts", k}};
     for (const gfo::Algorithm algorithm : gfo::kAllAlgorithms) {
-      const gfo::SolverSettings s = settings_for(algorithm, gfo::StoppingRule::Tight);
+      const gfo::SolverSettings s = settings_for(algorithm, gfo::StoppingRule::tight);
       entry[std::string(gfo::to_string(algorithm))] = {
-          {"cold", timing_json(time_solves(grasp, grasp_moved, wrench, gfo::Representation::HHM, s, n, false))},
-          {"warm", timing_json(time_solves(grasp, grasp_moved, wrench, gfo::Representation::HHM, s, n, true))}};
+          {"cold", timing_json(time_solves(grasp, grasp_moved, wrench, gfo::Representation::hhm, s, n, false))},
+          {"warm", timing_json(time_solves(grasp, grasp_moved, wrench, gfo::Representation::hhm, s, n, true))}};
     }
     scaling.push_back(entry);
   }

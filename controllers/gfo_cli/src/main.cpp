@@ -18,11 +18,11 @@ using namespace handrig;
 
 int exit_code(gfo::SolveStatus status) {
   switch (status) {
-    case gfo::SolveStatus::Optimal: return 0;
-    case gfo::SolveStatus::Infeasible: return 2;
-    case gfo::SolveStatus::MaxIterations: return 3;
-    case gfo::SolveStatus::InvalidInput: return 1;
-    case gfo::SolveStatus::NumericalFailure: return 4;
+    case gfo::SolveStatus::optimal: return 0;
+    case gfo::SolveStatus::infeasible: return 2;
+    case gfo::SolveStatus::max_iterations: return 3;
+    case gfo::SolveStatus::invalid_input: return 1;
+    case gfo::SolveStatus::numerical_failure: return 4;
   }
   return 4;
 }
@@ -69,19 +69,19 @@ int run_solve(const SolveOptions& options) {
   }
   gfo::SolverSettings settings;
   settings.algorithm = *gfo::algorithm_from_string(options.algorithm);
-  settings.stopping = options.tolerance == "paper" ? gfo::StoppingRule::Paper : gfo::StoppingRule::Tight;
+  settings.stopping = options.tolerance == "paper" ? gfo::StoppingRule::paper : gfo::StoppingRule::tight;
   settings.initial_point = *gfo::initial_point_from_string(options.initial);
-  settings.dikin_norm = options.dikin_norm == "spectral" ? gfo::DikinNorm::Spectral : gfo::DikinNorm::Riemannian;
+  settings.dikin_norm = options.dikin_norm == "spectral" ? gfo::DikinNorm::spectral : gfo::DikinNorm::riemannian;
   settings.record_history = options.history;
-  if (settings.algorithm == gfo::Algorithm::DikinEuclidean) settings.max_iterations = 5000;
+  if (settings.algorithm == gfo::Algorithm::dikin_euclidean) settings.max_iterations = 5000;
   if (options.max_iterations > 0) settings.max_iterations = options.max_iterations;
-  if (!problem.limits.empty() && settings.algorithm != gfo::Algorithm::InteriorPoint) {
+  if (!problem.limits.empty() && settings.algorithm != gfo::Algorithm::interior_point) {
     std::cerr << "gfo: contacts[" << problem.limits.front().contact
               << "].max_normal_force: force limits need --algorithm interior-point\n";
     return 1;
   }
   const gfo::Representation representation =
-      options.representation == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
+      options.representation == "bhm" ? gfo::Representation::bhm : gfo::Representation::hhm;
   const std::vector<gfo::ContactModel> models = gfo_json::models_of(problem);
   gfo::Formulation formulation(models, representation);
   const gfo::InputCheck check = formulation.update(problem.contacts, problem.wrench);
@@ -117,7 +117,7 @@ int run_solve(const SolveOptions& options) {
   }
   std::cout << out.dump(2) << "\n";
   // A verdict other than optimal or infeasible says on stderr, too, what went wrong.
-  if (result.status == gfo::SolveStatus::NumericalFailure || result.status == gfo::SolveStatus::MaxIterations) {
+  if (result.status == gfo::SolveStatus::numerical_failure || result.status == gfo::SolveStatus::max_iterations) {
     std::cerr << "gfo: " << gfo::to_string(result.status) << ": " << gfo::describe(result.reason) << "\n";
   }
   return exit_code(result.status);

@@ -67,20 +67,20 @@ ProblemSpec parse_problem(const json& document) {
     gfo::Contact contact;
     contact.position_m = finite_vector<3>(required(c, "position", where), where + ".position");
     contact.normal = finite_vector<3>(required(c, "normal", where), where + ".normal");
-    if (gfo::check_contact(gfo::Contact{.normal = contact.normal}) == gfo::InputError::ZeroNormal) {
+    if (gfo::check_contact(gfo::Contact{.normal = contact.normal}) == gfo::InputError::zero_normal) {
       fail(where + ".normal", "must not be zero");
     }
     const json& model = required(c, "model", where);
     if (model == "pcwf") {
-      contact.model = gfo::ContactModel::PointWithFriction;
+      contact.model = gfo::ContactModel::point_with_friction;
     } else if (model == "soft") {
-      contact.model = gfo::ContactModel::SoftFinger;
+      contact.model = gfo::ContactModel::soft_finger;
     } else {
       fail(where + ".model", "must be \"pcwf\" or \"soft\"");
     }
     contact.mu = finite_number(required(c, "mu", where), where + ".mu");
     if (!(contact.mu > 0.0)) fail(where + ".mu", "must be > 0");
-    if (contact.model == gfo::ContactModel::SoftFinger) {
+    if (contact.model == gfo::ContactModel::soft_finger) {
       if (!c.contains("mu_t")) fail(where + ".mu_t", "is missing (a soft contact needs its torsional coefficient [m])");
       contact.mu_torsion_m = finite_number(c["mu_t"], where + ".mu_t");
       if (!(contact.mu_torsion_m > 0.0)) fail(where + ".mu_t", "must be > 0");
@@ -99,16 +99,16 @@ ProblemSpec parse_problem(const json& document) {
       problem.limits.push_back(gfo::normal_force_limit(static_cast<int>(i), limit));
     }
     const gfo::InputError error = gfo::check_contact(contact);
-    if (error != gfo::InputError::None) fail(where, gfo::describe(error));
+    if (error != gfo::InputError::none) fail(where, gfo::describe(error));
     problem.contacts.push_back(contact);
   }
   problem.wrench = finite_vector<6>(required(document, "wrench", ""), "wrench");
   if (problem.wrench.cwiseAbs().maxCoeff() > gfo::kMaxWrenchMagnitude) {
-    fail("wrench", gfo::describe(gfo::InputError::WrenchOutOfRange));
+    fail("wrench", gfo::describe(gfo::InputError::wrench_out_of_range));
   }
   if (problem.contacts.size() > static_cast<std::size_t>(gfo::kMaxContacts)) {
     fail("contacts", std::to_string(problem.contacts.size()) + " contacts: " +
-                         std::string(gfo::describe(gfo::InputError::TooManyContacts)));
+                         std::string(gfo::describe(gfo::InputError::too_many_contacts)));
   }
   return problem;
 }
@@ -155,7 +155,7 @@ nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation
   out["algorithm"] = gfo::to_string(result.algorithm);
   out["representation"] = gfo::to_string(formulation.representation());
   out["iterations"] = result.iterations;
-  if (result.algorithm == gfo::Algorithm::InteriorPoint) out["inner_iterations"] = result.inner_iterations;
+  if (result.algorithm == gfo::Algorithm::interior_point) out["inner_iterations"] = result.inner_iterations;
   // One solve, the first of its process: cold caches included (--repeat gives the steady figure).
   out["first_solve_time_us"] = solve_time_us;
   if (result.initial_point_method.has_value()) {
@@ -164,7 +164,7 @@ nlohmann::json result_to_json(const ProblemSpec& problem, const gfo::Formulation
   } else {
     out["initial_point"] = {{"method", result.warm_started ? "warm" : "none"}, {"iterations", 0}};
   }
-  if (result.reason != gfo::SolveReason::None) out["reason"] = gfo::describe(result.reason);
+  if (result.reason != gfo::SolveReason::none) out["reason"] = gfo::describe(result.reason);
   if (std::isfinite(result.duality_gap)) out["duality_gap"] = result.duality_gap;
   if (result.has_certificate) {
     out["certificate"] = std::vector<double>(result.certificate.data(), result.certificate.data() + 6);

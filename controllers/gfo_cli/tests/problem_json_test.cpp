@@ -25,7 +25,7 @@ TEST(ProblemJson, ValidInput_BecomesTheDescribedContacts) {
        "tangent": [0, 0, 1], "cost_weight": 2.0, "max_normal_force": 8}],
      "wrench": [0, 0, 5.88, 0, 0, 0]})");
   ASSERT_EQ(p.contacts.size(), 2u);
-  EXPECT_EQ(p.contacts[1].model, handrig::gfo::ContactModel::SoftFinger);
+  EXPECT_EQ(p.contacts[1].model, handrig::gfo::ContactModel::soft_finger);
   EXPECT_DOUBLE_EQ(p.contacts[1].mu_torsion_m, 0.02);
   EXPECT_TRUE(p.contacts[1].has_tangent);
   EXPECT_DOUBLE_EQ(p.contacts[1].cost_weight, 2.0);

@@ -17,16 +17,16 @@
 
 namespace handrig::gfo_flow {
 
-std::string_view to_string(Method method) { return method == Method::BDF ? "bdf" : "adams"; }
+std::string_view to_string(Method method) { return method == Method::bdf ? "bdf" : "adams"; }
 
 std::string_view to_string(FlowError error) {
   switch (error) {
-    case FlowError::None: return "none";
-    case FlowError::InvalidArgument: return "invalid_argument";
-    case FlowError::NotAdmissible: return "not_admissible";
-    case FlowError::SetupFailed: return "setup_failed";
-    case FlowError::IntegrationFailed: return "integration_failed";
-    case FlowError::Stopped: return "stopped";
+    case FlowError::none: return "none";
+    case FlowError::invalid_argument: return "invalid_argument";
+    case FlowError::not_admissible: return "not_admissible";
+    case FlowError::setup_failed: return "setup_failed";
+    case FlowError::integration_failed: return "integration_failed";
+    case FlowError::stopped: return "stopped";
   }
   return "unknown";
 }
@@ -123,20 +123,20 @@ struct ContinuousFlow::Impl {
     const sunindextype n = formulation->force_dim();
     SUNContext raw_context{nullptr};
     if (SUNContext_Create(nullptr, &raw_context) != 0 || raw_context == nullptr) {
-      setup = failure(FlowError::SetupFailed, 0, "SUNContext_Create failed");
+      setup = failure(FlowError::setup_failed, 0, "SUNContext_Create failed");
       return;
     }
     context.reset(raw_context);
     state.reset(N_VNew_Serial(n, context.get()));
     jacobian.reset(SUNDenseMatrix(n, n, context.get()));
     if (!state || !jacobian) {
-      setup = failure(FlowError::SetupFailed, 0, "cannot allocate the state vector or matrix");
+      setup = failure(FlowError::setup_failed, 0, "cannot allocate the state vector or matrix");
       return;
     }
     linear_solver.reset(SUNLinSol_Dense(state.get(), jacobian.get(), context.get()));
-    cvode.reset(CVodeCreate(settings.method == Method::BDF ? CV_BDF : CV_ADAMS, context.get()));
+    cvode.reset(CVodeCreate(settings.method == Method::bdf ? CV_BDF : CV_ADAMS, context.get()));
     if (!linear_solver || !cvode) {
-      setup = failure(FlowError::SetupFailed, 0, "cannot create CVODE or its linear solver");
+      setup = failure(FlowError::setup_failed, 0, "cannot create CVODE or its linear solver");
       return;
     }
     void* memory = cvode.get();
@@ -148,18 +148,18 @@ struct ContinuousFlow::Impl {
     }
     if (flag == CV_SUCCESS) flag = CVodeSetUserData(memory, this);
     if (flag != CV_SUCCESS) {
-      setup = failure(FlowError::SetupFailed, flag, "CVodeInit failed");
+      setup = failure(FlowError::setup_failed, flag, "CVodeInit failed");
       return;
     }
     flag = CVodeSStolerances(memory, settings.relative_tolerance, settings.absolute_tolerance);
     if (flag == CV_SUCCESS) flag = CVodeSetMaxNumSteps(memory, settings.max_steps);
     if (flag != CV_SUCCESS) {
-      setup = failure(FlowError::InvalidArgument, flag, "CVODE rejected the settings");
+      setup = failure(FlowError::invalid_argument, flag, "CVODE rejected the settings");
       return;
     }
     flag = CVodeSetLinearSolver(memory, linear_solver.get(), jacobian.get());
     if (flag != CVLS_SUCCESS) {
-      setup = failure(FlowError::SetupFailed, flag, "CVodeSetLinearSolver failed");
+      setup = failure(FlowError::setup_failed, flag, "CVodeSetLinearSolver failed");
       return;
     }
   }
@@ -183,30 +183,30 @@ struct ContinuousFlow::Impl {
 
   FlowStatus run(const Eigen::Ref<const Eigen::VectorXd>& x0, double beta_per_time,
                  std::span<const double> times, const Observer& observer) {
-    if (setup.error != FlowError::None) return setup;
+    if (setup.error != FlowError::none) return setup;
     stats = FlowStats{};
     last_message.clear();
     const Eigen::Index n = formulation->force_dim();
     if (x0.size() != n || !(beta_per_time > 0.0) || !std::isfinite(beta_per_time)) {
-      return failure(FlowError::InvalidArgument, 0, "x0 of the wrong size or beta not positive");
+      return failure(FlowError::invalid_argument, 0, "x0 of the wrong size or beta not positive");
     }
     double previous{0.0};
     for (const double t : times) {
       if (!std::isfinite(t) || t < previous) {
-        return failure(FlowError::InvalidArgument, 0, "output times must be finite, >= 0 and non-decreasing");
+        return failure(FlowError::invalid_argument, 0, "output times must be finite, >= 0 and non-decreasing");
       }
       previous = t;
     }
     beta = beta_per_time;
     // Check the start here: CVODE would report it only as a failed first right-hand side.
     if (!gfo::newton_direction(*formulation, workspace, x0, direction) || !direction.allFinite()) {
-      return failure(FlowError::NotAdmissible, 0, "P(x0) is not positive definite");
+      return failure(FlowError::not_admissible, 0, "P(x0) is not positive definite");
     }
     Eigen::Map<Eigen::VectorXd> y{N_VGetArrayPointer(state.get()), n};
     y = x0;
     void* memory = cvode.get();
     const int init_flag = CVodeReInit(memory, 0.0, state.get());
-    if (init_flag != CV_SUCCESS) return failure(FlowError::SetupFailed, init_flag, "CVodeReInit failed");
+    if (init_flag != CV_SUCCESS) return failure(FlowError::setup_failed, init_flag, "CVodeReInit failed");
 
     FlowStatus status;
     for (const double t_out : times) {
@@ -215,7 +215,7 @@ struct ContinuousFlow::Impl {
         const int flag = CVode(memory, t_out, state.get(), &t_returned, CV_NORMAL);
         if (flag < 0) {
           collect_stats();
-          status = failure(FlowError::IntegrationFailed, flag, "CVode failed");
+          status = failure(FlowError::integration_failed, flag, "CVode failed");
           status.t_reached = t_returned;
           return status;
         }
@@ -225,7 +225,7 @@ struct ContinuousFlow::Impl {
       const bool go_on = !observer || (t_out > 0.0 ? observer(t_out, y) : observer(t_out, x0));
       if (!go_on) {
         collect_stats();
-        status.error = FlowError::Stopped;
+        status.error = FlowError::stopped;
         return status;
       }
     }
@@ -252,7 +252,7 @@ FlowStatus ContinuousFlow::integrate(const Eigen::Ref<const Eigen::VectorXd>& x0
                                      Eigen::Ref<Eigen::MatrixXd> trajectory) {
   if (trajectory.rows() != impl_->formulation->force_dim() ||
       trajectory.cols() != static_cast<Eigen::Index>(times.size())) {
-    return impl_->failure(FlowError::InvalidArgument, 0, "trajectory must be force_dim x times.size()");
+    return impl_->failure(FlowError::invalid_argument, 0, "trajectory must be force_dim x times.size()");
   }
   Eigen::Index column{0};
   return impl_->run(x0, beta, times, [&](double, const Eigen::Ref<const Eigen::VectorXd>& x) {

@@ -36,7 +36,7 @@ gfo::Contact sphere_contact(double radius_m, double u, double v, ContactModel mo
   c.model = model;
   c.mu = 0.5;
   // Soft contacts: a torsional coefficient of 20 mm, small enough that the torsion cone matters.
-  c.mu_torsion_m = model == ContactModel::SoftFinger ? 0.02 : 0.0;
+  c.mu_torsion_m = model == ContactModel::soft_finger ? 0.02 : 0.0;
   return c;
 }
 
@@ -60,7 +60,7 @@ gfo::Wrench paper_wrench() {
 Eigen::VectorXd discrete_optimum(const gfo::Formulation& formulation) {
   gfo::Workspace workspace{formulation};
   const gfo::SolveResult result = gfo::solve(formulation, gfo::SolverSettings{}, workspace);
-  EXPECT_EQ(result.status, gfo::SolveStatus::Optimal)
+  EXPECT_EQ(result.status, gfo::SolveStatus::optimal)
       << gfo::to_string(result.status) << " after " << result.iterations << " iterations, d2 "
       << result.d2 << ", initial point iterations " << result.initial_point_iterations;
   return workspace.forces();
@@ -141,7 +141,7 @@ struct FlowCase {
 
 std::string case_name(const ::testing::TestParamInfo<FlowCase>& info) {
   std::string name = std::string{gfo::to_string(info.param.representation)} + "_" +
-                     (info.param.model == ContactModel::PointWithFriction ? "pcwf" : "soft") +
+                     (info.param.model == ContactModel::point_with_friction ? "pcwf" : "soft") +
                      "_beta" + std::to_string(static_cast<int>(info.param.beta * 10.0));
   return name;
 }
@@ -317,14 +317,14 @@ TEST_P(FlowTest, EndsAtDiscreteOptimum) {
 
 INSTANTIATE_TEST_SUITE_P(
     PaperGrasp, FlowTest,
-    ::testing::Values(FlowCase{Representation::HHM, ContactModel::PointWithFriction, 1.0},
-                      FlowCase{Representation::HHM, ContactModel::PointWithFriction, 2.5},
-                      FlowCase{Representation::BHM, ContactModel::PointWithFriction, 1.0},
-                      FlowCase{Representation::BHM, ContactModel::PointWithFriction, 2.5},
-                      FlowCase{Representation::HHM, ContactModel::SoftFinger, 1.0},
-                      FlowCase{Representation::HHM, ContactModel::SoftFinger, 2.5},
-                      FlowCase{Representation::BHM, ContactModel::SoftFinger, 1.0},
-                      FlowCase{Representation::BHM, ContactModel::SoftFinger, 2.5}),
+    ::testing::Values(FlowCase{Representation::hhm, ContactModel::point_with_friction, 1.0},
+                      FlowCase{Representation::hhm, ContactModel::point_with_friction, 2.5},
+                      FlowCase{Representation::bhm, ContactModel::point_with_friction, 1.0},
+                      FlowCase{Representation::bhm, ContactModel::point_with_friction, 2.5},
+                      FlowCase{Representation::hhm, ContactModel::soft_finger, 1.0},
+                      FlowCase{Representation::hhm, ContactModel::soft_finger, 2.5},
+                      FlowCase{Representation::bhm, ContactModel::soft_finger, 1.0},
+                      FlowCase{Representation::bhm, ContactModel::soft_finger, 2.5}),
     case_name);
 
 // --- The integrator's interface.
@@ -332,9 +332,9 @@ INSTANTIATE_TEST_SUITE_P(
 class FlowInterface : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::vector<ContactModel> models(3, ContactModel::PointWithFriction);
-    formulation_ = std::make_unique<gfo::Formulation>(models, Representation::HHM);
-    ASSERT_TRUE(formulation_->update(paper_contacts(ContactModel::PointWithFriction), paper_wrench()));
+    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+    formulation_ = std::make_unique<gfo::Formulation>(models, Representation::hhm);
+    ASSERT_TRUE(formulation_->update(paper_contacts(ContactModel::point_with_friction), paper_wrench()));
     optimum_ = discrete_optimum(*formulation_);
     // A null-space perturbation of the optimum (no change of wrench), small enough to stay
     // inside the cones.
@@ -349,7 +349,7 @@ class FlowInterface : public ::testing::Test {
 
 TEST_F(FlowInterface, AdamsAlsoConverges) {
   FlowSettings settings;
-  settings.method = Method::Adams;
+  settings.method = Method::adams;
   ContinuousFlow flow{*formulation_, settings};
   const std::vector<double> times{0.0, 1.0, 30.0};
   Eigen::MatrixXd x{Eigen::MatrixXd::Zero(formulation_->force_dim(), 3)};
@@ -364,16 +364,16 @@ TEST_F(FlowInterface, AdamsAlsoConverges) {
 TEST_F(FlowInterface, RejectsBadArguments) {
   ContinuousFlow flow{*formulation_};
   const std::vector<double> times{0.0, 1.0};
-  EXPECT_EQ(flow.integrate(x0_, 0.0, times, Observer{}).error, FlowError::InvalidArgument);
-  EXPECT_EQ(flow.integrate(x0_, -1.0, times, Observer{}).error, FlowError::InvalidArgument);
+  EXPECT_EQ(flow.integrate(x0_, 0.0, times, Observer{}).error, FlowError::invalid_argument);
+  EXPECT_EQ(flow.integrate(x0_, -1.0, times, Observer{}).error, FlowError::invalid_argument);
   const std::vector<double> backwards{1.0, 0.5};
-  EXPECT_EQ(flow.integrate(x0_, 1.0, backwards, Observer{}).error, FlowError::InvalidArgument);
+  EXPECT_EQ(flow.integrate(x0_, 1.0, backwards, Observer{}).error, FlowError::invalid_argument);
   const Eigen::VectorXd wrong_size{Eigen::VectorXd::Zero(2)};
-  EXPECT_EQ(flow.integrate(wrong_size, 1.0, times, Observer{}).error, FlowError::InvalidArgument);
+  EXPECT_EQ(flow.integrate(wrong_size, 1.0, times, Observer{}).error, FlowError::invalid_argument);
   Eigen::MatrixXd wrong_shape{Eigen::MatrixXd::Zero(formulation_->force_dim(), 5)};
-  EXPECT_EQ(flow.integrate(x0_, 1.0, times, wrong_shape).error, FlowError::InvalidArgument);
+  EXPECT_EQ(flow.integrate(x0_, 1.0, times, wrong_shape).error, FlowError::invalid_argument);
   // Outside the cones (the negated optimum): not admissible, reported before CVODE starts.
-  EXPECT_EQ(flow.integrate(-optimum_, 1.0, times, Observer{}).error, FlowError::NotAdmissible);
+  EXPECT_EQ(flow.integrate(-optimum_, 1.0, times, Observer{}).error, FlowError::not_admissible);
 }
 
 TEST_F(FlowInterface, ReportsCvodeFailureWithFlag) {
@@ -382,7 +382,7 @@ TEST_F(FlowInterface, ReportsCvodeFailureWithFlag) {
   ContinuousFlow flow{*formulation_, settings};
   const std::vector<double> times{50.0};
   const FlowStatus status = flow.integrate(x0_, 1.0, times, Observer{});
-  EXPECT_EQ(status.error, FlowError::IntegrationFailed);
+  EXPECT_EQ(status.error, FlowError::integration_failed);
   EXPECT_EQ(status.cvode_flag_name, "CV_TOO_MUCH_WORK");
   EXPECT_LT(status.cvode_flag, 0);
   EXPECT_FALSE(status.message.empty());
@@ -399,7 +399,7 @@ TEST_F(FlowInterface, ObserverCanStop) {
         ++calls;
         return t < 1.5;
       });
-  EXPECT_EQ(status.error, FlowError::Stopped);
+  EXPECT_EQ(status.error, FlowError::stopped);
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(status.t_reached, 2.0);
 }
@@ -413,7 +413,7 @@ TEST_F(FlowInterface, ReusableAfterUpdateAndMove) {
   // A heavier object: same layout, new numbers; the flow follows the formulation.
   gfo::Wrench heavier = paper_wrench();
   heavier(2) = -9.81;
-  ASSERT_TRUE(formulation_->update(paper_contacts(ContactModel::PointWithFriction), heavier));
+  ASSERT_TRUE(formulation_->update(paper_contacts(ContactModel::point_with_friction), heavier));
   const Eigen::VectorXd new_optimum = discrete_optimum(*formulation_);
   const Eigen::VectorXd start = new_optimum * 1.0;  // exactly admissible
   Eigen::FullPivLU<Eigen::MatrixXd> lu{formulation_->grasp_map()};

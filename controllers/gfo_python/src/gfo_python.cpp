@@ -115,8 +115,8 @@ T choice(py::handle value, const std::string& field, const std::array<std::pair<
 
 gfo::Representation representation_of(py::handle value) {
   return choice(value, "representation",
-                std::array{std::pair{gfo::to_string(gfo::Representation::HHM), gfo::Representation::HHM},
-                           std::pair{gfo::to_string(gfo::Representation::BHM), gfo::Representation::BHM}});
+                std::array{std::pair{gfo::to_string(gfo::Representation::hhm), gfo::Representation::hhm},
+                           std::pair{gfo::to_string(gfo::Representation::bhm), gfo::Representation::bhm}});
 }
 
 // The contacts as the library takes them, and the normal-force limits their "max_normal_force"
@@ -175,10 +175,10 @@ Grasp grasp_of(py::handle value) {
     contact.position_m = fixed_vector<3>(required_key(c, "position", where), where + ".position");
     contact.normal = fixed_vector<3>(required_key(c, "normal", where), where + ".normal");
     contact.model = choice(required_key(c, "model", where), where + ".model",
-                           std::array{std::pair{gfo::to_string(gfo::ContactModel::PointWithFriction),
-                                                gfo::ContactModel::PointWithFriction},
-                                      std::pair{gfo::to_string(gfo::ContactModel::SoftFinger),
-                                                gfo::ContactModel::SoftFinger}});
+                           std::array{std::pair{gfo::to_string(gfo::ContactModel::point_with_friction),
+                                                gfo::ContactModel::point_with_friction},
+                                      std::pair{gfo::to_string(gfo::ContactModel::soft_finger),
+                                                gfo::ContactModel::soft_finger}});
     contact.mu = number(required_key(c, "mu", where), where + ".mu");
     // Absent, mu_t stays 0, which the library refuses for a soft contact and ignores otherwise.
     if (const auto mu_t = optional_key(c, "mu_t")) contact.mu_torsion_m = number(*mu_t, where + ".mu_t");
@@ -203,30 +203,30 @@ Grasp grasp_of(py::handle value) {
 std::string field_of(const gfo::InputCheck& check, const std::vector<gfo::Contact>& contacts) {
   const std::string where = "contacts[" + std::to_string(check.contact_index) + "]";
   switch (check.error) {
-    case gfo::InputError::None:
-    case gfo::InputError::WrongContactCount:
-    case gfo::InputError::TooManyContacts: return "contacts";
-    case gfo::InputError::ModelChanged: return where + ".model";
-    case gfo::InputError::NonFinitePosition:
-    case gfo::InputError::PositionOutOfRange: return where + ".position";
-    case gfo::InputError::NonFiniteNormal:
-    case gfo::InputError::ZeroNormal: return where + ".normal";
-    case gfo::InputError::NonFiniteTangent:
-    case gfo::InputError::TangentParallelToNormal: return where + ".tangent";
-    case gfo::InputError::NonPositiveMu: return where + ".mu";
-    case gfo::InputError::NonPositiveTorsionalMu: return where + ".mu_t";
-    case gfo::InputError::FrictionOutOfRange: {
+    case gfo::InputError::none:
+    case gfo::InputError::wrong_contact_count:
+    case gfo::InputError::too_many_contacts: return "contacts";
+    case gfo::InputError::model_changed: return where + ".model";
+    case gfo::InputError::non_finite_position:
+    case gfo::InputError::position_out_of_range: return where + ".position";
+    case gfo::InputError::non_finite_normal:
+    case gfo::InputError::zero_normal: return where + ".normal";
+    case gfo::InputError::non_finite_tangent:
+    case gfo::InputError::tangent_parallel_to_normal: return where + ".tangent";
+    case gfo::InputError::non_positive_mu: return where + ".mu";
+    case gfo::InputError::non_positive_torsional_mu: return where + ".mu_t";
+    case gfo::InputError::friction_out_of_range: {
       // The library's one error covers both coefficients; name the one that is too large.
       const auto index = static_cast<std::size_t>(check.contact_index);
       const bool mu = index < contacts.size() && contacts[index].mu > gfo::kMaxFrictionCoefficient;
       return where + (mu ? ".mu" : ".mu_t");
     }
-    case gfo::InputError::NonPositiveCostWeight:
-    case gfo::InputError::CostWeightOutOfRange: return where + ".cost_weight";
-    case gfo::InputError::NonFiniteWrench:
-    case gfo::InputError::WrenchOutOfRange: return "wrench";
-    case gfo::InputError::InvalidForceInequality:
-    case gfo::InputError::NonPositiveNormalForceLimit: return where + ".max_normal_force";
+    case gfo::InputError::non_positive_cost_weight:
+    case gfo::InputError::cost_weight_out_of_range: return where + ".cost_weight";
+    case gfo::InputError::non_finite_wrench:
+    case gfo::InputError::wrench_out_of_range: return "wrench";
+    case gfo::InputError::invalid_force_inequality:
+    case gfo::InputError::non_positive_normal_force_limit: return where + ".max_normal_force";
   }
   return "contacts";
 }
@@ -242,21 +242,21 @@ gfo::SolverSettings settings_of(py::handle algorithm, py::handle tolerance, py::
   if (!named) fail("algorithm", "unknown '" + algorithm.cast<std::string>() + "' (one of " + list + ")");
   settings.algorithm = *named;
   settings.stopping = choice(tolerance, "tolerance",
-                             std::array{std::pair{std::string_view("tight"), gfo::StoppingRule::Tight},
-                                        std::pair{std::string_view("paper"), gfo::StoppingRule::Paper}});
+                             std::array{std::pair{std::string_view("tight"), gfo::StoppingRule::tight},
+                                        std::pair{std::string_view("paper"), gfo::StoppingRule::paper}});
   using gfo::InitialPointMethod;
   settings.initial_point = choice(
       initial, "initial",
-      std::array{std::pair{gfo::to_string(InitialPointMethod::Auto), InitialPointMethod::Auto},
-                 std::pair{gfo::to_string(InitialPointMethod::CentreRay), InitialPointMethod::CentreRay},
-                 std::pair{gfo::to_string(InitialPointMethod::HanBlocks), InitialPointMethod::HanBlocks},
-                 std::pair{gfo::to_string(InitialPointMethod::Han), InitialPointMethod::Han},
-                 std::pair{gfo::to_string(InitialPointMethod::Gradient), InitialPointMethod::Gradient}});
+      std::array{std::pair{gfo::to_string(InitialPointMethod::automatic), InitialPointMethod::automatic},
+                 std::pair{gfo::to_string(InitialPointMethod::centre_ray), InitialPointMethod::centre_ray},
+                 std::pair{gfo::to_string(InitialPointMethod::han_blocks), InitialPointMethod::han_blocks},
+                 std::pair{gfo::to_string(InitialPointMethod::han), InitialPointMethod::han},
+                 std::pair{gfo::to_string(InitialPointMethod::gradient), InitialPointMethod::gradient}});
   settings.dikin_norm = choice(dikin_norm, "dikin_norm",
-                               std::array{std::pair{std::string_view("g"), gfo::DikinNorm::Riemannian},
-                                          std::pair{std::string_view("spectral"), gfo::DikinNorm::Spectral}});
+                               std::array{std::pair{std::string_view("g"), gfo::DikinNorm::riemannian},
+                                          std::pair{std::string_view("spectral"), gfo::DikinNorm::spectral}});
   // gfo solve's default limit: 200 iterations, 5000 for the linearly converging Algorithm 1.
-  if (settings.algorithm == gfo::Algorithm::DikinEuclidean) settings.max_iterations = 5000;
+  if (settings.algorithm == gfo::Algorithm::dikin_euclidean) settings.max_iterations = 5000;
   if (!max_iterations.is_none()) settings.max_iterations = int_at_least(max_iterations, 1, "max_iterations");
   settings.record_history = boolean(history, "history");
   return settings;
@@ -314,7 +314,7 @@ Result result_of(const Outcome& out, gfo::Representation representation) {
   const gfo::SolveResult& r = out.result;
   Result result;
   result.status = gfo::to_string(r.status);
-  if (r.reason != gfo::SolveReason::None) result.reason = py::str(std::string(gfo::describe(r.reason)));
+  if (r.reason != gfo::SolveReason::none) result.reason = py::str(std::string(gfo::describe(r.reason)));
   result.algorithm = gfo::to_string(r.algorithm);
   result.representation = gfo::to_string(representation);
   result.iterations = r.iterations;
@@ -377,7 +377,7 @@ Result result_of(const Outcome& out, gfo::Representation representation) {
 // ---------------------------------------------------------------------------------------------
 // The Solver: a Formulation and its Workspace, sized once for a grasp's contact models
 
-enum class Start : std::uint8_t { Cold, WarmFromLast, WarmFromPrevious };
+enum class Start : std::uint8_t { cold, warm_from_last, warm_from_previous };
 
 class Solver {
  public:
@@ -416,7 +416,7 @@ class Solver {
            "a warm start from the last result cannot carry force limits (gfo::solve_warm(formulation, "
            "settings, workspace) takes none); pass previous= forces, or solve cold");
     }
-    if (out.result.status == gfo::SolveStatus::InvalidInput) {
+    if (out.result.status == gfo::SolveStatus::invalid_input) {
       // gfo solve: exit 1 with the field named. The library's one invalid-input verdict is about
       // the force limits (given to an algorithm other than interior-point).
       fail(out.first_limit_contact >= 0 ? "contacts[" + std::to_string(out.first_limit_contact) + "].max_normal_force"
@@ -443,7 +443,7 @@ class Solver {
                     Start start, const Eigen::VectorXd& previous, Outcome& out) {
     const std::vector<gfo::ForceInequality>& limits = grasp ? grasp->limits : grasp_.limits;
     out.first_limit_contact = limits.empty() ? -1 : limits.front().contact;
-    if (start == Start::WarmFromLast && !limits.empty()) {
+    if (start == Start::warm_from_last && !limits.empty()) {
       out.refused_warm_with_limits = true;
       return;
     }
@@ -456,9 +456,9 @@ class Solver {
     if (grasp) grasp_ = std::move(*grasp);
     const auto t0 = std::chrono::steady_clock::now();
     switch (start) {
-      case Start::Cold: out.result = gfo::solve(formulation_, settings, workspace_, grasp_.limits); break;
-      case Start::WarmFromLast: out.result = gfo::solve_warm(formulation_, settings, workspace_); break;
-      case Start::WarmFromPrevious:
+      case Start::cold: out.result = gfo::solve(formulation_, settings, workspace_, grasp_.limits); break;
+      case Start::warm_from_last: out.result = gfo::solve_warm(formulation_, settings, workspace_); break;
+      case Start::warm_from_previous:
         out.result = gfo::solve_warm(formulation_, settings, workspace_, previous, grasp_.limits);
         break;
     }
@@ -575,7 +575,7 @@ PYBIND11_MODULE(handrig_gfo, m) {
             const gfo::Wrench w = fixed_vector<6>(wrench, "wrench");
             const gfo::SolverSettings settings =
                 settings_of(algorithm, tolerance, initial, dikin_norm, max_iterations, history);
-            return self.run(std::move(grasp), w, settings, Start::Cold, Eigen::VectorXd());
+            return self.run(std::move(grasp), w, settings, Start::cold, Eigen::VectorXd());
           },
           py::arg("wrench"), py::arg("contacts") = py::none(), py::kw_only(), py::arg("algorithm") = "newton-recursive",
           py::arg("tolerance") = "tight", py::arg("initial") = "auto", py::arg("dikin_norm") = "g",
@@ -597,7 +597,7 @@ PYBIND11_MODULE(handrig_gfo, m) {
             }
             const gfo::SolverSettings settings =
                 settings_of(algorithm, tolerance, initial, dikin_norm, max_iterations, history);
-            return self.run(std::move(grasp), w, settings, previous.is_none() ? Start::WarmFromLast : Start::WarmFromPrevious, x);
+            return self.run(std::move(grasp), w, settings, previous.is_none() ? Start::warm_from_last : Start::warm_from_previous, x);
           },
           py::arg("wrench"), py::arg("contacts") = py::none(), py::kw_only(), py::arg("previous") = py::none(),
           py::arg("algorithm") = "newton-recursive", py::arg("tolerance") = "tight", py::arg("initial") = "auto",
@@ -622,7 +622,7 @@ PYBIND11_MODULE(handrig_gfo, m) {
         // As gfo solve: a history keeps every iteration.
         const py::int_ capacity(settings.record_history ? settings.max_iterations + 1 : 0);
         const std::unique_ptr<Solver> solver = Solver::create(contacts, representation, capacity);
-        return solver->run(std::nullopt, w, settings, Start::Cold, Eigen::VectorXd());
+        return solver->run(std::nullopt, w, settings, Start::cold, Eigen::VectorXd());
       },
       py::arg("contacts"), py::arg("wrench"), py::kw_only(), py::arg("algorithm") = "newton-recursive",
       py::arg("representation") = "hhm", py::arg("tolerance") = "tight", py::arg("initial") = "auto",

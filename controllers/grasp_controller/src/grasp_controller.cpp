@@ -10,7 +10,7 @@ namespace handrig::grasp_controller {
 namespace {
 
 gfo::ContactModel optimizer_model(manipulation::ContactKind kind) noexcept {
-  return kind == manipulation::ContactKind::SoftFinger ? gfo::ContactModel::SoftFinger : gfo::ContactModel::PointWithFriction;
+  return kind == manipulation::ContactKind::soft_finger ? gfo::ContactModel::soft_finger : gfo::ContactModel::point_with_friction;
 }
 
 std::vector<gfo::ContactModel> optimizer_models(const manipulation::ManipulationConfig& config) {
@@ -53,7 +53,7 @@ gfo::SolverSettings cycle_solver_settings() {
 
 manipulation::ManipulationConfig default_manipulation_config() {
   manipulation::ManipulationConfig config{};
-  config.command_mode = manipulation::CommandMode::Position;
+  config.command_mode = manipulation::CommandMode::position;
   return config;
 }
 
@@ -109,7 +109,7 @@ void GraspController::solve_forces(const SupervisorDecision& decision, double tr
   ++counters_.solves;
   const gfo::InputCheck check{formulation_.update(contacts_, load)};
   if (!check) {
-    record_.solve_status = gfo::SolveStatus::InvalidInput;
+    record_.solve_status = gfo::SolveStatus::invalid_input;
     record_.solve_iterations = 0;
     record_.solve_time_us = 0.0;
     return;
@@ -120,7 +120,7 @@ void GraspController::solve_forces(const SupervisorDecision& decision, double tr
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - started).count();
   record_.solve_status = result.status;
   record_.solve_iterations = result.iterations;
-  if (result.status != gfo::SolveStatus::Optimal) return;
+  if (result.status != gfo::SolveStatus::optimal) return;
   const Eigen::VectorXd& x{workspace_.forces()};
   int offset{0};
   for (std::size_t i{0}; i < kFingers; ++i) {
@@ -187,9 +187,9 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
   bool admissible{true};
   if (grasp_exists || before == Phase::bring_up) {
     solve_forces(record_.decision, record_.decision.trajectory_time_s);
-    admissible = record_.solve_status == gfo::SolveStatus::Optimal;
+    admissible = record_.solve_status == gfo::SolveStatus::optimal;
     if (!admissible) ++counters_.inadmissible_solves;
-    if (record_.solve_status == gfo::SolveStatus::MaxIterations) ++counters_.budget_exhausted_solves;
+    if (record_.solve_status == gfo::SolveStatus::max_iterations) ++counters_.budget_exhausted_solves;
   }
   SupervisorInputs sup{};
   sup.time_s = in.time_s;
@@ -198,7 +198,7 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     sup.contacts[i] = record_.contact_evidence[i];  // measured by the last cycle's law
   }
   sup.optimizer = admissible ? OptimizerOutcome::admissible
-                  : record_.solve_status == gfo::SolveStatus::Infeasible ? OptimizerOutcome::infeasible
+                  : record_.solve_status == gfo::SolveStatus::infeasible ? OptimizerOutcome::infeasible
                                                                          : OptimizerOutcome::unsolved;
   sup.release_requested = in.release_requested;
   const SupervisorDecision decision{supervisor_.step(sup)};
@@ -247,15 +247,15 @@ const CycleRecord& GraspController::step(const ControllerInputs& in) noexcept {
     FingerCommandOut& cmd{record_.commands[i]};
     const bool fresh{in.fingers[i].joints_fresh};
     if (decision.command_finger[i] && !fresh) ++counters_.stale_joint_cycles;
-    cmd.send = decision.command_finger[i] && fresh && record_.law_status != manipulation::StepStatus::InvalidInput;
+    cmd.send = decision.command_finger[i] && fresh && record_.law_status != manipulation::StepStatus::invalid_input;
     cmd.mode = model_.config.command_mode;
     cmd.position_rad = out.command.position_rad;
     cmd.velocity_rad_s = out.command.velocity_rad_s;
 
     ContactEvidence& evidence{record_.contact_evidence[i]};
     evidence = ContactEvidence{};
-    if (record_.law_status == manipulation::StepStatus::InvalidInput) continue;  // nothing was measured
-    evidence.tactile_empty = in.fingers[i].tactile_valid && out.source == manipulation::ContactSource::Geometry;
+    if (record_.law_status == manipulation::StepStatus::invalid_input) continue;  // nothing was measured
+    evidence.tactile_empty = in.fingers[i].tactile_valid && out.source == manipulation::ContactSource::geometry;
     const double desired_normal_n{record_.x_desired[i](2)};
     evidence.force_low = record_.force_reading_used[i] &&
                          desired_normal_n >= config_.grasp_loss.min_checked_normal_force_n &&

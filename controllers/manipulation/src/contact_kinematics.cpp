@@ -119,7 +119,7 @@ Vec6 rolling_twist(ContactKind kind, const SurfaceGeometry& object, const Surfac
   Vec6 v{Vec6::Zero()};
   v(3) = w_prime(1);   // w_x
   v(4) = -w_prime(0);  // w_y
-  const double implied_psi_dot{kind == ContactKind::PointWithFriction ? psi_dot : twist_free_psi_dot};
+  const double implied_psi_dot{kind == ContactKind::point_with_friction ? psi_dot : twist_free_psi_dot};
   v(5) = implied_psi_dot - twist_free_psi_dot;
   if (rates_out != nullptr) {
     rates_out->alpha_o_dot = alpha_o_dot;

@@ -83,7 +83,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
       out.fingers[i].command = JointCommand{};
       out.fingers[i].command.position_rad = ws.q_setpoint[i];
     }
-    return StepStatus::InvalidInput;
+    return StepStatus::invalid_input;
   }
 
   // 1. Fingertip poses and tactile contacts; the object position the contacts imply.
@@ -129,7 +129,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     const ContactFromPose c{fo.tactile.in_contact ? contact_from_pose(model.object, model.fingertip, g_ot, fo.tactile.alpha_f)
                                                   : contact_from_pose(model.object, model.fingertip, g_ot)};
     fo.eta = c.eta;
-    fo.source = fo.tactile.in_contact ? ContactSource::Tactile : ContactSource::Geometry;
+    fo.source = fo.tactile.in_contact ? ContactSource::tactile : ContactSource::geometry;
     fo.gap_m = c.gap_m;
     fo.normal_misalignment_rad = c.normal_misalignment_rad;
     fo.touching = c.gap_m <= cfg.max_gap_m;
@@ -140,7 +140,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     const Se3 g_t_lf{model.fingertip.contact_frame(fo.eta.alpha_f)};
     fo.x_measured = contact_force_from_wrench(fi.ft_wrench_s - cfg.ft_bias_s[i], model.hand[i].tip_to_sensor, g_t_lf);
     const ContactKind kind{cfg.contact_kinds[i]};
-    if (kind == ContactKind::PointWithFriction) fo.x_measured(3) = 0.0;
+    if (kind == ContactKind::point_with_friction) fo.x_measured(3) = 0.0;
 
     // 4. Law (53).
     fo.rolling_twist_lf = rolling_twist(kind, model.object.geometry(fo.eta.alpha_o), model.fingertip.geometry(fo.eta.alpha_f),
@@ -148,7 +148,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     // An F/T reading the caller could not trust (stale, saturated, faulty) must not steer the
     // finger: without it the force term is zero and the finger follows the object's motion.
     Vec4 force_error{fi.force_valid ? Vec4{fi.x_desired - fo.x_measured} : Vec4::Zero()};
-    if (kind == ContactKind::PointWithFriction) force_error(3) = 0.0;
+    if (kind == ContactKind::point_with_friction) force_error(3) = 0.0;
     const Vec6 relative_lf{fo.rolling_twist_lf + cfg.compliance[i] * force_error};
     fo.twist_desired_t = kin::adjoint_inverse(g_ot) * v_o + kin::adjoint(g_t_lf) * relative_lf;
 
@@ -186,7 +186,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
       ++ws.object_twist_unobservable;
     }
   }
-  return degraded ? StepStatus::Degraded : StepStatus::Ok;
+  return degraded ? StepStatus::degraded : StepStatus::ok;
 }
 
 }  // namespace handrig::manipulation

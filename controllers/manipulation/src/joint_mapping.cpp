@@ -47,7 +47,7 @@ JointCommand map_fingertip_twist(const hand::FingerChain& chain, const FingerJoi
   qd *= scale;
   // Joint limits on the next set-point.
   const double dt{config.cycle_s};
-  const FingerJoints& base{mode == CommandMode::Position ? q_setpoint : q_measured};
+  const FingerJoints& base{mode == CommandMode::position ? q_setpoint : q_measured};
   for (int j{0}; j < 6; ++j) {
     const double lo{chain.lower_limits(j) + config.limit_margin_rad};
     const double hi{chain.upper_limits(j) - config.limit_margin_rad};

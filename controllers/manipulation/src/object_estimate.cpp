@@ -27,7 +27,7 @@ ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::k
       a.tail<3>() = minus_p_hat.row(r).transpose();
       add_row(a, tip_velocity(r));
     }
-    if (f.kind == ContactKind::SoftFinger) {
+    if (f.kind == ContactKind::soft_finger) {
       Vec6 a{Vec6::Zero()};
       a.tail<3>() = f.normal_w;
       add_row(a, f.normal_w.dot(f.tip_twist_spatial_w.tail<3>()));

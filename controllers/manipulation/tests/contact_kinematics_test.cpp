@@ -317,7 +317,7 @@ TEST(RollingTwist, PointWithFriction_DrivesTheSimulatedContactAtThePlannedRates)
   const double psi_dot{-0.2};
   auto omega = [&](const RollState& st, double) {
     const ContactCoordinates e{read_contact(st)};
-    const Vec6 v1{rolling_twist(ContactKind::PointWithFriction, o.geometry(e.alpha_o), f.geometry(e.alpha_f),
+    const Vec6 v1{rolling_twist(ContactKind::point_with_friction, o.geometry(e.alpha_o), f.geometry(e.alpha_f),
                                 e.psi_rad, alpha_o_dot, psi_dot)};
     EXPECT_NEAR(v1.head<3>().norm(), 0.0, 0.0);
     const Mat3 lf_in_o{o.gauss_frame(e.alpha_o) * contact_rotation(e.psi_rad)};
@@ -337,7 +337,7 @@ TEST(RollingTwist, SoftFinger_NoSpinAndItsRatesAreMontanas) {
   const SphereChart f{SphereChart::fingertip(kRf)};
   const ContactCoordinates e{Vec2{0.3, 0.5}, Vec2{-0.25, 0.4}, 1.1};
   ContactRates implied{};
-  const Vec6 v1{rolling_twist(ContactKind::SoftFinger, o.geometry(e.alpha_o), f.geometry(e.alpha_f), e.psi_rad,
+  const Vec6 v1{rolling_twist(ContactKind::soft_finger, o.geometry(e.alpha_o), f.geometry(e.alpha_f), e.psi_rad,
                               Vec2{0.07, -0.02}, 5.0, &implied)};
   EXPECT_EQ(v1(5), 0.0);
   EXPECT_EQ(v1.head<3>().norm(), 0.0);
@@ -362,7 +362,7 @@ TEST(RollingTwist, PaperPrintedRows_WithMfActingOnAlphaODot_MissThePlan) {
   const ContactRates from_printed{montana_rates(go, gf, 0.0, printed)};
   // Hand derivation: w_x = (1 + r_f/R) 0.1, so alpha_o' = -0.1 r_f / R (the missing R_psi flips it).
   EXPECT_NEAR(from_printed.alpha_o_dot(1), -plan(1) * kRf / kR, 1e-12);
-  const ContactRates from_ours{montana_rates(go, gf, 0.0, rolling_twist(ContactKind::PointWithFriction, go, gf, 0.0, plan, 0.0))};
+  const ContactRates from_ours{montana_rates(go, gf, 0.0, rolling_twist(ContactKind::point_with_friction, go, gf, 0.0, plan, 0.0))};
   EXPECT_NEAR(from_ours.alpha_o_dot(1), plan(1), 1e-12);
 }
 

@@ -24,12 +24,12 @@ TEST(ManipulationStep, StaticGrasp_RecoversTheContactsAndCommandsNothing) {
   const ManipulationModel m{model_for(s)};
   ManipulationWorkspace ws{make_workspace(m, s.q)};
   CycleOutput out{};
-  EXPECT_EQ(step(m, ws, s.input, out), StepStatus::Ok);
+  EXPECT_EQ(step(m, ws, s.input, out), StepStatus::ok);
   EXPECT_EQ(out.touching_fingers, 3);
   EXPECT_TRUE(out.object_pose_used_w.translation.isApprox(s.centre_w, 1e-9));
   for (std::size_t i{0}; i < 3; ++i) {
     const FingerOutput& f{out.fingers[i]};
-    EXPECT_EQ(f.source, ContactSource::Tactile);
+    EXPECT_EQ(f.source, ContactSource::tactile);
     EXPECT_NEAR(f.eta.alpha_o(0), 0.0, 1e-6);
     EXPECT_NEAR(std::remainder(f.eta.alpha_o(1) - hand::HandGeometry{}.base_angles_rad[i], 2 * M_PI), 0.0, 1e-6);
     EXPECT_NEAR(f.eta.alpha_f.norm(), 0.0, 1e-6);
@@ -48,7 +48,7 @@ TEST(ManipulationStep, ObjectLift_EveryFingertipTranslatesWithTheObject) {
   const ManipulationModel m{model_for(s)};
   ManipulationWorkspace ws{make_workspace(m, s.q)};
   CycleOutput out{};
-  ASSERT_EQ(step(m, ws, s.input, out), StepStatus::Ok);
+  ASSERT_EQ(step(m, ws, s.input, out), StepStatus::ok);
   for (std::size_t i{0}; i < 3; ++i) {
     const FingerOutput& f{out.fingers[i]};
     const Se3 g_wt{hand::fingertip_pose_w(s.hand[i], s.q[i])};
@@ -65,7 +65,7 @@ TEST(ManipulationStep, NormalForceShortfall_PressesInAtCTimesTheError) {
   const ManipulationModel m{model_for(s)};
   ManipulationWorkspace ws{make_workspace(m, s.q)};
   CycleOutput out{};
-  ASSERT_EQ(step(m, ws, s.input, out), StepStatus::Ok);
+  ASSERT_EQ(step(m, ws, s.input, out), StepStatus::ok);
   for (std::size_t i{0}; i < 3; ++i) {
     const double phi{hand::HandGeometry{}.base_angles_rad[i]};
     const Vec3 n{std::cos(phi), std::sin(phi), 0.0};
@@ -81,8 +81,8 @@ TEST(ManipulationStep, NoTactileContactOnOneFinger_FallsBackToGeometryAndSaysDeg
   const ManipulationModel m{model_for(s)};
   ManipulationWorkspace ws{make_workspace(m, s.q)};
   CycleOutput out{};
-  EXPECT_EQ(step(m, ws, s.input, out), StepStatus::Degraded);
-  EXPECT_EQ(out.fingers[2].source, ContactSource::Geometry);
+  EXPECT_EQ(step(m, ws, s.input, out), StepStatus::degraded);
+  EXPECT_EQ(out.fingers[2].source, ContactSource::geometry);
   EXPECT_NEAR(out.fingers[2].eta.alpha_f.norm(), 0.0, 1e-9);
 }
 
@@ -90,11 +90,11 @@ TEST(ManipulationStep, NonFiniteReading_ZeroVelocityAndHeldSetPoints) {
   test::Scenario s{};
   s.input.fingers[1].ft_wrench_s(0) = std::numeric_limits<double>::quiet_NaN();
   ManipulationConfig cfg{};
-  cfg.command_mode = CommandMode::Position;
+  cfg.command_mode = CommandMode::position;
   const ManipulationModel m{model_for(s, cfg)};
   ManipulationWorkspace ws{make_workspace(m, s.q)};
   CycleOutput out{};
-  EXPECT_EQ(step(m, ws, s.input, out), StepStatus::InvalidInput);
+  EXPECT_EQ(step(m, ws, s.input, out), StepStatus::invalid_input);
   EXPECT_EQ(ws.invalid_inputs, 1U);
   for (std::size_t i{0}; i < 3; ++i) {
     EXPECT_EQ(out.fingers[i].command.velocity_rad_s.norm(), 0.0);
@@ -118,7 +118,7 @@ TEST(ManipulationStep, RegraspAlongTheEquator_AlphaFDesiredRollsRTimesOverRf) {
   const ContactPlan plan{start, goal, 1.0};
   for (int k{0}; k <= 1000; ++k) {
     for (std::size_t i{0}; i < 3; ++i) s.input.fingers[i].plan = plan.at(i, 0.001 * k);
-    ASSERT_NE(step(m, ws, s.input, out), StepStatus::InvalidInput);
+    ASSERT_NE(step(m, ws, s.input, out), StepStatus::invalid_input);
   }
   for (std::size_t i{0}; i < 3; ++i) {
     EXPECT_NEAR(out.fingers[i].alpha_f_desired(1), -(0.122 / 0.02) * 0.02, 1e-6);
@@ -178,7 +178,7 @@ TEST(ManipulationLoop, PaperLiftInTenSeconds_FingersKeepTheirContacts) {
     const ObjectReference ref{traj.at(0.001 * k)};
     l.s.input.object_reference = ref;
     l.readings(ref.pose_w);
-    ASSERT_EQ(step(l.m, l.ws, l.s.input, l.out), StepStatus::Ok) << k;
+    ASSERT_EQ(step(l.m, l.ws, l.s.input, l.out), StepStatus::ok) << k;
     if (k == 0)
       for (std::size_t i{0}; i < 3; ++i) alpha_o0[i] = l.out.fingers[i].eta.alpha_o;
     l.advance();
@@ -207,7 +207,7 @@ TEST(ManipulationLoop, RollingRegrasp_ContactsArriveWhereThePlanSaysAndAlphaFAsP
   for (int k{0}; k <= 2000; ++k) {
     for (std::size_t i{0}; i < 3; ++i) l.s.input.fingers[i].plan = plan.at(i, 0.001 * k);
     l.readings(l.s.input.object_reference.pose_w);
-    ASSERT_NE(step(l.m, l.ws, l.s.input, l.out), StepStatus::InvalidInput);
+    ASSERT_NE(step(l.m, l.ws, l.s.input, l.out), StepStatus::invalid_input);
     l.advance();
   }
   l.readings(l.s.input.object_reference.pose_w);
@@ -245,7 +245,7 @@ TEST(ManipulationLoop, PapersSecondExperiment_LiftAndRollToThreeSymmetricPointsO
     l.s.input.object_reference = lift.at(t);
     for (std::size_t i{0}; i < 3; ++i) l.s.input.fingers[i].plan = plan.at(i, t);
     l.readings(l.s.input.object_reference.pose_w);
-    ASSERT_NE(step(l.m, l.ws, l.s.input, l.out), StepStatus::InvalidInput) << k;
+    ASSERT_NE(step(l.m, l.ws, l.s.input, l.out), StepStatus::invalid_input) << k;
     l.advance();
   }
   l.readings(l.s.input.object_reference.pose_w);
@@ -292,7 +292,7 @@ TEST(ManipulationLoop, TurningObject_OrientationFollowedFromTheFingersMotion) {
     l.s.input.object_reference = ref;
     l.readings(ref.pose_w);
     l.s.input.object_pose_w.rotation = Mat3::Identity();  // not used after the first cycle
-    ASSERT_NE(step(l.m, l.ws, l.s.input, l.out), StepStatus::InvalidInput) << k;
+    ASSERT_NE(step(l.m, l.ws, l.s.input, l.out), StepStatus::invalid_input) << k;
     if (k == 0)
       for (std::size_t i{0}; i < 3; ++i) alpha_o0[i] = l.out.fingers[i].eta.alpha_o;
     l.advance();

@@ -35,7 +35,7 @@ TEST(JointMapping, RegularConfiguration_ReproducesTheTwistExactly) {
   Vec6 v;
   v << 0.01, -0.005, 0.002, 0.02, 0.01, -0.03;
   const JointMappingConfig cfg{};
-  const JointCommand c{map_fingertip_twist(chain, kBent, kBent, v, CommandMode::Velocity, cfg)};
+  const JointCommand c{map_fingertip_twist(chain, kBent, kBent, v, CommandMode::velocity, cfg)};
   ASSERT_GT(c.min_singular_value, cfg.singular_value_threshold);
   EXPECT_EQ(c.damping, 0.0);
   EXPECT_TRUE((kin::body_jacobian(chain, kBent) * c.velocity_rad_s).isApprox(v, 1e-10));
@@ -53,7 +53,7 @@ TEST(JointMapping, WristSingularity_DampsAndStaysBounded) {
   JointMappingConfig cfg{};
   cfg.velocity_limit_rad_s = FingerJoints::Constant(100.0);
   const JointCommand c{map_fingertip_twist(chain, FingerJoints::Zero(), FingerJoints::Zero(), v,
-                                           CommandMode::Velocity, cfg)};
+                                           CommandMode::velocity, cfg)};
   EXPECT_LT(c.min_singular_value, 1e-6);
   EXPECT_NEAR(c.damping, cfg.max_damping, 1e-6);
   EXPECT_TRUE(c.velocity_rad_s.allFinite());
@@ -68,9 +68,9 @@ TEST(JointMapping, FastTwist_ScaledToTheVelocityLimitKeepingDirection) {
   const JointCommand unlimited{[&] {
     JointMappingConfig big{cfg};
     big.velocity_limit_rad_s = FingerJoints::Constant(1e9);
-    return map_fingertip_twist(chain, kBent, kBent, v, CommandMode::Velocity, big);
+    return map_fingertip_twist(chain, kBent, kBent, v, CommandMode::velocity, big);
   }()};
-  const JointCommand c{map_fingertip_twist(chain, kBent, kBent, v, CommandMode::Velocity, cfg)};
+  const JointCommand c{map_fingertip_twist(chain, kBent, kBent, v, CommandMode::velocity, cfg)};
   EXPECT_GT(c.velocity_clamps, 0);
   EXPECT_NEAR(c.velocity_rad_s.cwiseAbs().maxCoeff(), 2.0, 1e-12);
   const double scale{2.0 / unlimited.velocity_rad_s.cwiseAbs().maxCoeff()};
@@ -84,7 +84,7 @@ TEST(JointMapping, SetPointAtTheUpperLimit_HeldThereAndCounted) {
   q(1) = chain.upper_limits(1) - cfg.limit_margin_rad;  // shoulder at its limit (less the margin)
   // A twist that needs the shoulder to go further up: the shoulder's own column.
   const Vec6 v{kin::body_jacobian(chain, q).col(1) * 0.5};
-  for (CommandMode mode : {CommandMode::Velocity, CommandMode::Position}) {
+  for (CommandMode mode : {CommandMode::velocity, CommandMode::position}) {
     const JointCommand c{map_fingertip_twist(chain, q, q, v, mode, cfg)};
     EXPECT_EQ(c.position_clamps, 1);
     EXPECT_NEAR(c.velocity_rad_s(1), 0.0, 1e-12);
@@ -98,7 +98,7 @@ TEST(JointMapping, PositionMode_IntegratesFromThePreviousSetPoint) {
   Vec6 v;
   v << 0.0, 0.0, 0.01, 0.0, 0.0, 0.0;
   const FingerJoints setpoint{kBent + FingerJoints::Constant(0.001)};
-  const JointCommand c{map_fingertip_twist(chain, kBent, setpoint, v, CommandMode::Position, cfg)};
+  const JointCommand c{map_fingertip_twist(chain, kBent, setpoint, v, CommandMode::position, cfg)};
   EXPECT_TRUE(c.position_rad.isApprox(setpoint + cfg.cycle_s * c.velocity_rad_s, 1e-15));
 }
 

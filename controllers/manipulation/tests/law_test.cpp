@@ -114,7 +114,7 @@ TEST(Law53, RollingTerm_MovesTheContactAtThePlannedRates) {
   const double psi_dot{0.05};
   Vec6 v_o;
   v_o << 0.0, 0.0, 0.01, 0.0, 0.0, 0.0;
-  for (ContactKind kind : {ContactKind::PointWithFriction, ContactKind::SoftFinger}) {
+  for (ContactKind kind : {ContactKind::point_with_friction, ContactKind::soft_finger}) {
     ContactRates implied{};
     const Vec6 v1{rolling_twist(kind, o.geometry(eta.alpha_o), f.geometry(eta.alpha_f), eta.psi_rad, alpha_o_dot,
                                 psi_dot, &implied)};
@@ -126,9 +126,9 @@ TEST(Law53, RollingTerm_MovesTheContactAtThePlannedRates) {
     const double p_dot{(fwd.after.eta.psi_rad - bwd.after.eta.psi_rad) / (2 * h)};
     EXPECT_TRUE(ao_dot.isApprox(alpha_o_dot, 1e-6)) << ao_dot.transpose();
     EXPECT_TRUE(af_dot.isApprox(implied.alpha_f_dot, 1e-6)) << af_dot.transpose();
-    EXPECT_NEAR(p_dot, kind == ContactKind::PointWithFriction ? psi_dot : implied.psi_dot, 1e-6);
+    EXPECT_NEAR(p_dot, kind == ContactKind::point_with_friction ? psi_dot : implied.psi_dot, 1e-6);
     // Soft: along u_o = 0 with u_f != 0 the contact angle turns by itself: psi' = T_f M_f alpha_f'.
-    if (kind == ContactKind::SoftFinger) {
+    if (kind == ContactKind::soft_finger) {
       EXPECT_NEAR(implied.psi_dot, -std::tan(0.15) / kRf * (kRf * std::cos(0.15) * implied.alpha_f_dot(1)), 1e-12);
     }
     // Rolling keeps the surfaces touching (the gap changes only to second order).

@@ -39,12 +39,12 @@ TEST(ObjectTwist, FingersRollingOnAMovingObject_GiveBackTheObjectsTwist) {
   v_o.tail<3>() = Vec3{0.05, -0.02, 0.1};
   const Vec3 about_centre{c.cross(Vec3{v_o.tail<3>()})};
   v_o.head<3>() += about_centre;  // turning about the centre while rising
-  for (ContactKind kind : {ContactKind::PointWithFriction, ContactKind::SoftFinger}) {
+  for (ContactKind kind : {ContactKind::point_with_friction, ContactKind::soft_finger}) {
     auto f{contacts(c, kind)};
     for (std::size_t i{0}; i < 3; ++i) {
       // Each tip: the object's motion plus a roll about its contact point (no spin for soft).
       Vec3 w_rel{0.3 * static_cast<double>(i + 1), -0.2, 0.1};
-      if (kind == ContactKind::SoftFinger) w_rel -= w_rel.dot(f[i].normal_w) * f[i].normal_w;
+      if (kind == ContactKind::soft_finger) w_rel -= w_rel.dot(f[i].normal_w) * f[i].normal_w;
       f[i].tip_twist_spatial_w = v_o + rotation_about(f[i].contact_point_w_m, w_rel);
     }
     const ObjectTwistEstimate e{estimate_object_twist(f)};
@@ -55,14 +55,14 @@ TEST(ObjectTwist, FingersRollingOnAMovingObject_GiveBackTheObjectsTwist) {
 }
 
 TEST(ObjectTwist, TwoContacts_DoNotDetermineTheTwist) {
-  auto f{contacts(Vec3{0, 0, 0.45}, ContactKind::PointWithFriction)};
+  auto f{contacts(Vec3{0, 0, 0.45}, ContactKind::point_with_friction)};
   f[2].touching = false;
   EXPECT_FALSE(estimate_object_twist(f).valid);
 }
 
 TEST(ObjectTwist, SlidingContact_ShowsInTheResidual) {
   const Vec3 c{0, 0, 0.45};
-  auto f{contacts(c, ContactKind::PointWithFriction)};
+  auto f{contacts(c, ContactKind::point_with_friction)};
   for (FingerMotion& m : f) m.tip_twist_spatial_w = Vec6::Zero();
   // The tip slides 3 mm/s along the equator, changing its distance to the other contacts (a slide
   // along z would look like a turn about the line through the other two, a rigid motion).
@@ -82,7 +82,7 @@ TEST(ObjectTwist, IntegratedOverASecond_FollowsTheObjectsOrientation) {
   Se3 g{};
   g.translation = c;
   for (int k{0}; k < 1000; ++k) {
-    auto f{contacts(g.translation, ContactKind::PointWithFriction)};
+    auto f{contacts(g.translation, ContactKind::point_with_friction)};
     for (FingerMotion& m : f) m.tip_twist_spatial_w = v_o;
     const ObjectTwistEstimate e{estimate_object_twist(f)};
     ASSERT_TRUE(e.valid);

@@ -104,7 +104,7 @@ struct ContactWorld::Impl {
       throw std::invalid_argument{"ContactSurfaceParams: k > 0, c >= 0, mu >= 0 required"};
   }
 
-  // The friction direction for the next solve (see FrictionModel::kAlignedPyramid): the previous
+  // The friction direction for the next solve (see FrictionModel::aligned_pyramid): the previous
   // friction force, else the tangential slip; zero if neither is defined.
   Eigen::Vector3d friction_direction(const Fingertip& tip, const Eigen::Vector3d& point,
                                      const Eigen::Vector3d& normal) const {
@@ -135,9 +135,9 @@ struct ContactWorld::Impl {
     contact.surface.mu = s.friction_coefficient;
     const Eigen::Vector3d point{to_eigen(contact.geom.pos)};
     const Eigen::Vector3d normal{to_eigen(contact.geom.normal)};
-    if (s.friction_model == FrictionModel::kInscribedPyramid) {
+    if (s.friction_model == FrictionModel::inscribed_pyramid) {
       contact.surface.mu = s.friction_coefficient / std::sqrt(2.0);
-    } else if (s.friction_model == FrictionModel::kAlignedPyramid) {
+    } else if (s.friction_model == FrictionModel::aligned_pyramid) {
       const Eigen::Vector3d d{friction_direction(tip, point, normal)};
       if (d.squaredNorm() > 0.0) {
         contact.surface.mode |= dContactFDir1;
@@ -263,7 +263,7 @@ kin::Se3 ContactWorld::fingertip_pose(std::size_t i) const {
 
 StepStatus ContactWorld::step(double dt_s) noexcept {
   Impl& m{*impl_};
-  if (!(dt_s > 0.0)) return StepStatus::kInvalidArgument;
+  if (!(dt_s > 0.0)) return StepStatus::invalid_argument;
   const double h{dt_s / m.config.substeps};
   // Kinematic fingertips: constant twist from the current pose to the target over dt.
   for (Fingertip& tip : m.tips) {
@@ -297,7 +297,7 @@ StepStatus ContactWorld::step(double dt_s) noexcept {
     set_rotation(tip.body, tip.target.rotation);
   }
   m.time += dt_s;
-  return StepStatus::kOk;
+  return StepStatus::ok;
 }
 
 double ContactWorld::time_s() const noexcept { return impl_->time; }

@@ -20,7 +20,7 @@ TEST(ContactWorld, ObjectReleasedWithoutFingers_FallsAsHalfGTSquared) {
   s.position_m = Eigen::Vector3d{0.0, 0.0, 1.0};
   world.set_object_state(s);
   for (int k{1}; k <= 1000; ++k) {
-    ASSERT_EQ(world.step(kDt), StepStatus::kOk);
+    ASSERT_EQ(world.step(kDt), StepStatus::ok);
     if (k % 250 == 0) {
       const double t{k * kDt};
       const double expected_drop{0.5 * config.gravity_m_per_s2 * t * t};
@@ -42,7 +42,7 @@ TEST(ContactWorld, ObjectRestingOnOneFingertip_NormalForceIsWeightAndDepthIsWeig
   world.set_object_state(s);
   for (int k{0}; k < 1000; ++k) {
     world.set_fingertip_target(0, at(Eigen::Vector3d::Zero()));
-    ASSERT_EQ(world.step(kDt), StepStatus::kOk);
+    ASSERT_EQ(world.step(kDt), StepStatus::ok);
   }
   const double weight{config.object_mass_kg * config.gravity_m_per_s2};
   const ContactSample& c{world.contact(0)};
@@ -78,7 +78,7 @@ TEST(ContactWorld, ObjectReleasedTouchingAFingertip_SettlesAsTheStatedSpringDamp
   double worst{0.0};
   for (int j{1}; j <= 60; ++j) {
     world.set_fingertip_target(0, at(Eigen::Vector3d::Zero()));
-    ASSERT_EQ(world.step(kDt), StepStatus::kOk);
+    ASSERT_EQ(world.step(kDt), StepStatus::ok);
     const double t{j * kDt};
     const double expected{x_static * (1.0 - std::exp(-zeta * wn * t) *
                                                 (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t)))};

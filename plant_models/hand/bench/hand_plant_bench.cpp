@@ -10,14 +10,14 @@ namespace {
 
 using namespace handrig::plant;
 
-enum class Servo { kDefault, kAdamsZeroOrderHold, kBdfZeroOrderHold };
+enum class Servo { configured, adams_zero_order_hold, bdf_zero_order_hold };
 
-void run_grasp(benchmark::State& state, bool tactile, int substeps, Servo servo = Servo::kDefault) {
+void run_grasp(benchmark::State& state, bool tactile, int substeps, Servo servo = Servo::configured) {
   HandPlantConfig config{};
   config.sample_tactile = tactile;
   config.world.substeps = substeps;
-  if (servo != Servo::kDefault) config.integrator.input_hold = InputHold::kZeroOrder;
-  if (servo == Servo::kBdfZeroOrderHold) config.integrator.method = ServoMethod::kBdfNewtonDense;
+  if (servo != Servo::configured) config.integrator.input_hold = InputHold::zero_order;
+  if (servo == Servo::bdf_zero_order_hold) config.integrator.method = ServoMethod::bdf_newton_dense;
   HandPlant plant{config};
   RigidBodyState object{};
   object.position_m = handrig::kin::Vec3{0.0, 0.0, 0.56};
@@ -47,10 +47,10 @@ void BM_HandPlant10s_WithTactile(benchmark::State& s) { run_grasp(s, true, 1); }
 void BM_HandPlant10s_NoTactile(benchmark::State& s) { run_grasp(s, false, 1); }
 void BM_HandPlant10s_WithTactile_4Substeps(benchmark::State& s) { run_grasp(s, true, 4); }
 void BM_HandPlant10s_WithTactile_AdamsZeroOrderHold(benchmark::State& s) {
-  run_grasp(s, true, 1, Servo::kAdamsZeroOrderHold);
+  run_grasp(s, true, 1, Servo::adams_zero_order_hold);
 }
 void BM_HandPlant10s_WithTactile_BdfZeroOrderHold(benchmark::State& s) {
-  run_grasp(s, true, 1, Servo::kBdfZeroOrderHold);
+  run_grasp(s, true, 1, Servo::bdf_zero_order_hold);
 }
 
 BENCHMARK(BM_HandPlant10s_WithTactile)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -12,7 +12,7 @@ HandCommand hold(const std::array<FingerJoints, kFingers>& q) {
   HandCommand c{};
   for (std::size_t i{0}; i < kFingers; ++i)
     for (int j{0}; j < kFingerJoints; ++j)
-      c.fingers[i].joints[static_cast<std::size_t>(j)] = JointCommand{JointCommandMode::kPosition, q[i](j), 0.0};
+      c.fingers[i].joints[static_cast<std::size_t>(j)] = JointCommand{JointCommandMode::position, q[i](j), 0.0};
   return c;
 }
 
@@ -165,7 +165,7 @@ void HandPlant::set_finger_in_contact_simulation(std::size_t finger, bool enable
 
 PlantStatus HandPlant::step(double dt_s, const HandCommand& command) noexcept {
   Impl& m{*impl_};
-  if (!(dt_s > 0.0)) return PlantStatus::kInvalidArgument;
+  if (!(dt_s > 0.0)) return PlantStatus::invalid_argument;
   for (std::size_t i{0}; i < kFingers; ++i) {
     FingerState& f{m.state.fingers[i]};
     f.contact_torque_n_m = m.config.contact_loads_joints ? m.contact_torques(i) : FingerJoints::Zero();
@@ -175,13 +175,13 @@ PlantStatus HandPlant::step(double dt_s, const HandCommand& command) noexcept {
       m.loads[k] = f.contact_torque_n_m(j);
     }
   }
-  if (m.servos.advance(dt_s, m.commands, m.loads) != ServoStatus::kOk) return PlantStatus::kServoFailed;
+  if (m.servos.advance(dt_s, m.commands, m.loads) != ServoStatus::ok) return PlantStatus::servo_failed;
   m.read_joints();
   for (std::size_t i{0}; i < kFingers; ++i) m.world.set_fingertip_target(i, m.state.fingers[i].fingertip_pose_w);
-  if (m.world.step(dt_s) != StepStatus::kOk) return PlantStatus::kInvalidArgument;
+  if (m.world.step(dt_s) != StepStatus::ok) return PlantStatus::invalid_argument;
   m.sample_sensors();
   m.state.time_s += dt_s;
-  return PlantStatus::kOk;
+  return PlantStatus::ok;
 }
 
 const HandState& HandPlant::state() const noexcept { return impl_->state; }

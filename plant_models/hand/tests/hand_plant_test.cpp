@@ -41,7 +41,7 @@ TEST(HandPlant, SymmetricSqueezeHeldByPositionServos_ObjectStaysWithinATenthOfAM
   const HandCommand cmd{hold(g.q)};
   double worst{0.0};
   for (int k{0}; k < 1000; ++k) {
-    ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);
+    ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);
     worst = std::max(worst, (plant.state().object.position_m - g.object.position_m).norm());
   }
   EXPECT_LT(worst, 1e-4);  // [m]
@@ -94,7 +94,7 @@ TEST(HandPlant, FtSensorInAGrasp_ReadsTheContactForceWithinItsNoise) {
 
 TEST(HandPlant, FreeFingerJointStep_FollowsTheLinearServoResponse) {
   HandPlantConfig config{};
-  config.integrator.input_hold = InputHold::kZeroOrder;  // a step stays a step
+  config.integrator.input_hold = InputHold::zero_order;  // a step stays a step
   HandPlant plant{config};
   const Grasp g{equator_grasp(plant, 0.0)};
   plant.reset(RigidBodyState{}, g.q);  // object far below at the origin: no contact
@@ -107,7 +107,7 @@ TEST(HandPlant, FreeFingerJointStep_FollowsTheLinearServoResponse) {
   const double zeta{(p.viscous_damping_n_m_s_per_rad + p.kd_n_m_s_per_rad) / (2.0 * std::sqrt(p.kp_n_m_per_rad * p.inertia_kg_m2))};
   const double wd{wn * std::sqrt(1.0 - zeta * zeta)};
   for (int k{1}; k <= 50; ++k) {
-    ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);
+    ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);
     const double t{k * kSync};
     const double expected{0.005 * (1.0 - std::exp(-zeta * wn * t) *
                                              (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t)))};
@@ -218,15 +218,15 @@ TEST(HandPlant, FingertipTwist_MatchesTheFingertipsMotion) {
   for (std::size_t i{0}; i < kFingers; ++i) plant.set_finger_in_contact_simulation(i, false);
   HandCommand cmd{hold(g.q)};
   for (auto& j : cmd.fingers[2].joints) {
-    j.mode = JointCommandMode::kVelocity;
+    j.mode = JointCommandMode::velocity;
     j.velocity_rad_per_s = 0.2;
   }
-  for (int k{0}; k < 100; ++k) ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);  // past the servos' lag
+  for (int k{0}; k < 100; ++k) ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);  // past the servos' lag
   const kin::Vec3 before{plant.state().fingers[2].fingertip_pose_w.translation};
-  ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);
+  ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);
   const kin::Vec6 twist{plant.state().fingers[2].fingertip_twist_w};
   const kin::Vec3 at{plant.state().fingers[2].fingertip_pose_w.translation};
-  ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::kOk);
+  ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);
   const kin::Vec3 after{plant.state().fingers[2].fingertip_pose_w.translation};
   const kin::Vec3 difference{(after - before) / (2.0 * kSync)};
   const kin::Vec3 from_twist{twist.head<3>() + twist.tail<3>().cross(at)};

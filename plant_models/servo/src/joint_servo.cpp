@@ -79,7 +79,7 @@ struct JointServoBank::Impl {
   };
   // The fraction of the interval elapsed at t, in [0, 1] (always 1 for a zero-order hold).
   [[nodiscard]] double ramp(double t) const {
-    if (config.input_hold == InputHold::kZeroOrder) return 1.0;
+    if (config.input_hold == InputHold::zero_order) return 1.0;
     return std::clamp((t - interval_start) / interval_length, 0.0, 1.0);
   }
 
@@ -89,7 +89,7 @@ struct JointServoBank::Impl {
     const JointCommand& c0{previous[i]};
     Law out{};
     double v_cmd{c0.velocity_rad_per_s + s * (c.velocity_rad_per_s - c0.velocity_rad_per_s)};
-    if (c.mode == JointCommandMode::kPosition) {
+    if (c.mode == JointCommandMode::position) {
       const double q_cmd{c0.position_rad + s * (c.position_rad - c0.position_rad)};
       const double q_ref{std::clamp(q_cmd, p.lower_limit_rad, p.upper_limit_rad)};
       v_cmd += (p.kp_n_m_per_rad / p.kd_n_m_s_per_rad) * (q_ref - q);
@@ -208,7 +208,7 @@ JointServoBank::JointServoBank(std::span<const JointServoParams> joints,
     tol[i] = config.absolute_tolerance_rad;
     tol[joints.size() + i] = config.absolute_tolerance_rad;  // [rad/s]
   }
-  const bool adams{config.method == ServoMethod::kAdamsFixedPoint};
+  const bool adams{config.method == ServoMethod::adams_fixed_point};
   m.cvode.reset(CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx));
   if (!m.cvode) throw std::runtime_error{"JointServoBank: CVodeCreate failed"};
   void* mem{m.cvode.get()};
@@ -247,7 +247,7 @@ void JointServoBank::reset(std::span<const double> positions_rad,
   for (std::size_t i{0}; i < m.n(); ++i) {
     x[i] = positions_rad[i];
     x[m.n() + i] = velocities_rad_per_s[i];
-    m.commands[i] = JointCommand{JointCommandMode::kPosition, positions_rad[i], 0.0};
+    m.commands[i] = JointCommand{JointCommandMode::position, positions_rad[i], 0.0};
     m.previous[i] = m.commands[i];
     m.external_torques[i] = 0.0;
     m.previous_torques[i] = 0.0;
@@ -262,8 +262,8 @@ ServoStatus JointServoBank::advance(double dt_s, std::span<const JointCommand> c
                                     std::span<const double> external_torques_n_m) noexcept {
   Impl& m{*impl_};
   if (!(dt_s > 0.0) || commands.size() != m.n() || external_torques_n_m.size() != m.n())
-    return ServoStatus::kInvalidArgument;
-  const bool first_order{m.config.input_hold == InputHold::kFirstOrder};
+    return ServoStatus::invalid_argument;
+  const bool first_order{m.config.input_hold == InputHold::first_order};
   for (std::size_t i{0}; i < m.n(); ++i) {
     const JointCommand& c{commands[i]};
     const JointCommand& old{m.commands[i]};
@@ -287,22 +287,22 @@ ServoStatus JointServoBank::advance(double dt_s, std::span<const JointCommand> c
     long steps{0};
     CVodeGetNumSteps(mem, &steps);
     m.steps_before_reinit += steps;  // CVodeReInit zeroes CVODE's own counters
-    if (CVodeReInit(mem, m.time, m.state.get()) < 0) return ServoStatus::kIntegrationFailed;
+    if (CVodeReInit(mem, m.time, m.state.get()) < 0) return ServoStatus::integration_failed;
     m.needs_reinit = false;
   }
   const double t_end{m.time + dt_s};
-  if (CVodeSetStopTime(mem, t_end) < 0) return ServoStatus::kIntegrationFailed;
+  if (CVodeSetStopTime(mem, t_end) < 0) return ServoStatus::integration_failed;
   sunrealtype t_reached{m.time};
   const int flag{CVode(mem, t_end, m.state.get(), &t_reached, CV_NORMAL)};
   if (flag < 0) {
     m.needs_reinit = true;
-    return ServoStatus::kIntegrationFailed;
+    return ServoStatus::integration_failed;
   }
   // Keep our clock exact (t_end), not CVODE's rounded one, so that a run is reproducible from the
   // sequence of dt alone.
   m.time = t_end;
   m.update_motor_torques();
-  return ServoStatus::kOk;
+  return ServoStatus::ok;
 }
 
 double JointServoBank::time_s() const noexcept { return impl_->time; }

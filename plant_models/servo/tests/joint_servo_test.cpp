@@ -17,7 +17,7 @@ class JointServoZoh : public ::testing::TestWithParam<ServoMethod> {
   [[nodiscard]] ServoIntegratorConfig config() const {
     ServoIntegratorConfig c{};
     c.method = GetParam();
-    c.input_hold = InputHold::kZeroOrder;
+    c.input_hold = InputHold::zero_order;
     // Tight tolerances: the comparisons below check the model, not the integrator's error budget
     // (JointServoFoh runs with the defaults).
     c.relative_tolerance = 1e-10;
@@ -40,12 +40,12 @@ TEST_P(JointServoZoh, SmallPositionStep_NoLimitActive_FollowsClosedFormSecondOrd
   const JointServoParams p{};
   JointServoBank bank{std::span{&p, 1}, config()};
   const double amplitude{0.005};  // [rad]: 50 N m and 0.64 rad/s at most, below both limits
-  const JointCommand cmd{JointCommandMode::kPosition, amplitude, 0.0};
+  const JointCommand cmd{JointCommandMode::position, amplitude, 0.0};
   const double tau_ext{0.0};
   double worst{0.0};
   double peak{0.0};
   for (int k{1}; k <= 100; ++k) {
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::ok);
     const double q{bank.positions_rad()[0]};
     worst = std::max(worst, std::abs(q - linear_step_response(p, amplitude, k * kSync)));
     peak = std::max(peak, q);
@@ -59,12 +59,12 @@ TEST_P(JointServoZoh, SmallPositionStep_NoLimitActive_FollowsClosedFormSecondOrd
 TEST_P(JointServoZoh, LargePositionStep_VelocityLimited_CruisesAtTheLimitAndArrives) {
   const JointServoParams p{};
   JointServoBank bank{std::span{&p, 1}, config()};
-  const JointCommand cmd{JointCommandMode::kPosition, 1.0, 0.0};
+  const JointCommand cmd{JointCommandMode::position, 1.0, 0.0};
   const double tau_ext{0.0};
   double fastest{0.0};
   double velocity_at_half_second{0.0};
   for (int k{1}; k <= 1000; ++k) {
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::ok);
     fastest = std::max(fastest, bank.velocities_rad_per_s()[0]);
     if (k == 250) velocity_at_half_second = bank.velocities_rad_per_s()[0];
   }
@@ -80,11 +80,11 @@ TEST_P(JointServoZoh, TorqueLimited_AcceleratesAsFirstOrderMotorAgainstViscousDa
   JointServoParams p{};
   p.torque_limit_n_m = 5.0;
   JointServoBank bank{std::span{&p, 1}, config()};
-  const JointCommand cmd{JointCommandMode::kPosition, 1.0, 0.0};
+  const JointCommand cmd{JointCommandMode::position, 1.0, 0.0};
   const double tau_ext{0.0};
   // Saturated while Kd (vmax - qd) > tau_max, i.e. qd < 1.94 rad/s: beyond the 15 ms checked.
   for (int k{1}; k <= 15; ++k) {
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::ok);
     // J qd' = tau_max - b qd  =>  qd = (tau_max / b) (1 - exp(-b t / J)), while saturated.
     const double t{k * kSync};
     const double expected{p.torque_limit_n_m / p.viscous_damping_n_m_s_per_rad *
@@ -97,11 +97,11 @@ TEST_P(JointServoZoh, TorqueLimited_AcceleratesAsFirstOrderMotorAgainstViscousDa
 TEST_P(JointServoZoh, VelocityMode_ReachesScaledReferenceWithFirstOrderLag) {
   const JointServoParams p{};
   JointServoBank bank{std::span{&p, 1}, config()};
-  const JointCommand cmd{JointCommandMode::kVelocity, 0.0, 0.5};
+  const JointCommand cmd{JointCommandMode::velocity, 0.0, 0.5};
   const double tau_ext{0.0};
   const double c{p.kd_n_m_s_per_rad + p.viscous_damping_n_m_s_per_rad};
   for (int k{1}; k <= 50; ++k) {
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::ok);
     const double t{k * kSync};
     const double expected{p.kd_n_m_s_per_rad * 0.5 / c * (1.0 - std::exp(-c * t / p.inertia_kg_m2))};
     EXPECT_NEAR(bank.velocities_rad_per_s()[0], expected, 1e-7) << "t = " << t;
@@ -111,10 +111,10 @@ TEST_P(JointServoZoh, VelocityMode_ReachesScaledReferenceWithFirstOrderLag) {
 TEST_P(JointServoZoh, ConstantExternalTorque_DeflectsByTorqueOverKp) {
   const JointServoParams p{};
   JointServoBank bank{std::span{&p, 1}, config()};
-  const JointCommand cmd{JointCommandMode::kPosition, 0.0, 0.0};
+  const JointCommand cmd{JointCommandMode::position, 0.0, 0.0};
   const double tau_ext{4.0};
   for (int k{0}; k < 300; ++k)
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::ok);
   EXPECT_NEAR(bank.positions_rad()[0], tau_ext / p.kp_n_m_per_rad, 1e-8);
 }
 
@@ -122,17 +122,17 @@ TEST_P(JointServoZoh, ReferenceBeyondLimit_StopsAtTheLimit) {
   JointServoParams p{};
   p.upper_limit_rad = 0.2;
   JointServoBank bank{std::span{&p, 1}, config()};
-  const JointCommand cmd{JointCommandMode::kPosition, 2.0, 0.0};
+  const JointCommand cmd{JointCommandMode::position, 2.0, 0.0};
   const double tau_ext{0.0};
   for (int k{0}; k < 1000; ++k)
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau_ext, 1}), ServoStatus::ok);
   EXPECT_NEAR(bank.positions_rad()[0], 0.2, 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, JointServoZoh,
-                         ::testing::Values(ServoMethod::kAdamsFixedPoint, ServoMethod::kBdfNewtonDense),
+                         ::testing::Values(ServoMethod::adams_fixed_point, ServoMethod::bdf_newton_dense),
                          [](const auto& param_info) {
-                           return param_info.param == ServoMethod::kAdamsFixedPoint ? "Adams" : "Bdf";
+                           return param_info.param == ServoMethod::adams_fixed_point ? "Adams" : "Bdf";
                          });
 
 // The linear servo J q'' + (b + Kd) q' + Kp q = Kp r(t) under the first-order hold's ramp
@@ -173,10 +173,10 @@ TEST(JointServoFoh, StepCommand_IsRampedOverOneSyncAndFollowsTheLinearModel) {
   // set-point at t = 1 ms.
   const JointServoParams p{};
   JointServoBank bank{std::span{&p, 1}, ServoIntegratorConfig{}};
-  const JointCommand cmd{JointCommandMode::kPosition, 0.005, 0.0};
+  const JointCommand cmd{JointCommandMode::position, 0.005, 0.0};
   const double tau{0.0};
   for (int k{1}; k <= 20; ++k) {
-    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau, 1}), ServoStatus::kOk);
+    ASSERT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau, 1}), ServoStatus::ok);
     if (k % 5 == 0) {
       // The law does not differentiate the reference: its slope enters only through qd_ref (0).
       const double expected{rk4_linear_ramp_response(p, 0.005, kSync, k * kSync)};
@@ -193,7 +193,7 @@ TEST(JointServo, BadArguments_AreRejected) {
   JointServoBank bank{two, ServoIntegratorConfig{}};
   const JointCommand cmd{};
   const double tau{0.0};
-  EXPECT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau, 1}), ServoStatus::kInvalidArgument);
+  EXPECT_EQ(bank.advance(kSync, std::span{&cmd, 1}, std::span{&tau, 1}), ServoStatus::invalid_argument);
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ class DeviceWatch {
       const nodes::DeviceState s = p.state();
       if (s != states_[d]) {
         std::snprintf(text.data(), text.size(), "%s -> %s", nodes::to_string(states_[d]), nodes::to_string(s));
-        push(recorder, rig_record::make_event(t, rig_record::EventKind::StateChange, device_name(d), text.data(), 0,
+        push(recorder, rig_record::make_event(t, rig_record::EventKind::state_change, device_name(d), text.data(), 0,
                                           static_cast<std::int16_t>(p.node().value)));
         states_[d] = s;
       }
@@ -59,7 +59,7 @@ class DeviceWatch {
       if (emcy != emergencies_[d]) {
         const canopen::EmergencyMessage& m = p.last_emergency();
         std::snprintf(text.data(), text.size(), "EMCY 0x%04X register 0x%02X", m.error_code, m.error_register);
-        push(recorder, rig_record::make_event(t, rig_record::EventKind::Emcy, device_name(d), text.data(), m.error_code,
+        push(recorder, rig_record::make_event(t, rig_record::EventKind::emcy, device_name(d), text.data(), m.error_code,
                                           static_cast<std::int16_t>(p.node().value)));
         emergencies_[d] = emcy;
       }
@@ -159,7 +159,7 @@ int run_control(const ControlOptions& options) {
     if (!all_seen && stop_signal_received() == 0) std::fprintf(stderr, "rig control: not every device booted within 10 s; starting anyway\n");
   }
   loop.start(clock_now());
-  if (recorder) recorder->push(rig_record::make_event(0.0, rig_record::EventKind::Info, "rig", "controller started"));
+  if (recorder) recorder->push(rig_record::make_event(0.0, rig_record::EventKind::info, "rig", "controller started"));
 
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
@@ -186,7 +186,7 @@ int run_control(const ControlOptions& options) {
   if (signal_number != 0) loop.stop("stopped by a signal");
   const double end_s = hand.time_s(lockstep ? period * static_cast<std::int64_t>(cycle) : steady_now() - t0);
   if (recorder) {
-    recorder->push(rig_record::make_event(end_s, rig_record::EventKind::Info, "rig",
+    recorder->push(rig_record::make_event(end_s, rig_record::EventKind::info, "rig",
                                       signal_number != 0 ? "controller stopped by a signal" : "controller finished"));
   }
   rig_record::RecorderStats stats{};

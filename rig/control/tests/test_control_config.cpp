@@ -33,7 +33,7 @@ TEST(ControlConfig, PaperLift_ThePapersMotionGraspAndPhases) {
   EXPECT_DOUBLE_EQ(k.manipulation.object_radius_m, 0.122);
   EXPECT_DOUBLE_EQ(k.object_mass_kg, 0.6);
   EXPECT_DOUBLE_EQ(k.friction_mu, 0.5);
-  EXPECT_EQ(k.manipulation.command_mode, manipulation::CommandMode::Position);
+  EXPECT_EQ(k.manipulation.command_mode, manipulation::CommandMode::position);
   EXPECT_EQ(c.hand.period.count(), 1000);
   // The fingers' bases are at 120, 0, -120 degrees: the nearest contacts are 151.8, 34.5, -94.5.
   EXPECT_NEAR(c.initial_contacts_rad[0](1), 151.8 * kDeg, 1e-12);

@@ -88,7 +88,7 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
   e.max_duration_s = 3.0;
   const ResolvedExperiment x = resolve_experiment(e);
   const ControlConfig& config = x.control;
-  ASSERT_EQ(config.controller.manipulation.command_mode, manipulation::CommandMode::Velocity);
+  ASSERT_EQ(config.controller.manipulation.command_mode, manipulation::CommandMode::velocity);
   VirtualBusRig hand{config, x.emulator};
   grasp_controller::FaultCause bus_cause{grasp_controller::FaultCause::none};
   const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
@@ -99,7 +99,7 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
   std::printf("velocity mode on the bus: fault at %.3f s (%s)\n", bus.fault_at_s, grasp_controller::to_string(bus_cause));
 
   const rig_loop::InProcessConfig local_config = rig_resolve::in_process_config(e);
-  ASSERT_EQ(local_config.controller.manipulation.command_mode, manipulation::CommandMode::Velocity);
+  ASSERT_EQ(local_config.controller.manipulation.command_mode, manipulation::CommandMode::velocity);
   rig_loop::InProcessRun local{local_config};
   double local_fault_s = -1.0;
   grasp_controller::FaultCause local_cause{grasp_controller::FaultCause::none};

@@ -104,10 +104,10 @@ void ControlLoop::record_cycle(const grasp_controller::CycleRecord& rec) noexcep
   if (rec.decision.phase == phase_) return;
   std::array<char, 104> text{};
   format_phase_change(phase_, rec.decision.phase, text);
-  push(record_sinks_.signals, rig_record::make_event(rec.time_s, rig_record::EventKind::StateChange, "controller", text.data()));
+  push(record_sinks_.signals, rig_record::make_event(rec.time_s, rig_record::EventKind::state_change, "controller", text.data()));
   if (rec.decision.phase == grasp_controller::Phase::fault) {
     format_fault_event(rec.decision, text);
-    push(record_sinks_.signals, rig_record::make_event(rec.time_s, rig_record::EventKind::Fault, "controller", text.data()));
+    push(record_sinks_.signals, rig_record::make_event(rec.time_s, rig_record::EventKind::fault, "controller", text.data()));
   }
   phase_ = rec.decision.phase;
 }

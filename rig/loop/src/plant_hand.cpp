@@ -44,7 +44,7 @@ grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, gr
   grasp_controller::HandRead out{};
   if (reads_ > 0) {
     // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
-    if (plant_->step(command_) != plant::PlantStatus::kOk) {
+    if (plant_->step(command_) != plant::PlantStatus::ok) {
       out.failure = "the plant's integration failed";
       return out;
     }
@@ -84,9 +84,9 @@ void PlantHand::write(std::chrono::microseconds /*now*/, const grasp_controller:
     const grasp_controller::FingerCommandOut& out{record->commands[i]};
     plant::FingerCommand& cmd{command_.fingers[i]};
     if (!out.send) {
-      if (out.mode == manipulation::CommandMode::Velocity) {
+      if (out.mode == manipulation::CommandMode::velocity) {
         for (auto& j : cmd.joints) {
-          j.mode = plant::JointCommandMode::kVelocity;
+          j.mode = plant::JointCommandMode::velocity;
           j.velocity_rad_per_s = 0.0;
         }
       }
@@ -94,11 +94,11 @@ void PlantHand::write(std::chrono::microseconds /*now*/, const grasp_controller:
     }
     for (int j{0}; j < hand::kFingerJoints; ++j) {
       plant::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
-      if (out.mode == manipulation::CommandMode::Velocity) {
-        jc.mode = plant::JointCommandMode::kVelocity;
+      if (out.mode == manipulation::CommandMode::velocity) {
+        jc.mode = plant::JointCommandMode::velocity;
         jc.velocity_rad_per_s = out.velocity_rad_s(j);
       } else {
-        jc.mode = plant::JointCommandMode::kPosition;
+        jc.mode = plant::JointCommandMode::position;
         jc.position_rad = out.position_rad(j);
         jc.velocity_rad_per_s = 0.0;
       }

@@ -8,15 +8,15 @@ namespace handrig::rig_record {
 
 std::string_view to_string(EventKind kind) {
   switch (kind) {
-    case EventKind::Info:
+    case EventKind::info:
       return "info";
-    case EventKind::StateChange:
+    case EventKind::state_change:
       return "state_change";
-    case EventKind::Fault:
+    case EventKind::fault:
       return "fault";
-    case EventKind::Emcy:
+    case EventKind::emcy:
       return "emcy";
-    case EventKind::FaultInjected:
+    case EventKind::fault_injected:
       return "fault_injected";
   }
   return "unknown";

@@ -10,11 +10,11 @@ namespace {
 
 std::vector<std::string> status_labels() {
   // In the enum's order, so that the row value static_cast<double>(status) indexes them.
-  return {std::string(gfo::to_string(gfo::SolveStatus::Optimal)),
-          std::string(gfo::to_string(gfo::SolveStatus::Infeasible)),
-          std::string(gfo::to_string(gfo::SolveStatus::MaxIterations)),
-          std::string(gfo::to_string(gfo::SolveStatus::InvalidInput)),
-          std::string(gfo::to_string(gfo::SolveStatus::NumericalFailure))};
+  return {std::string(gfo::to_string(gfo::SolveStatus::optimal)),
+          std::string(gfo::to_string(gfo::SolveStatus::infeasible)),
+          std::string(gfo::to_string(gfo::SolveStatus::max_iterations)),
+          std::string(gfo::to_string(gfo::SolveStatus::invalid_input)),
+          std::string(gfo::to_string(gfo::SolveStatus::numerical_failure))};
 }
 
 CsvSchema build_schema() {
@@ -131,7 +131,7 @@ void unpack(const Row& row, ManipulationSample& s) noexcept {
   s.gfo_solve_time_us = get();
   s.gfo_iterations = static_cast<int>(std::min<std::uint64_t>(row_count(get()), std::uint64_t{1} << 30));
   // A status outside the labels (a damaged file) reads as numerical_failure: an answer not certified.
-  constexpr auto kLast = static_cast<std::uint64_t>(gfo::SolveStatus::NumericalFailure);
+  constexpr auto kLast = static_cast<std::uint64_t>(gfo::SolveStatus::numerical_failure);
   s.gfo_status = static_cast<gfo::SolveStatus>(std::min(row_count(get(), kLast), kLast));
   s.cycle_compute_us = get();
   s.deadline_missed = get() != 0.0;

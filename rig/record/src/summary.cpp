@@ -109,8 +109,8 @@ void ManipulationSummary::add(const ManipulationSample& s, const PlantTruthSampl
   solve_time_us_.add(s.gfo_solve_time_us);
   iteration_sum_ += static_cast<std::uint64_t>(std::max(s.gfo_iterations, 0));
   iteration_max_ = std::max(iteration_max_, s.gfo_iterations);
-  if (s.gfo_status == gfo::SolveStatus::Infeasible) ++infeasible_cycles_;
-  if (s.gfo_status != gfo::SolveStatus::Optimal) ++failed_cycles_;
+  if (s.gfo_status == gfo::SolveStatus::infeasible) ++infeasible_cycles_;
+  if (s.gfo_status != gfo::SolveStatus::optimal) ++failed_cycles_;
   if (s.deadline_missed) ++deadline_misses_;
 }
 

@@ -35,7 +35,7 @@ TEST(NoAllocation, CycleSide_PackPushEventSummary_AllocateNothing) {
     truth.fingers[0].force_contact_n = {0.0, 0.0, 5.1};
     summary.add(sample, k % 2 == 0 ? &truth : nullptr);
     if (k % 100 == 0)
-      (void)recorder.push(make_event(sample.time_s, EventKind::Fault, "finger1",
+      (void)recorder.push(make_event(sample.time_s, EventKind::fault, "finger1",
                                      "a long enough text to not fit any small-string buffer", 1, 3));
   }
   const long allocations{handrig::testing::stop_counting_allocations()};

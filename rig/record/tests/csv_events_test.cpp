@@ -79,7 +79,7 @@ TEST(ManipulationSchema, Pack_FieldsLandInTheirNamedColumns) {
   s.object_estimate.position_m = {0.01, 0.02, 0.1};
   s.sync = 1501;
   s.object_desired.orientation_wxyz = {1, 0, 0, 0};
-  s.gfo_status = gfo::SolveStatus::Infeasible;
+  s.gfo_status = gfo::SolveStatus::infeasible;
   s.gfo_iterations = 4;
   s.deadline_missed = true;
   Row row;
@@ -102,7 +102,7 @@ TEST(ManipulationSchema, Pack_FieldsLandInTheirNamedColumns) {
 }
 
 TEST(EventLine, Format_QuotesAndControlCharacters_ValidJson) {
-  const Event event = make_event(0.25, EventKind::Emcy, "finger2", "say \"hi\"\n\\ ok", 0x8130, 12);
+  const Event event = make_event(0.25, EventKind::emcy, "finger2", "say \"hi\"\n\\ ok", 0x8130, 12);
   std::array<char, kMaxEventChars> out{};
   const std::size_t n = format_event(event, out);
   ASSERT_GT(n, 0U);
@@ -118,7 +118,7 @@ TEST(EventLine, Format_QuotesAndControlCharacters_ValidJson) {
 }
 
 TEST(EventLine, MakeEvent_LongText_Truncated) {
-  const Event event = make_event(0, EventKind::Info, std::string(100, 's'), std::string(500, 't'));
+  const Event event = make_event(0, EventKind::info, std::string(100, 's'), std::string(500, 't'));
   std::array<char, kMaxEventChars> out{};
   const nlohmann::json parsed = nlohmann::json::parse(std::string(out.data(), format_event(event, out)));
   EXPECT_EQ(parsed["source"].get<std::string>().size(), 23U);

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     summary.add(sample, nullptr);
     if (k % 50 == 0) {
       recorder.push(
-          make_event(t, EventKind::StateChange, "controller", "cycle " + std::to_string(k) + " \"quoted\""));
+          make_event(t, EventKind::state_change, "controller", "cycle " + std::to_string(k) + " \"quoted\""));
     }
     std::this_thread::sleep_for(std::chrono::microseconds(50));
   }

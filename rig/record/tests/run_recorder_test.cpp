@@ -31,7 +31,7 @@ TEST(RunRecorder, PushRowsAndEvents_AllWrittenInOrderAfterFinish) {
     row.values[1] = 0.5 * i;
     ASSERT_TRUE(recorder.push(row));
   }
-  ASSERT_TRUE(recorder.push(make_event(1.0, EventKind::StateChange, "controller", "inactive -> active")));
+  ASSERT_TRUE(recorder.push(make_event(1.0, EventKind::state_change, "controller", "inactive -> active")));
   const RecorderStats stats = recorder.finish();
   EXPECT_EQ(stats.rows_written, 10000U);
   EXPECT_EQ(stats.rows_dropped, 0U);

@@ -32,7 +32,7 @@ TEST(ManipulationSummary, Metrics_SyntheticFourCycles_MatchHandComputedValues) {
   b.object_desired.position_m = {0.001, 0, 0};  // 1 mm
   b.gfo_solve_time_us = 1;
   b.gfo_iterations = 3;
-  b.gfo_status = gfo::SolveStatus::Infeasible;
+  b.gfo_status = gfo::SolveStatus::infeasible;
   // t = 0.5: finger errors |(3,4,0)| = 5, 0, |(0,0,2)| = 2; object |(0,3,4)| mm = 5 mm.
   ManipulationSample c = sample(0.5);
   c.fingers[0].force_desired_n = {3, 4, 0};
@@ -43,7 +43,7 @@ TEST(ManipulationSummary, Metrics_SyntheticFourCycles_MatchHandComputedValues) {
   c.object_desired.position_m = {0, 0.003, 0.004};
   c.gfo_solve_time_us = 3;
   c.gfo_iterations = 1;
-  c.gfo_status = gfo::SolveStatus::MaxIterations;
+  c.gfo_status = gfo::SolveStatus::max_iterations;
   c.deadline_missed = true;
   // t = 1.0: errors 1, |(2,3,6)| = 7, finger 3 not measured (NaN, skipped); object 2 mm.
   ManipulationSample d = sample(1.0);

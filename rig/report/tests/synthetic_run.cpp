@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   RunRecorder truth_recorder(run.file("plant.csv"), {}, plant_truth_schema(), RecorderOptions{.row_capacity = kCycles + 16});
   PlantTruthSample truth;
   ManipulationSummary summary(kCycles);
-  recorder.push(make_event(0.0, EventKind::StateChange, "controller", "inactive -> active"));
+  recorder.push(make_event(0.0, EventKind::state_change, "controller", "inactive -> active"));
   ManipulationSample s;
   Row row;
   for (std::size_t k = 0; k < kCycles; ++k) {
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     }
     s.gfo_solve_time_us = 1.5 + 0.5 * static_cast<double>(k % 10) / 10.0;
     s.gfo_iterations = 1 + static_cast<int>(k % 3);
-    s.gfo_status = handrig::gfo::SolveStatus::Optimal;
+    s.gfo_status = handrig::gfo::SolveStatus::optimal;
     s.cycle_compute_us = 40.0;
     s.deadline_missed = k == 1234;
     pack(s, row);
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     truth_recorder.push(row);
     summary.add(s, &truth);
   }
-  recorder.push(make_event(1.234, EventKind::Fault, "controller", "deadline missed"));
+  recorder.push(make_event(1.234, EventKind::fault, "controller", "deadline missed"));
   const RecorderStats stats = recorder.finish();
   (void)truth_recorder.finish();
   if (argc == 4) {  // as a run killed before its end: the summary stays incomplete

@@ -14,7 +14,7 @@ using rig_experiment::ManipulationExperiment;
 grasp_controller::GraspControllerConfig controller_config(const ManipulationExperiment& e) {
   grasp_controller::GraspControllerConfig k{};
   k.solver.algorithm = *gfo::algorithm_from_string(e.algorithm);  // a name the reader checked
-  k.representation = e.representation == "bhm" ? gfo::Representation::BHM : gfo::Representation::HHM;
+  k.representation = e.representation == "bhm" ? gfo::Representation::bhm : gfo::Representation::hhm;
   k.friction_mu = e.controller_mu;
   manipulation::ComplianceMatrix compliance{manipulation::ComplianceMatrix::Zero()};
   compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kin::Mat3::Identity();
@@ -35,7 +35,7 @@ grasp_controller::GraspControllerConfig controller_config(const ManipulationExpe
   k.motion.amount = e.amount;
   k.motion.regrasp = e.regrasp;
   k.manipulation.command_mode =
-      e.command_mode == "velocity" ? manipulation::CommandMode::Velocity : manipulation::CommandMode::Position;
+      e.command_mode == "velocity" ? manipulation::CommandMode::velocity : manipulation::CommandMode::position;
   return k;
 }
 

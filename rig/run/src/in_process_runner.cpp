@@ -53,7 +53,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   const auto push_waiting = [&recorder](const rig_record::Event& event) {
     while (!recorder.push(event)) std::this_thread::sleep_for(std::chrono::microseconds(200));
   };
-  push_waiting(rig_record::make_event(0.0, rig_record::EventKind::Info, "rig",
+  push_waiting(rig_record::make_event(0.0, rig_record::EventKind::info, "rig",
                                   "run started in process (controller and plant, no bus)"));
 
   // The loop: nothing below allocates until it ends.
@@ -68,7 +68,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
       // The device as the bus names it (the emulator's ft<finger>, 0-based like faults[].finger).
       std::array<char, 24> source{};
       std::snprintf(source.data(), source.size(), "ft%zu", f.finger);
-      push_waiting(rig_record::make_event(t_next, rig_record::EventKind::FaultInjected, source.data(), text.data()));
+      push_waiting(rig_record::make_event(t_next, rig_record::EventKind::fault_injected, source.data(), text.data()));
       ++next_fault;
     }
     if (!run_loop.step()) break;
@@ -80,7 +80,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   const json end = rig_loop::end_summary(loop.end_rule(), last, loop.end_truth());
   const std::string status = end["status"].get<std::string>();
   const std::string why = end.value("reason", std::string{});
-  recorder.push(rig_record::make_event(last != nullptr ? last->time_s : 0.0, rig_record::EventKind::Info, "rig",
+  recorder.push(rig_record::make_event(last != nullptr ? last->time_s : 0.0, rig_record::EventKind::info, "rig",
                                    "run ended: " + status + (why.empty() ? "" : ": " + why)));
   const rig_record::RecorderStats stats = recorder.finish();
   const rig_record::RecorderStats truth_stats = truth_recorder.finish();

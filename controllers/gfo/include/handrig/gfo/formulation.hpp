@@ -20,10 +20,10 @@ namespace handrig::gfo {
 /// How the friction cones are written as positive-definite matrices.
 enum class Representation : std::uint8_t {
   /// Helmke-Hueper-Moore: 2x2 real (pcwf, eq. 7) or 2x2 Hermitian (soft, eq. 8) blocks.
-  HHM,
+  hhm,
   /// Buss-Hashimoto-Moore: 3x3 (pcwf, eq. 4) or 4x4 (soft, eq. 5) blocks with structure
   /// constraints (fixed zeros and equal diagonals) that join the wrench constraints.
-  BHM,
+  bhm,
 };
 
 std::string_view to_string(Representation representation);
@@ -31,7 +31,7 @@ std::string_view to_string(Representation representation);
 /// Per-contact numbers of a formulation. Matrices are stored flat (column-major n x n) in the
 /// fixed-capacity members; only the leading part given by n and l is meaningful.
 struct ContactBlock {
-  ContactModel model{ContactModel::PointWithFriction};
+  ContactModel model{ContactModel::point_with_friction};
   int force_dim{3};     ///< l: force components of this contact
   int block_dim{2};     ///< n_b: size of this contact's (real) matrix block
   int x_offset{0};      ///< first index of this contact's components in x
@@ -134,7 +134,7 @@ class Formulation {
   double objective_of_matrix(const Eigen::Ref<const Eigen::VectorXd>& flat) const;
 
  private:
-  Representation representation_{Representation::HHM};
+  Representation representation_{Representation::hhm};
   std::vector<ContactBlock> blocks_;
   int force_dim_{0};
   int flat_dim_{0};

@@ -13,14 +13,14 @@ namespace handrig::gfo {
 /// Contact model of one fingertip contact (paper, eqs. 2-3).
 enum class ContactModel : std::uint8_t {
   /// Point contact with friction: 3 force components (2 tangential, 1 normal).
-  PointWithFriction,
+  point_with_friction,
   /// Soft finger: 4 components (2 tangential, 1 normal, 1 torsional moment about the normal).
-  SoftFinger,
+  soft_finger,
 };
 
 /// Number of force components l of a contact model: 3 (pcwf) or 4 (soft).
 constexpr int force_components(ContactModel model) {
-  return model == ContactModel::PointWithFriction ? 3 : 4;
+  return model == ContactModel::point_with_friction ? 3 : 4;
 }
 
 std::string_view to_string(ContactModel model);
@@ -48,7 +48,7 @@ struct Contact {
   /// normal force acts on the object). Any finite non-zero length: only its direction is used
   /// (normalized without overflow, so [-1e300, 0, 0] is the same normal as [-1, 0, 0]).
   Eigen::Vector3d normal{Eigen::Vector3d::UnitZ()};
-  ContactModel model{ContactModel::PointWithFriction};
+  ContactModel model{ContactModel::point_with_friction};
   /// Coulomb friction coefficient (dimensionless, > 0): |tangential| < mu * normal.
   double mu{0.5};
   /// Torsional friction coefficient of a soft contact [m] (> 0): |torsion| < mu_t * normal.
@@ -68,37 +68,37 @@ using Wrench = Eigen::Matrix<double, 6, 1>;
 /// What is wrong with an input, if anything. The cyclic path gets this as a value, never an
 /// exception, so that a bad reading cannot crash a 1 kHz loop.
 enum class InputError : std::uint8_t {
-  None,
-  WrongContactCount,
-  ModelChanged,
-  NonFinitePosition,
-  NonFiniteNormal,
-  ZeroNormal,
-  NonFiniteTangent,
-  TangentParallelToNormal,
-  NonPositiveMu,
-  NonPositiveTorsionalMu,
-  NonPositiveCostWeight,
-  NonFiniteWrench,
-  TooManyContacts,
-  PositionOutOfRange,
-  WrenchOutOfRange,
-  FrictionOutOfRange,
-  CostWeightOutOfRange,
+  none,
+  wrong_contact_count,
+  model_changed,
+  non_finite_position,
+  non_finite_normal,
+  zero_normal,
+  non_finite_tangent,
+  tangent_parallel_to_normal,
+  non_positive_mu,
+  non_positive_torsional_mu,
+  non_positive_cost_weight,
+  non_finite_wrench,
+  too_many_contacts,
+  position_out_of_range,
+  wrench_out_of_range,
+  friction_out_of_range,
+  cost_weight_out_of_range,
   /// A force inequality (solver.hpp) names no contact of the grasp, or has a non-finite
   /// coefficient or bound.
-  InvalidForceInequality,
+  invalid_force_inequality,
   /// A normal-force limit (normal_force_limit, "max_normal_force") that is not > 0: the normal
   /// force inside a friction cone is > 0, so such a limit admits no force at all.
-  NonPositiveNormalForceLimit,
+  non_positive_normal_force_limit,
 };
 
 struct InputCheck {
-  InputError error{InputError::None};
+  InputError error{InputError::none};
   /// Index of the offending contact (for a force inequality: the contact it names), or -1 when
   /// the error is not about one contact.
   int contact_index{-1};
-  explicit operator bool() const { return error == InputError::None; }
+  explicit operator bool() const { return error == InputError::none; }
 };
 
 /// A short English description of an input error (static storage, safe in the loop).

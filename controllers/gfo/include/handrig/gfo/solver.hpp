@@ -18,59 +18,59 @@
 namespace handrig::gfo {
 
 enum class Algorithm : std::uint8_t {
-  DikinEuclidean,    ///< Algorithm 1, eq. (34): normalized Euclidean gradient, line search [0,1]
-  DikinRiemannian,   ///< Algorithm 2, eq. (35): normalized Riemannian gradient, line search [0,1)
-  NewtonEstimated,   ///< Algorithm 3: Newton with the estimated step size (39)
-  NewtonRecursive,   ///< Algorithm 4: Newton with the recursive step-size estimation
-  InteriorPoint,     ///< Algorithm 5: path following on the reduced max-det problem (40)-(42)
-  DualNewton,        ///< Newton on the multipliers of (46); needs no feasible initial point
+  dikin_euclidean,    ///< Algorithm 1, eq. (34): normalized Euclidean gradient, line search [0,1]
+  dikin_riemannian,   ///< Algorithm 2, eq. (35): normalized Riemannian gradient, line search [0,1)
+  newton_estimated,   ///< Algorithm 3: Newton with the estimated step size (39)
+  newton_recursive,   ///< Algorithm 4: Newton with the recursive step-size estimation
+  interior_point,     ///< Algorithm 5: path following on the reduced max-det problem (40)-(42)
+  dual_newton,        ///< Newton on the multipliers of (46); needs no feasible initial point
 };
 inline constexpr Algorithm kAllAlgorithms[] = {
-    Algorithm::DikinEuclidean, Algorithm::DikinRiemannian, Algorithm::NewtonEstimated,
-    Algorithm::NewtonRecursive, Algorithm::InteriorPoint, Algorithm::DualNewton};
+    Algorithm::dikin_euclidean, Algorithm::dikin_riemannian, Algorithm::newton_estimated,
+    Algorithm::newton_recursive, Algorithm::interior_point, Algorithm::dual_newton};
 
 std::string_view to_string(Algorithm algorithm);
 std::optional<Algorithm> algorithm_from_string(std::string_view name);
 
 /// Normalization of the Dikin directions (Remark 1).
 enum class DikinNorm : std::uint8_t {
-  Riemannian,  ///< ||V||_g = Tr(P^-1 V P^-1 V)^1/2 (Lemma 1)
-  Spectral,    ///< ||V||_g~ = sigma_max(P^-1/2 V P^-1/2) (Lemma 2)
+  riemannian,  ///< ||V||_g = Tr(P^-1 V P^-1 V)^1/2 (Lemma 1)
+  spectral,    ///< ||V||_g~ = sigma_max(P^-1/2 V P^-1/2) (Lemma 2)
 };
 
 enum class StoppingRule : std::uint8_t {
   /// d2 (the g-length of grad_T Phi, Section VI) below `tolerance`; under it all algorithms agree.
-  Tight,
+  tight,
   /// The paper's Table II: Tr((P(k+1) - P(k))^2) < 1.0 for Algorithms 1-4 (and the dual), and
   /// |Phi(k+1) - Phi(k)| < 1.0 with |(Phi(k+1) - Phi(k)) / Phi(k)| < 2.0 for Algorithm 5.
-  Paper,
+  paper,
 };
 
 /// How Algorithms 1-5 find a strictly admissible initial force.
 enum class InitialPointMethod : std::uint8_t {
-  /// The centre ray, and Han's phase I in the block structure where it fails (it also decides,
+  /// The centre ray, and han's phase I in the block structure where it fails (it also decides,
   /// with a proof, that a grasp has no admissible force). O(k) throughout. The default: the
   /// fastest cold start we know.
-  Auto,
-  /// Han et al.'s phase I (43)-(45), solved by a barrier method in the dense reduced
+  automatic,
+  /// han et al.'s phase I (43)-(45), solved by a barrier method in the dense reduced
   /// coordinates of Section IV-C (O(k^3) per iteration): the paper's method.
-  Han,
+  han,
   /// The gradient flow of the minimal eigenvalue (Theorem 1, Algorithm 6), also in the reduced
   /// coordinates: the paper's other method.
-  Gradient,
+  gradient,
   /// The minimizer of Phi on the ray x0 + tau z: x0 the smallest solution of G x = w, z the
   /// per-contact cone centres made an internal force (projected onto the null space of G).
   /// O(k): per-contact eigenvalues and a scalar root. Fails (InitialPointNotFound) where that
   /// squeeze leaves some cone.
-  CentreRay,
-  /// Han's phase I, the same barrier problem and the same proof of infeasibility, with its
+  centre_ray,
+  /// han's phase I, the same barrier problem and the same proof of infeasibility, with its
   /// Newton steps taken in the block structure (one small cone block per contact, the 6x6
   /// Schur complement of the wrench rows): O(k) per iteration.
-  HanBlocks,
+  han_blocks,
 };
 inline constexpr InitialPointMethod kAllInitialPointMethods[] = {
-    InitialPointMethod::Auto, InitialPointMethod::CentreRay, InitialPointMethod::HanBlocks,
-    InitialPointMethod::Han, InitialPointMethod::Gradient};
+    InitialPointMethod::automatic, InitialPointMethod::centre_ray, InitialPointMethod::han_blocks,
+    InitialPointMethod::han, InitialPointMethod::gradient};
 std::string_view to_string(InitialPointMethod method);
 std::optional<InitialPointMethod> initial_point_from_string(std::string_view name);
 
@@ -95,8 +95,8 @@ ForceInequality normal_force_limit(int contact, double max_normal_force_n);
 InputCheck check_inequalities(const Formulation& formulation, std::span<const ForceInequality> inequalities);
 
 struct SolverSettings {
-  Algorithm algorithm{Algorithm::NewtonRecursive};
-  StoppingRule stopping{StoppingRule::Tight};
+  Algorithm algorithm{Algorithm::newton_recursive};
+  StoppingRule stopping{StoppingRule::tight};
   /// Tight rule: stop when d2 < tolerance.
   double tolerance{1e-10};
   /// No answer is `optimal` unless a dual point proves it: Phi(x) - Phi* <= duality gap <=
@@ -107,8 +107,8 @@ struct SolverSettings {
   double gap_tolerance{1e-9};
   double paper_gap_tolerance{1e-2};
   int max_iterations{200};
-  DikinNorm dikin_norm{DikinNorm::Riemannian};
-  InitialPointMethod initial_point{InitialPointMethod::Auto};
+  DikinNorm dikin_norm{DikinNorm::riemannian};
+  InitialPointMethod initial_point{InitialPointMethod::automatic};
   /// Iterations of the initial-point method, Han's phase I included (the controller's cycle
   /// sets fewer: cycle_solver_settings()).
   int max_initial_iterations{200};
@@ -120,34 +120,34 @@ struct SolverSettings {
 };
 
 enum class SolveStatus : std::uint8_t {
-  Optimal,
-  Infeasible,
-  MaxIterations,
-  InvalidInput,
-  NumericalFailure,
+  optimal,
+  infeasible,
+  max_iterations,
+  invalid_input,
+  numerical_failure,
 };
 std::string_view to_string(SolveStatus status);
 
 /// Why a solve ended as it did, when it is not plainly optimal. Every status other than
 /// `optimal` carries one (describe() gives the sentence `gfo solve` prints).
 enum class SolveReason : std::uint8_t {
-  None,
-  WrenchOutsideGraspRange,   ///< infeasible: w is not in the range of G (for example a torque
+  none,
+  wrench_outside_grasp_range,   ///< infeasible: w is not in the range of G (for example a torque
                              ///< about the line through two point contacts)
-  NoAdmissibleForce,         ///< infeasible: G x = w has solutions, none strictly inside the cones
-  UnsupportedConstraint,     ///< invalid: extra inequalities with an algorithm other than
+  no_admissible_force,         ///< infeasible: G x = w has solutions, none strictly inside the cones
+  unsupported_constraint,     ///< invalid: extra inequalities with an algorithm other than
                              ///< interior-point, or more than the workspace was sized for
-  InvalidInequality,         ///< invalid: a force inequality that check_inequalities refuses (no
+  invalid_inequality,         ///< invalid: a force inequality that check_inequalities refuses (no
                              ///< such contact, not finite, or a normal-force limit <= 0)
-  IterationLimit,            ///< max_iterations: the solver's iteration limit was reached
-  InitialPointNotFound,      ///< max_iterations: the initial-point method ran out of iterations
+  iteration_limit,            ///< max_iterations: the solver's iteration limit was reached
+  initial_point_not_found,      ///< max_iterations: the initial-point method ran out of iterations
                              ///< without finding a point or proving there is none
-  NotCertified,              ///< numerical_failure: the iterates stopped moving at a point whose
+  not_certified,              ///< numerical_failure: the iterates stopped moving at a point whose
                              ///< duality gap is above the tolerance (no optimality proof)
-  LineSearchFailed,          ///< numerical_failure: no step along the direction stays inside
+  line_search_failed,          ///< numerical_failure: no step along the direction stays inside
                              ///< the cones or improves the objective
-  SingularSystem,            ///< numerical_failure: the Newton system lost positive definiteness
-  DualDiverged,              ///< numerical_failure: the dual iterates diverged, neither to an
+  singular_system,            ///< numerical_failure: the Newton system lost positive definiteness
+  dual_diverged,              ///< numerical_failure: the dual iterates diverged, neither to an
                              ///< optimum nor to a certificate of infeasibility
 };
 std::string_view describe(SolveReason reason);
@@ -170,9 +170,9 @@ struct StepRecursionRecord {
 };
 
 struct SolveResult {
-  SolveStatus status{SolveStatus::NumericalFailure};
-  SolveReason reason{SolveReason::None};
-  Algorithm algorithm{Algorithm::NewtonRecursive};
+  SolveStatus status{SolveStatus::numerical_failure};
+  SolveReason reason{SolveReason::none};
+  Algorithm algorithm{Algorithm::newton_recursive};
   /// The algorithm's iterations: steps for Algorithms 1-4 and the dual, centrings for the
   /// interior point (whose Newton steps are inner_iterations).
   int iterations{0};

@@ -23,8 +23,8 @@ int main() {
   }
   Wrench weight = Wrench::Zero();
   weight(2) = -5.88;
-  const std::vector<ContactModel> models(contacts.size(), ContactModel::PointWithFriction);
-  Formulation formulation{models, Representation::HHM};
+  const std::vector<ContactModel> models(contacts.size(), ContactModel::point_with_friction);
+  Formulation formulation{models, Representation::hhm};
   if (const InputCheck check = formulation.update(contacts, weight); !check) {
     std::fprintf(stderr, "paper_grasp: the grasp was refused\n");
     return 2;
@@ -34,5 +34,5 @@ int main() {
   std::printf("status %s\nobjective %.17g\n", std::string{to_string(result.status)}.c_str(), result.objective);
   const Eigen::VectorXd& x = workspace.forces();
   for (Eigen::Index i = 0; i < x.size(); ++i) std::printf("x %.17g\n", x(i));
-  return result.status == SolveStatus::Optimal ? 0 : 1;
+  return result.status == SolveStatus::optimal ? 0 : 1;
 }

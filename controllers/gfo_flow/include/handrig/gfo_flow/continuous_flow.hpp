@@ -30,13 +30,13 @@ namespace handrig::gfo_flow {
 /// difference-quotient Jacobian. The flow is not stiff (near P* its linearization is -beta on T),
 /// so Adams takes larger steps at high accuracy; BDF is the robust default.
 enum class Method : std::uint8_t {
-  BDF,
-  Adams,
+  bdf,
+  adams,
 };
 std::string_view to_string(Method method);
 
 struct FlowSettings {
-  Method method{Method::BDF};
+  Method method{Method::bdf};
   /// CVODE's relative tolerance (dimensionless).
   double relative_tolerance{1e-10};
   /// CVODE's absolute tolerance on every component of x [N or N m].
@@ -46,32 +46,32 @@ struct FlowSettings {
 };
 
 enum class FlowError : std::uint8_t {
-  None,
+  none,
   /// Bad arguments: wrong size of x0, beta not positive and finite, negative or decreasing times,
   /// a trajectory matrix of the wrong shape, or settings CVODE rejected at construction.
-  InvalidArgument,
+  invalid_argument,
   /// x0 is not strictly admissible: P(x0) is not positive definite (G x0 = w is not checked; the
   /// flow keeps whatever wrench x0 exerts).
-  NotAdmissible,
+  not_admissible,
   /// CVODE could not be created or set up (memory, linear solver).
-  SetupFailed,
+  setup_failed,
   /// CVODE failed during the integration; see FlowStatus::cvode_flag.
-  IntegrationFailed,
+  integration_failed,
   /// The observer asked to stop.
-  Stopped,
+  stopped,
 };
 std::string_view to_string(FlowError error);
 
 /// The outcome of an integration. On CVODE failures, `cvode_flag` is CVODE's return value,
 /// `cvode_flag_name` its CVodeGetReturnFlagName and `message` the last message CVODE reported.
 struct FlowStatus {
-  FlowError error{FlowError::None};
+  FlowError error{FlowError::none};
   int cvode_flag{0};
   std::string cvode_flag_name;
   std::string message;
   /// The last flow time the state was reported at (or reached, on failure).
   double t_reached{0.0};
-  explicit operator bool() const { return error == FlowError::None; }
+  explicit operator bool() const { return error == FlowError::none; }
 };
 
 /// Counters of the last integrate() call (CVODE's own counters, reset by every integration).

@@ -84,7 +84,7 @@ struct GraspControllerConfig {
   GraspLossConfig grasp_loss{};
   MotionPlan motion{};
   gfo::SolverSettings solver{cycle_solver_settings()};
-  gfo::Representation representation{gfo::Representation::HHM};
+  gfo::Representation representation{gfo::Representation::hhm};
   double object_mass_kg{0.6};
   double gravity_m_s2{9.81};   ///< along -z_W
   double friction_mu{0.5};     ///< the mu the optimizer assumes (a margin below the true one is wise)
@@ -113,7 +113,7 @@ struct ControllerInputs {
 
 struct FingerCommandOut {
   bool send{false};
-  manipulation::CommandMode mode{manipulation::CommandMode::Velocity};
+  manipulation::CommandMode mode{manipulation::CommandMode::velocity};
   FingerJoints position_rad{FingerJoints::Zero()};
   FingerJoints velocity_rad_s{FingerJoints::Zero()};
 };
@@ -122,7 +122,7 @@ struct FingerCommandOut {
 struct CycleRecord {
   double time_s{0.0};
   SupervisorDecision decision{};
-  gfo::SolveStatus solve_status{gfo::SolveStatus::NumericalFailure};
+  gfo::SolveStatus solve_status{gfo::SolveStatus::numerical_failure};
   int solve_iterations{0};
   double solve_time_us{0.0};
   bool solved_this_cycle{false};
@@ -137,7 +137,7 @@ struct CycleRecord {
   std::array<FingerCommandOut, kFingers> commands{};
   kin::Se3 object_desired_w{};
   kin::Se3 object_estimated_w{};
-  manipulation::StepStatus law_status{manipulation::StepStatus::Ok};
+  manipulation::StepStatus law_status{manipulation::StepStatus::ok};
   /// What each finger measured of its contact this cycle (the supervisor sees it next cycle).
   std::array<ContactEvidence, kFingers> contact_evidence{};
 };

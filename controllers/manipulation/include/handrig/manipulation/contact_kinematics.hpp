@@ -45,8 +45,8 @@ using Row2 = Eigen::RowVector2d;
 
 /// The contact models of gfo (paper eqs. 2-3) that the rolling term V^1 is written for.
 enum class ContactKind : std::uint8_t {
-  PointWithFriction,  ///< rolling and spinning allowed, no sliding (x_i in R^3)
-  SoftFinger,         ///< rolling only: no sliding, no spin about the normal (x_i in R^4)
+  point_with_friction,  ///< rolling and spinning allowed, no sliding (x_i in R^3)
+  soft_finger,         ///< rolling only: no sliding, no spin about the normal (x_i in R^4)
 };
 
 /// Contact coordinates eta = (alpha_o, alpha_f, psi) [rad] (paper Sec. VII, MLS 5.2).

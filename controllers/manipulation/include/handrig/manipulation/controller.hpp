@@ -42,10 +42,10 @@ ComplianceMatrix paper_compliance();
 struct ManipulationConfig {
   double object_radius_m{0.122};                     ///< R (the experiments; 0.110 in the simulation)
   double fingertip_radius_m{hand::kFingertipRadiusM};  ///< r_f
-  std::array<ContactKind, hand::kFingers> contact_kinds{ContactKind::PointWithFriction, ContactKind::PointWithFriction,
-                                                        ContactKind::PointWithFriction};
+  std::array<ContactKind, hand::kFingers> contact_kinds{ContactKind::point_with_friction, ContactKind::point_with_friction,
+                                                        ContactKind::point_with_friction};
   std::array<ComplianceMatrix, hand::kFingers> compliance{paper_compliance(), paper_compliance(), paper_compliance()};
-  CommandMode command_mode{CommandMode::Velocity};
+  CommandMode command_mode{CommandMode::velocity};
   JointMappingConfig joints{};  ///< includes the cycle time dt
   TactileEstimatorConfig tactile{};
   /// F/T bias (f [N], tau [N m]) in each sensor frame, subtracted from the reading.
@@ -102,13 +102,13 @@ struct CycleInput {
 };
 
 enum class ContactSource : std::uint8_t {
-  Tactile,   ///< alpha_f from the tactile image
-  Geometry,  ///< no contact on the pad: alpha_f from the line of centres
+  tactile,   ///< alpha_f from the tactile image
+  geometry,  ///< no contact on the pad: alpha_f from the line of centres
 };
 
 struct FingerOutput {
   ContactCoordinates eta{};            ///< eta_i [rad]
-  ContactSource source{ContactSource::Geometry};
+  ContactSource source{ContactSource::geometry};
   bool touching{false};                ///< gap below max_gap_m
   double gap_m{0.0};                   ///< surface distance along the line of centres [m]
   double normal_misalignment_rad{0.0};  ///< between the measured alpha_f's normal and the line of centres
@@ -129,9 +129,9 @@ struct CycleOutput {
 };
 
 enum class StepStatus : std::uint8_t {
-  Ok,            ///< every finger touching with a tactile contact
-  Degraded,      ///< some finger not touching or without a tactile contact (commands still valid)
-  InvalidInput,  ///< a non-finite reading or reference: zero velocity, set-points held
+  ok,            ///< every finger touching with a tactile contact
+  degraded,      ///< some finger not touching or without a tactile contact (commands still valid)
+  invalid_input,  ///< a non-finite reading or reference: zero velocity, set-points held
 };
 
 /// Working data, sized at set-up: the position set-points and the integrated alpha_f^d, counters.

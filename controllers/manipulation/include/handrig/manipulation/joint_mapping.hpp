@@ -11,8 +11,8 @@ using hand::FingerJoints;
 
 /// How the joint command is sent: CiA 402 cyclic synchronous velocity (CSV) or position (CSP).
 enum class CommandMode : std::uint8_t {
-  Velocity,  ///< send JointCommand::velocity_rad_s; limits apply to q_measured + v dt
-  Position,  ///< send JointCommand::position_rad, integrated from the previous set-point
+  velocity,  ///< send JointCommand::velocity_rad_s; limits apply to q_measured + v dt
+  position,  ///< send JointCommand::position_rad, integrated from the previous set-point
 };
 
 struct JointMappingConfig {

@@ -15,7 +15,7 @@ namespace handrig::manipulation {
 /// What one finger contributes: its fingertip's spatial twist and its contact, all in W.
 struct FingerMotion {
   bool touching{false};
-  ContactKind kind{ContactKind::PointWithFriction};
+  ContactKind kind{ContactKind::point_with_friction};
   /// V^s_{W,T}: the fingertip's spatial twist (v at W's origin [m/s], w [rad/s]), in W
   /// (kin::spatial_jacobian(chain, q) q' moved to W by Ad(g_{W,B})).
   Vec6 tip_twist_spatial_w{Vec6::Zero()};

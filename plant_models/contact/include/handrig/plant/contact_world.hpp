@@ -30,21 +30,21 @@ namespace handrig::plant {
 /// bound).
 enum class FrictionModel : std::uint8_t {
   /// Pyramid along ODE's arbitrary tangent directions: up to sqrt(2) mu f_n along its diagonals.
-  kPyramid,
+  pyramid,
   /// Pyramid with mu / sqrt(2): inscribed in the cone, never exceeds it, up to 29 % too weak.
-  kInscribedPyramid,
+  inscribed_pyramid,
   /// Pyramid with its first axis aligned to the friction force of the previous step (or, if there
   /// was none, to the tangential slip velocity). The force then lies along an axis of the pyramid,
   /// where the pyramid's bound equals the cone's, so the bound is mu f_n to within the force's
   /// turn in one step. The default.
-  kAlignedPyramid,
+  aligned_pyramid,
 };
 
 struct ContactSurfaceParams {
   double friction_coefficient{0.5};  ///< mu (paper: 0.5)
   double stiffness_n_per_m{3.0e4};   ///< k: normal spring of the fingertip skin
   double damping_n_s_per_m{150.0};   ///< c: normal damper (critical for 0.6 kg is 268)
-  FrictionModel friction_model{FrictionModel::kAlignedPyramid};
+  FrictionModel friction_model{FrictionModel::aligned_pyramid};
 };
 
 struct ContactWorldConfig {
@@ -79,7 +79,7 @@ struct ContactSample {
   Eigen::Vector3d force_on_object_w_n{Eigen::Vector3d::Zero()};
 };
 
-enum class StepStatus : std::uint8_t { kOk, kInvalidArgument };
+enum class StepStatus : std::uint8_t { ok, invalid_argument };
 
 /// One ODE world with the object and the fingertips. Allocates at construction; step() reuses
 /// ODE's step memory arena and the joint group, and allocates nothing itself.

@@ -90,7 +90,7 @@ struct HandState {
 double contact_slip_speed_m_per_s(const RigidBodyState& object, const kin::Vec6& fingertip_twist_w,
                                   const kin::Vec3& point_w, const kin::Vec3& normal_w) noexcept;
 
-enum class PlantStatus : std::uint8_t { kOk, kInvalidArgument, kServoFailed };
+enum class PlantStatus : std::uint8_t { ok, invalid_argument, servo_failed };
 
 class HandPlant {
  public:

@@ -43,41 +43,41 @@ enum class ServoMethod : std::uint8_t {
   /// Adams-Moulton with fixed-point iteration: no matrix at all. The servo's poles are at about
   /// 200 rad/s and a mechanical stop's at about 2000 rad/s, so at the steps the accuracy asks for
   /// (tens of microseconds) the problem is not stiff, and this is 3 to 5 times cheaper. Default.
-  kAdamsFixedPoint,
+  adams_fixed_point,
   /// BDF with Newton iteration on a dense matrix and the analytic Jacobian: for stiff variants
   /// (much stiffer stops, much smaller inertias).
-  kBdfNewtonDense,
+  bdf_newton_dense,
 };
 
 /// How the set-points and loads of one SYNC act over the interval.
 enum class InputHold : std::uint8_t {
   /// Held constant over the interval, as sent: a step is a step. Each change is a discontinuity,
   /// across which CVODE is restarted (CVodeReInit), which costs a new start-up every SYNC.
-  kZeroOrder,
+  zero_order,
   /// Ramped linearly from the previous SYNC's value to this one's over the interval, as joint
   /// servo boards interpolate streamed set-points: the right-hand side stays continuous in time,
   /// CVODE keeps its order and step size, and the reference lags the command by one SYNC. Default.
-  kFirstOrder,
+  first_order,
 };
 
 struct ServoIntegratorConfig {
-  ServoMethod method{ServoMethod::kAdamsFixedPoint};
-  InputHold input_hold{InputHold::kFirstOrder};
+  ServoMethod method{ServoMethod::adams_fixed_point};
+  InputHold input_hold{InputHold::first_order};
   double relative_tolerance{1e-6};
   double absolute_tolerance_rad{1e-8};  ///< for positions (5 nm at 0.5 m); velocities use it per second
   long max_internal_steps{5000};        ///< per SYNC interval
 };
 
-enum class JointCommandMode : std::uint8_t { kPosition, kVelocity };
+enum class JointCommandMode : std::uint8_t { position, velocity };
 
 /// One joint's set-point for the next SYNC interval (held constant over it).
 struct JointCommand {
-  JointCommandMode mode{JointCommandMode::kPosition};
+  JointCommandMode mode{JointCommandMode::position};
   double position_rad{0.0};          ///< q_ref (position mode)
   double velocity_rad_per_s{0.0};    ///< qd_ref (feed-forward in position mode)
 };
 
-enum class ServoStatus : std::uint8_t { kOk, kInvalidArgument, kIntegrationFailed };
+enum class ServoStatus : std::uint8_t { ok, invalid_argument, integration_failed };
 
 /// A bank of independent joints integrated as one CVODE system (state: q then q', 2n values).
 /// Allocates at construction only; advance() does not allocate.

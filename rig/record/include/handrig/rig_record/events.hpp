@@ -12,18 +12,18 @@
 namespace handrig::rig_record {
 
 enum class EventKind : std::uint8_t {
-  Info,           ///< a milestone of the run (started, finished, an algorithm done)
-  StateChange,    ///< a node's or the controller's state changed (`text`: "from -> to")
-  Fault,          ///< something went wrong (a timeout, an infeasible grasp, a bus error)
-  Emcy,           ///< a CANopen EMCY message (`code`: the error code, `node`: the node id)
-  FaultInjected,  ///< the experiment injected a fault on purpose
+  info,           ///< a milestone of the run (started, finished, an algorithm done)
+  state_change,    ///< a node's or the controller's state changed (`text`: "from -> to")
+  fault,          ///< something went wrong (a timeout, an infeasible grasp, a bus error)
+  emcy,           ///< a CANopen EMCY message (`code`: the error code, `node`: the node id)
+  fault_injected,  ///< the experiment injected a fault on purpose
 };
 std::string_view to_string(EventKind kind);
 
 struct Event {
   /// Time since the start of the run [s] (lockstep time in lockstep runs).
   double time_s{0.0};
-  EventKind kind{EventKind::Info};
+  EventKind kind{EventKind::info};
   /// Who: "controller", "finger2", "bus:vcan0", "rig" (truncated to fit).
   std::array<char, 24> source{};
   /// What, in words (truncated to fit).

@@ -61,7 +61,7 @@ struct ManipulationSample {
   ObjectPose object_estimate{};  ///< the controller's estimate (the truth is plant.csv's)
   double gfo_solve_time_us{kNotMeasured};  ///< wall time of this cycle's solve [us]
   int gfo_iterations{0};
-  gfo::SolveStatus gfo_status{gfo::SolveStatus::Optimal};
+  gfo::SolveStatus gfo_status{gfo::SolveStatus::optimal};
   double cycle_compute_us{kNotMeasured};  ///< the cycle's computation, receive to send [us]
   bool deadline_missed{false};            ///< the cycle's commands went out after its deadline
 };
