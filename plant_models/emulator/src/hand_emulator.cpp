@@ -1,5 +1,7 @@
 #include "handrig/emulator/hand_emulator.hpp"
 
+#include "handrig/canopen/tactile.hpp"
+
 #include <time.h>
 
 #include <cerrno>
@@ -65,6 +67,13 @@ const EmulatorConfig& validated(const EmulatorConfig& config, std::size_t channe
 }
 
 }  // namespace
+
+plant::HandPlantConfig default_emulated_plant() {
+  plant::HandPlantConfig c{};
+  c.tactile.bits = 8;
+  c.tactile.full_scale_pressure_pa = 255.0 * canopen::kTactilePressureKpaPerCount * 1e3;
+  return c;
+}
 
 HandEmulator::HandEmulator(const EmulatorConfig& config, std::span<can::Channel* const> channels, EventSink* events)
     : config_{validated(config, channels.size())},
@@ -221,7 +230,7 @@ void HandEmulator::begin_cycle(std::chrono::microseconds now) noexcept {
   ++counters_.cycles;
   if (counters_.cycles == 1) log(EventKind::started, now, nullptr);
   if (config_.time_mode == TimeMode::lockstep) {
-    if (plant_->step(commands_) != plant::PlantStatus::kOk) {
+    if (plant_->step(commands_) != plant::PlantStatus::ok) {
       ++counters_.plant_errors;
       if (counters_.plant_errors == 1) log(EventKind::plant_error, now, nullptr, "HandPlant::step failed");
       for (auto& b : joint_bindings_) b->set_plant_failed(true);
@@ -491,7 +500,7 @@ void HandEmulator::real_time_loop() noexcept {
       const std::lock_guard lock{shared_mutex_};
       command = shared_commands_;
     }
-    const bool ok = plant_->step(command) == plant::PlantStatus::kOk;
+    const bool ok = plant_->step(command) == plant::PlantStatus::ok;
     {
       const std::lock_guard lock{shared_mutex_};
       published_ = plant_->state();

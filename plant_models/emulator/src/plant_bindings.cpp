@@ -38,11 +38,11 @@ void PlantJointBinding::update_command() noexcept {
   for (std::size_t j = 0; j < kJoints; ++j) {
     plant::JointCommand& c = command_->joints[j];
     if (faults_.frozen[j]) {
-      c = {plant::JointCommandMode::kPosition, faults_.frozen_at_rad[j], 0.0};
+      c = {plant::JointCommandMode::position, faults_.frozen_at_rad[j], 0.0};
     } else if (velocity_mode_) {
-      c = {plant::JointCommandMode::kVelocity, 0.0, velocity_rad_per_s_[j]};
+      c = {plant::JointCommandMode::velocity, 0.0, velocity_rad_per_s_[j]};
     } else {
-      c = {plant::JointCommandMode::kPosition, demand_rad_[j], 0.0};
+      c = {plant::JointCommandMode::position, demand_rad_[j], 0.0};
     }
   }
 }

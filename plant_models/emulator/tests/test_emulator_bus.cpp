@@ -67,7 +67,7 @@ TEST(EmulatorBus, PositionHold_KeepsTheGraspedObjectWithinATenthOfAMillimetre) {
 
 TEST(EmulatorBus, CspStep_JointFollowsTheServoModelsSecondOrderResponse) {
   EmulatorConfig config{};
-  config.plant.integrator.input_hold = plant::InputHold::kZeroOrder;  // a step stays a step
+  config.plant.integrator.input_hold = plant::InputHold::zero_order;  // a step stays a step
   config.initial.object_position_m = kin::Vec3{0.0, 0.0, -10.0};       // far away: no contact
   config.initial.use_joint_positions = true;
   for (auto& q : config.initial.joint_positions_rad) q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
@@ -135,16 +135,18 @@ TEST(EmulatorBus, ForceTorqueOnTheBus_EqualsThePlantsReadingWithinTheQuantizatio
   EXPECT_GT(std::fabs(hand.ft[0]->reading().sample.force_n[2]), 5.0);
 }
 
-/// docs/emulator.md: plant code c of a 12-bit array with 400 kPa full scale is c * 4e5 / 4095 Pa,
-/// sent as round(p / 400 Pa) counts, at most 255.
-std::uint8_t expected_bus_count(std::uint16_t code) {
-  const double pa = code * 4.0e5 / 4095.0;
-  const double counts = std::round(pa / 400.0);
+/// docs/emulator.md: the emulated array's converter is the bus's by default (8 bits of 0.4 kPa),
+/// so plant code c is sent as c counts; a 12-bit array with 400 kPa full scale is re-encoded,
+/// c * 4e5 / 4095 Pa as round(p / 400 Pa) counts, at most 255.
+std::uint8_t as_sent(std::uint16_t code) { return static_cast<std::uint8_t>(code); }
+std::uint8_t re_encoded_12_bit(std::uint16_t code) {
+  const double counts = std::round(code * 4.0e5 / 4095.0 / 400.0);
   return static_cast<std::uint8_t>(counts > 255.0 ? 255.0 : counts);
 }
 
-TEST(EmulatorBus, TactileScanOnTheBus_EqualsThePlantsImage) {
-  EmulatedHand hand;
+/// Every scan on the bus against the plant's image at the SYNC it was read at.
+void check_scans(const EmulatorConfig& config, std::uint8_t (*expected_bus_count)(std::uint16_t)) {
+  EmulatedHand hand{config};
   hand.power_on();
   std::map<std::uint64_t, plant::HandState> at_cycle;
   std::array<std::uint64_t, kFingers> completed{};
@@ -176,6 +178,20 @@ TEST(EmulatorBus, TactileScanOnTheBus_EqualsThePlantsImage) {
   }
   EXPECT_EQ(scans_checked, 3 * 6);  // scans read at 1, 11, ..., 51, complete by cycle 55
   EXPECT_EQ(hand.sink.reports, 0);
+}
+
+TEST(EmulatorBus, TactileScanOnTheBus_EqualsThePlantsImage) {
+  const EmulatorConfig config{};
+  ASSERT_EQ(config.plant.tactile.bits, 8);
+  ASSERT_DOUBLE_EQ(config.plant.tactile.full_scale_pressure_pa, 255 * 400.0);
+  check_scans(config, as_sent);
+}
+
+TEST(EmulatorBus, TactileScanOfA12BitPlant_ReEncodedToBusCounts) {
+  EmulatorConfig config{};
+  config.plant.tactile.bits = 12;
+  config.plant.tactile.full_scale_pressure_pa = 4.0e5;
+  check_scans(config, re_encoded_12_bit);
 }
 
 std::string slurp(const std::filesystem::path& path) {

@@ -81,9 +81,16 @@ struct EmulatorNodeSettings {
   std::uint16_t tactile_period_sync_cycles{10};
 };
 
+/// The plant as the emulator runs it unless told otherwise: its tactile arrays' converter is the
+/// bus's (8-bit codes of canopen::kTactilePressureKpaPerCount), so a taxel's code goes on the bus
+/// as it is, the same code the in-process run's plant gives (rig_resolve::bus_tactile_scale()):
+/// one pressure scale, no second rounding.
+plant::HandPlantConfig default_emulated_plant();
+
 struct EmulatorConfig {
-  /// The plant; its sync_period_s is the SYNC period of both time modes.
-  plant::HandPlantConfig plant{};
+  /// The plant; its sync_period_s is the SYNC period of both time modes. A tactile converter
+  /// other than the bus's is re-encoded to bus counts (plant_bindings.hpp).
+  plant::HandPlantConfig plant{default_emulated_plant()};
   InitialState initial{};
   EmulatorNodeSettings nodes{};
   ChannelLayout layout{ChannelLayout::one_bus};
