@@ -4,7 +4,7 @@
 #   contact/     handrig::contact_world object, kinematic fingertips and contact in ODE
 #   sensors/     handrig::plant_sensors F/T sensor and 16x16 tactile array models (Eigen only)
 #   hand/        handrig::hand_plant   the three-fingered hand: owns one world, steps it per SYNC
-#   emulator/    handrig::hand_emulator the device nodes of drivers/nodes bound to one HandPlant
+#   emulator/    handrig::emulator the device nodes of drivers/nodes bound to one HandPlant
 #                (built only with drivers/, which it links)
 # ODE and SUNDIALS are linked PRIVATE and appear in no public header: nothing outside the .cpp
 # files of contact/ and servo/ can include them. The plant models know no controller, and none but

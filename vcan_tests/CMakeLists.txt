@@ -50,7 +50,7 @@ add_custom_target(run_vcan_bench
 # `rig emulate` (plant_models/emulator, rig/emulate) as its own process, this test as the
 # controller, in lockstep over the real bus; it also prints the SYNC rate. The rate over more
 # SYNCs (not a test):  cmake --build <build> --target run_vcan_emulator_bench
-if(TARGET rig AND TARGET handrig::hand_emulator)
+if(TARGET rig AND TARGET handrig::emulator)
   handrig_add_vcan_test(vcan_emulator_test SOURCES vcan_emulator_test.cpp TIMEOUT 600)
   target_link_libraries(vcan_emulator_test PRIVATE handrig::nodes handrig::hand_description)
   target_include_directories(vcan_emulator_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../drivers/nodes/tests)

@@ -24,7 +24,7 @@
 #include <string>
 
 #include "handrig/can/socketcan_channel.hpp"
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "node_lockstep.hpp"
 
 namespace handrig::nodes::vcan_test {
@@ -90,11 +90,11 @@ TEST(EmulatorOnVcan, RigEmulateProcess_BringUpAndProcessDataInLockstep) {
   const auto events = std::filesystem::temp_directory_path() / "handrig_vcan_emulator_events.jsonl";
 
   // The hand's description, independently of the emulator: where the default grasp puts the joints.
-  const hand::HandModel model = hand::make_hand_model(hand::HandGeometry{});
-  const auto& angles = hand::HandGeometry{}.base_angles_rad;
-  const auto grasp = hand::solve_grasp(model, kin::Vec3{0.0, 0.0, 0.56}, 0.122, 0.02,
-                                       {hand::ContactSite{angles[0], 0.0}, hand::ContactSite{angles[1], 0.0},
-                                        hand::ContactSite{angles[2], 0.0}},
+  const hand_description::HandModel model = hand_description::make_hand_model(hand_description::HandGeometry{});
+  const auto& angles = hand_description::HandGeometry{}.base_angles_rad;
+  const auto grasp = hand_description::solve_grasp(model, kinematics::Vec3{0.0, 0.0, 0.56}, 0.122, 0.02,
+                                       {hand_description::ContactSite{angles[0], 0.0}, hand_description::ContactSite{angles[1], 0.0},
+                                        hand_description::ContactSite{angles[2], 0.0}},
                                        0.5e-3);
   std::array<JointArray, kFingers> hold{};
   for (std::size_t f = 0; f < kFingers; ++f) {
@@ -143,10 +143,10 @@ TEST(EmulatorOnVcan, RigEmulateProcess_BringUpAndProcessDataInLockstep) {
       ASSERT_EQ(ft.sample.sample_counter, static_cast<std::uint16_t>(cycle - 1));
       // In W each fingertip is pushed down by a third of the weight: rotate the sensor-frame
       // force by the sensor's pose from the joint feedback.
-      hand::FingerJoints q{};
+      hand_description::FingerJoints q{};
       for (std::size_t j = 0; j < 6; ++j) q(static_cast<int>(j)) = joint.feedback.position_rad[j];
-      const kin::Se3 sensor_w = hand::fingertip_pose_w(model[f], q) * model[f].tip_to_sensor;
-      const kin::Vec3 force_s{ft.sample.force_n[0], ft.sample.force_n[1], ft.sample.force_n[2]};
+      const kinematics::Se3 sensor_w = hand_description::fingertip_pose_w(model[f], q) * model[f].tip_to_sensor;
+      const kinematics::Vec3 force_s{ft.sample.force_n[0], ft.sample.force_n[1], ft.sample.force_n[2]};
       const bool biased = f == 1 && cycle >= 200 && cycle < 250;
       if (cycle > 100 && !biased) {
         weight_share_sum[f] += (sensor_w.rotation * force_s).z();

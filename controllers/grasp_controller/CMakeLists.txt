@@ -1,6 +1,6 @@
 # handrig_grasp_controller: the manipulation controller's cycle, knowing no CAN: the phases and
 # reactions (Supervisor), and (issue 5) the cycle that turns measurements into joint commands with
-# the optimizer and the law (53). The bus side that feeds it lives in controller_node/.
+# the optimizer and the law (53). The hand on the bus that feeds it lives in bus_hand/.
 add_library(handrig_grasp_controller src/supervisor.cpp src/grasp_controller.cpp)
 add_library(handrig::grasp_controller ALIAS handrig_grasp_controller)
 target_include_directories(handrig_grasp_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,6 @@
 # handrig_contact_world: the grasped object (a free rigid sphere), kinematic hemispherical fingertips
 # and their compliant Coulomb contacts, simulated with the Open Dynamics Engine. ODE is linked
-# PRIVATE and none of its headers is included by include/: users see kin::Se3 and Eigen only.
+# PRIVATE and none of its headers is included by include/: users see kinematics::Se3 and Eigen only.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 

@@ -1,6 +1,6 @@
 // `rig control EXPERIMENT.yaml --iface NAME [--iface ...] [--lockstep|--realtime] [--cycles N]
 //  [--signals FILE] [--events FILE] [--summary FILE] [--lockstep-wait-ms MS]`: the grasp controller
-// against the hand on the bus (controller_node::BusHand) as its own process on SocketCAN. The experiment format: docs/experiments.md; the controller's side:
+// against the hand on the bus (bus_hand::BusHand) as its own process on SocketCAN. The experiment format: docs/experiments.md; the controller's side:
 // docs/controller.md "rig control".
 #include <cstdio>
 #include <exception>

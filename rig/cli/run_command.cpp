@@ -8,7 +8,7 @@
 // is named), or with `--in-process` the controller and the plant in one process, no bus.
 #include "commands.hpp"
 #include "handrig/gfo/solver.hpp"
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/rig_record/run_directory.hpp"
 #include "handrig/rig_record/run_recorder.hpp"
 #include "handrig/rig_record/summary.hpp"
@@ -206,7 +206,7 @@ std::vector<gfo::Contact> contacts_of(const GraspSpec& g) {
     gfo::Contact contact;
     // The paper's object coordinates alpha_o = (u, v), as in a manipulation experiment; the object
     // frame at the sphere's centre.
-    const Eigen::Vector3d outward = hand::outward_normal(hand::object_chart_site(c.u_deg * kDeg, c.v_deg * kDeg));
+    const Eigen::Vector3d outward = hand_description::outward_normal(hand_description::object_chart_site(c.u_deg * kDeg, c.v_deg * kDeg));
     contact.position_m = g.radius_m * outward;
     contact.normal = -outward;  // into the object
     contact.model = c.model == "soft" ? gfo::ContactModel::soft_finger : gfo::ContactModel::point_with_friction;

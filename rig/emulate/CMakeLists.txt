@@ -5,7 +5,7 @@ add_library(handrig_rig_emulate STATIC src/emulate_config.cpp src/emulate_runner
 add_library(handrig::rig_emulate ALIAS handrig_rig_emulate)
 target_include_directories(handrig_rig_emulate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(handrig_rig_emulate
-  PUBLIC handrig::hand_emulator
+  PUBLIC handrig::emulator
   PRIVATE handrig::rig_loop handrig::rig_record handrig::rig_support yaml-cpp handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)

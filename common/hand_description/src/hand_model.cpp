@@ -1,9 +1,9 @@
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 
 #include <stdexcept>
 #include <string>
 
-namespace handrig::hand {
+namespace handrig::hand_description {
 
 HandModel make_hand_model(const HandGeometry& geometry) {
   const FingerLinks& l{geometry.links};
@@ -13,19 +13,19 @@ HandModel make_hand_model(const HandGeometry& geometry) {
   const double h{l.shoulder_height_m};
   const double a{l.upper_arm_m};
   const double b{l.forearm_m};
-  const kin::Vec3 wrist{b, 0.0, h + a};
+  const kinematics::Vec3 wrist{b, 0.0, h + a};
   FingerChain chain{};
-  chain.twists = {kin::revolute_twist(kin::Vec3::UnitZ(), kin::Vec3::Zero()),
-                  kin::revolute_twist(kin::Vec3::UnitY(), kin::Vec3{0.0, 0.0, h}),
-                  kin::revolute_twist(kin::Vec3::UnitY(), kin::Vec3{0.0, 0.0, h + a}),
-                  kin::revolute_twist(kin::Vec3::UnitX(), wrist),
-                  kin::revolute_twist(kin::Vec3::UnitY(), wrist),
-                  kin::revolute_twist(kin::Vec3::UnitX(), wrist)};
+  chain.twists = {kinematics::revolute_twist(kinematics::Vec3::UnitZ(), kinematics::Vec3::Zero()),
+                  kinematics::revolute_twist(kinematics::Vec3::UnitY(), kinematics::Vec3{0.0, 0.0, h}),
+                  kinematics::revolute_twist(kinematics::Vec3::UnitY(), kinematics::Vec3{0.0, 0.0, h + a}),
+                  kinematics::revolute_twist(kinematics::Vec3::UnitX(), wrist),
+                  kinematics::revolute_twist(kinematics::Vec3::UnitY(), wrist),
+                  kinematics::revolute_twist(kinematics::Vec3::UnitX(), wrist)};
   // Columns: x_T = -z_B, y_T = y_B, z_T = x_B.
   chain.home.rotation << 0.0, 0.0, 1.0,  //
       0.0, 1.0, 0.0,                     //
       -1.0, 0.0, 0.0;
-  chain.home.translation = kin::Vec3{b + l.wrist_to_tip_m, 0.0, h + a};
+  chain.home.translation = kinematics::Vec3{b + l.wrist_to_tip_m, 0.0, h + a};
   chain.lower_limits = geometry.lower_limits_rad;
   chain.upper_limits = geometry.upper_limits_rad;
 
@@ -34,34 +34,34 @@ HandModel make_hand_model(const HandGeometry& geometry) {
     const double phi{geometry.base_angles_rad[i]};
     FingerModel& f{hand[i]};
     f.chain = chain;
-    f.base_pose_w.rotation = kin::exp_so3(kin::Vec3{0.0, 0.0, phi + M_PI});
-    f.base_pose_w.translation = geometry.base_radius_m * kin::Vec3{std::cos(phi), std::sin(phi), 0.0};
-    f.tip_to_sensor.translation = kin::Vec3{0.0, 0.0, -l.sensor_to_tip_m};
+    f.base_pose_w.rotation = kinematics::exp_so3(kinematics::Vec3{0.0, 0.0, phi + M_PI});
+    f.base_pose_w.translation = geometry.base_radius_m * kinematics::Vec3{std::cos(phi), std::sin(phi), 0.0};
+    f.tip_to_sensor.translation = kinematics::Vec3{0.0, 0.0, -l.sensor_to_tip_m};
   }
   return hand;
 }
 
-kin::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q) {
-  return finger.base_pose_w * kin::forward_kinematics(finger.chain, q);
+kinematics::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q) {
+  return finger.base_pose_w * kinematics::forward_kinematics(finger.chain, q);
 }
 
 ContactSite object_chart_site(double u_o_rad, double v_o_rad) noexcept {
   return ContactSite{.longitude_rad = v_o_rad, .latitude_rad = -u_o_rad};
 }
 
-kin::Vec3 outward_normal(const ContactSite& site) noexcept {
+kinematics::Vec3 outward_normal(const ContactSite& site) noexcept {
   const double cu{std::cos(site.latitude_rad)};
-  return kin::Vec3{cu * std::cos(site.longitude_rad), cu * std::sin(site.longitude_rad), std::sin(site.latitude_rad)};
+  return kinematics::Vec3{cu * std::cos(site.longitude_rad), cu * std::sin(site.longitude_rad), std::sin(site.latitude_rad)};
 }
 
-kin::Se3 fingertip_pose_for_contact(const kin::Vec3& object_center_w_m, double object_radius_m,
+kinematics::Se3 fingertip_pose_for_contact(const kinematics::Vec3& object_center_w_m, double object_radius_m,
                                     double fingertip_radius_m, const ContactSite& site, double depth_m) {
-  const kin::Vec3 n{outward_normal(site)};
-  const kin::Vec3 z_t{-n};
-  kin::Vec3 x_t{-kin::Vec3::UnitZ() + z_t.z() * z_t};  // -z_W minus its part along z_T
-  if (x_t.norm() < 1e-9) x_t = kin::Vec3::UnitX();       // contact at a pole: any x will do
+  const kinematics::Vec3 n{outward_normal(site)};
+  const kinematics::Vec3 z_t{-n};
+  kinematics::Vec3 x_t{-kinematics::Vec3::UnitZ() + z_t.z() * z_t};  // -z_W minus its part along z_T
+  if (x_t.norm() < 1e-9) x_t = kinematics::Vec3::UnitX();       // contact at a pole: any x will do
   x_t.normalize();
-  kin::Se3 pose{};
+  kinematics::Se3 pose{};
   pose.rotation.col(0) = x_t;
   pose.rotation.col(1) = z_t.cross(x_t);
   pose.rotation.col(2) = z_t;
@@ -69,18 +69,18 @@ kin::Se3 fingertip_pose_for_contact(const kin::Vec3& object_center_w_m, double o
   return pose;
 }
 
-std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kin::Vec3& object_center_w_m,
+std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kinematics::Vec3& object_center_w_m,
                                                double object_radius_m, double fingertip_radius_m,
                                                const std::array<ContactSite, kFingers>& sites,
                                                double depth_m) {
   std::array<FingerJoints, kFingers> q{};
   for (std::size_t i{0}; i < kFingers; ++i) {
-    const kin::Se3 target_w{fingertip_pose_for_contact(object_center_w_m, object_radius_m,
+    const kinematics::Se3 target_w{fingertip_pose_for_contact(object_center_w_m, object_radius_m,
                                                        fingertip_radius_m, sites[i], depth_m)};
-    const kin::Se3 target_b{hand[i].base_pose_w.inverse() * target_w};
+    const kinematics::Se3 target_b{hand[i].base_pose_w.inverse() * target_w};
     // Start from a bent elbow rather than the stretched home pose, which is a wrist singularity.
     q[i] = (FingerJoints{} << 0.0, 0.2, -0.2, 0.0, 0.1, 0.0).finished();
-    const kin::IkResult r{kin::inverse_kinematics(hand[i].chain, target_b, q[i])};
+    const kinematics::IkResult r{kinematics::inverse_kinematics(hand[i].chain, target_b, q[i])};
     if (!r.converged)
       throw std::runtime_error{"solve_grasp: finger " + std::to_string(i) + " cannot reach its site (error " +
                                std::to_string(r.position_error_m) + " m)"};
@@ -88,4 +88,4 @@ std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kin:
   return q;
 }
 
-}  // namespace handrig::hand
+}  // namespace handrig::hand_description

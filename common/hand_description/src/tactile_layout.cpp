@@ -1,10 +1,10 @@
-#include "handrig/hand/tactile_layout.hpp"
+#include "handrig/hand_description/tactile_layout.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace handrig::hand {
+namespace handrig::hand_description {
 
 TactileLayout make_tactile_layout(double fingertip_radius_m) {
   if (!(fingertip_radius_m > 0.0))
@@ -21,11 +21,11 @@ TactileLayout make_tactile_layout(double fingertip_radius_m) {
       const double y{(static_cast<double>(row) - 7.5) * pitch};
       const double z{std::sqrt(std::max(r * r - x * x - y * y, 0.0))};
       const std::size_t k{row * kTactileCols + col};
-      layout.positions_t_m[k] = kin::Vec3{x, y, z};
+      layout.positions_t_m[k] = kinematics::Vec3{x, y, z};
       layout.areas_m2[k] = pitch * pitch * r / z;  // z > 0: the centres lie strictly inside the rim
     }
   }
   return layout;
 }
 
-}  // namespace handrig::hand
+}  // namespace handrig::hand_description

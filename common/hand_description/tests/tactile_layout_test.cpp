@@ -1,11 +1,11 @@
-#include "handrig/hand/tactile_layout.hpp"
+#include "handrig/hand_description/tactile_layout.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
-namespace handrig::hand {
+namespace handrig::hand_description {
 namespace {
 
 TEST(TactileLayout, DefaultRadius_PitchAndCornerTaxelFromTheGridFormula) {
@@ -14,12 +14,12 @@ TEST(TactileLayout, DefaultRadius_PitchAndCornerTaxelFromTheGridFormula) {
   EXPECT_NEAR(layout.pitch_m, 0.04 / std::sqrt(2.0) / 16.0, 1e-15);
   // Taxel (0, 0): x = y = -7.5 s, on the dome.
   const double s{layout.pitch_m};
-  const kin::Vec3& p{layout.positions_t_m[0]};
+  const kinematics::Vec3& p{layout.positions_t_m[0]};
   EXPECT_NEAR(p.x(), -7.5 * s, 1e-15);
   EXPECT_NEAR(p.y(), -7.5 * s, 1e-15);
   EXPECT_NEAR(p.norm(), 0.02, 1e-15);
   // Taxel (row 3, col 12): x along col, y along row.
-  const kin::Vec3& q{layout.positions_t_m[3 * 16 + 12]};
+  const kinematics::Vec3& q{layout.positions_t_m[3 * 16 + 12]};
   EXPECT_NEAR(q.x(), 4.5 * s, 1e-15);
   EXPECT_NEAR(q.y(), -4.5 * s, 1e-15);
   // Area: s^2 r / z.
@@ -31,4 +31,4 @@ TEST(TactileLayout, NonPositiveRadius_Throws) {
 }
 
 }  // namespace
-}  // namespace handrig::hand
+}  // namespace handrig::hand_description

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace handrig::kin {
+namespace handrig::kinematics {
 
 namespace {
 // Below this angle [rad] the closed forms are replaced by their Taylor series: the series'
@@ -130,4 +130,4 @@ Vec6 prismatic_twist(const Vec3& axis) {
   return xi;
 }
 
-}  // namespace handrig::kin
+}  // namespace handrig::kinematics

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-namespace handrig::kin {
+namespace handrig::kinematics {
 namespace {
 
 // A planar two-link arm: revolute joints about z at the origin and at (l1, 0, 0), tool at the tip.
@@ -102,4 +102,4 @@ TEST(PoeInverseKinematics, ReachablePose_RecoversAPoseWithinTolerance) {
 }
 
 }  // namespace
-}  // namespace handrig::kin
+}  // namespace handrig::kinematics

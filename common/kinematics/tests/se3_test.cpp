@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-namespace handrig::kin {
+namespace handrig::kinematics {
 namespace {
 
 TEST(Se3, ExpSo3_QuarterTurnAboutZ_MatchesHandWrittenMatrix) {
@@ -56,4 +56,4 @@ TEST(Se3, Adjoint_ConjugatesTwistMatrices) {
 }
 
 }  // namespace
-}  // namespace handrig::kin
+}  // namespace handrig::kinematics

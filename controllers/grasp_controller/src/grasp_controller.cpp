@@ -59,7 +59,7 @@ manipulation::ManipulationConfig default_manipulation_config() {
 
 GraspController::GraspController(const GraspControllerConfig& config)
     : config_{validated(config)},
-      model_{manipulation::make_manipulation_model(hand::make_hand_model(config.geometry), config.manipulation)},
+      model_{manipulation::make_manipulation_model(hand_description::make_hand_model(config.geometry), config.manipulation)},
       supervisor_{config.supervisor},
       trajectory_{config.motion.object_start_w, config.motion.unit_twist_w, config.motion.amount,
                   config.supervisor.motion_duration_s},
@@ -83,19 +83,19 @@ void GraspController::solve_forces(const SupervisorDecision& decision, double tr
   // object's centre by a central difference of the reference (the time law is a quintic, so
   // the difference is exact to O(h^2) and allocation-free); rotational inertia is neglected.
   constexpr double h{1e-3};
-  const auto centre_velocity_w = [this](double t) -> kin::Vec3 {
+  const auto centre_velocity_w = [this](double t) -> kinematics::Vec3 {
     const manipulation::ObjectReference r{trajectory_.at(t)};
-    const kin::Vec3 linear{r.twist_spatial_w.head<3>()};
-    const kin::Vec3 angular{r.twist_spatial_w.tail<3>()};
+    const kinematics::Vec3 linear{r.twist_spatial_w.head<3>()};
+    const kinematics::Vec3 angular{r.twist_spatial_w.tail<3>()};
     return linear + angular.cross(r.pose_w.translation);
   };
-  kin::Vec3 acceleration_w{kin::Vec3::Zero()};
+  kinematics::Vec3 acceleration_w{kinematics::Vec3::Zero()};
   if (decision.phase == Phase::manipulating) {
     acceleration_w = (centre_velocity_w(trajectory_time_s + h) - centre_velocity_w(std::max(0.0, trajectory_time_s - h))) /
                      (trajectory_time_s + h - std::max(0.0, trajectory_time_s - h));
   }
-  const kin::Vec3 gravity_w{0.0, 0.0, -config_.gravity_m_s2};
-  const kin::Se3 pose{record_.object_estimated_w};
+  const kinematics::Vec3 gravity_w{0.0, 0.0, -config_.gravity_m_s2};
+  const kinematics::Se3 pose{record_.object_estimated_w};
   gfo::Wrench load{gfo::Wrench::Zero()};
   load.head<3>() = pose.rotation.transpose() * (config_.object_mass_kg * (acceleration_w - gravity_w));
 

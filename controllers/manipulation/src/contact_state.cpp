@@ -8,7 +8,7 @@
 
 namespace handrig::manipulation {
 
-TactileEstimator::TactileEstimator(const hand::TactileLayout& layout, const TactileEstimatorConfig& config)
+TactileEstimator::TactileEstimator(const hand_description::TactileLayout& layout, const TactileEstimatorConfig& config)
     : layout_{layout}, config_{config}, chart_{SphereChart::fingertip(layout.fingertip_radius_m)} {
   if (!(config.pascal_per_count > 0.0))
     throw std::invalid_argument{"TactileEstimatorConfig: pascal_per_count must be > 0"};
@@ -19,11 +19,11 @@ TactileEstimator::TactileEstimator(const hand::TactileLayout& layout, const Tact
   cos_window_ = std::cos(config.window_rad);
 }
 
-TactileEstimate TactileEstimator::estimate(const hand::TactileImage& image) const noexcept {
+TactileEstimate TactileEstimator::estimate(const hand_description::TactileImage& image) const noexcept {
   TactileEstimate out{};
   // The strongest 3x3 neighbourhood (a lone stuck taxel has no support around it).
-  constexpr int rows{static_cast<int>(hand::kTactileRows)};
-  constexpr int cols{static_cast<int>(hand::kTactileCols)};
+  constexpr int rows{static_cast<int>(hand_description::kTactileRows)};
+  constexpr int cols{static_cast<int>(hand_description::kTactileCols)};
   auto code_at = [&](int row, int col) {
     if (row < 0 || col < 0 || row >= rows || col >= cols) return 0.0;
     const double c{static_cast<double>(image[static_cast<std::size_t>(row * cols + col)])};
@@ -55,7 +55,7 @@ TactileEstimate TactileEstimator::estimate(const hand::TactileImage& image) cons
     double weight{0.0};
     force = 0.0;
     int active{0};
-    for (std::size_t k{0}; k < hand::kTaxels; ++k) {
+    for (std::size_t k{0}; k < hand_description::kTaxels; ++k) {
       const double code{static_cast<double>(image[k])};
       if (code <= config_.threshold_counts) continue;
       const Vec3& p{layout_.positions_t_m[k]};
@@ -77,7 +77,7 @@ TactileEstimate TactileEstimator::estimate(const hand::TactileImage& image) cons
     const Vec3 e2{n.cross(e1)};
     Eigen::Matrix4d ata{Eigen::Matrix4d::Zero()};
     Eigen::Vector4d atb{Eigen::Vector4d::Zero()};
-    for (std::size_t k{0}; k < hand::kTaxels; ++k) {
+    for (std::size_t k{0}; k < hand_description::kTaxels; ++k) {
       const double code{static_cast<double>(image[k])};
       if (code <= config_.threshold_counts) continue;
       const Vec3& p{layout_.positions_t_m[k]};

@@ -32,18 +32,18 @@ ComplianceMatrix paper_compliance() {
   return c;
 }
 
-ManipulationModel make_manipulation_model(const hand::HandModel& hand, const ManipulationConfig& config) {
+ManipulationModel make_manipulation_model(const hand_description::HandModel& hand, const ManipulationConfig& config) {
   require(config.object_radius_m > 0.0, "object_radius_m must be > 0");
   require(config.fingertip_radius_m > 0.0, "fingertip_radius_m must be > 0");
   require(config.max_gap_m >= 0.0, "max_gap_m must be >= 0");
   require(config.object_position_gain_per_s >= 0.0, "object_position_gain_per_s must be >= 0");
   require(config.object_orientation_gain_per_s >= 0.0, "object_orientation_gain_per_s must be >= 0");
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     require(config.compliance[i].allFinite(), "compliance must be finite");
     require(config.ft_bias_s[i].allFinite(), "ft_bias_s must be finite");
   }
   validate(config.joints);
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const FingerJoints span{hand[i].chain.upper_limits - hand[i].chain.lower_limits};
     if (!(span.minCoeff() > 2.0 * config.joints.limit_margin_rad))
       throw std::invalid_argument{"ManipulationConfig.joints.limit_margin_rad leaves no range on finger " +
@@ -53,12 +53,12 @@ ManipulationModel make_manipulation_model(const hand::HandModel& hand, const Man
                       config,
                       SphereChart::object(config.object_radius_m),
                       SphereChart::fingertip(config.fingertip_radius_m),
-                      TactileEstimator{hand::make_tactile_layout(config.fingertip_radius_m), config.tactile}};
+                      TactileEstimator{hand_description::make_tactile_layout(config.fingertip_radius_m), config.tactile}};
   return m;
 }
 
 ManipulationWorkspace make_workspace(const ManipulationModel& /*model*/,
-                                     const std::array<FingerJoints, hand::kFingers>& q_measured_rad) {
+                                     const std::array<FingerJoints, hand_description::kFingers>& q_measured_rad) {
   ManipulationWorkspace ws{};
   ws.q_setpoint = q_measured_rad;
   return ws;
@@ -79,7 +79,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
   ++ws.cycles;
   if (!inputs_finite(in)) {
     ++ws.invalid_inputs;
-    for (std::size_t i{0}; i < hand::kFingers; ++i) {
+    for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
       out.fingers[i].command = JointCommand{};
       out.fingers[i].command.position_rad = ws.q_setpoint[i];
     }
@@ -87,12 +87,12 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
   }
 
   // 1. Fingertip poses and tactile contacts; the object position the contacts imply.
-  std::array<Se3, hand::kFingers> g_wt{};
+  std::array<Se3, hand_description::kFingers> g_wt{};
   Vec3 centre_sum{Vec3::Zero()};
   int centres{0};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     FingerOutput& fo{out.fingers[i]};
-    g_wt[i] = hand::fingertip_pose_w(model.hand[i], in.fingers[i].q_rad);
+    g_wt[i] = hand_description::fingertip_pose_w(model.hand[i], in.fingers[i].q_rad);
     fo.tactile = model.tactile.estimate(in.fingers[i].tactile);
     if (fo.tactile.in_contact) {
       const Vec3 z_f_w{g_wt[i].rotation * model.fingertip.gauss_frame(fo.tactile.alpha_f).col(2)};
@@ -113,15 +113,15 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
 
   // The object's desired body twist, in the estimated object frame, plus optional feedback.
   const Se3 g_o_od{g_wo.inverse() * in.object_reference.pose_w};
-  Vec6 v_o{kin::adjoint(g_o_od) * in.object_reference.twist_body_o};
+  Vec6 v_o{kinematics::adjoint(g_o_od) * in.object_reference.twist_body_o};
   if (cfg.object_position_gain_per_s > 0.0) v_o.head<3>() += cfg.object_position_gain_per_s * g_o_od.translation;
   if (cfg.object_orientation_gain_per_s > 0.0)
-    v_o.tail<3>() += cfg.object_orientation_gain_per_s * kin::log_so3(g_o_od.rotation);
+    v_o.tail<3>() += cfg.object_orientation_gain_per_s * kinematics::log_so3(g_o_od.rotation);
 
   bool degraded{false};
   out.touching_fingers = 0;
   const double dt{cfg.joints.cycle_s};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const FingerInput& fi{in.fingers[i]};
     FingerOutput& fo{out.fingers[i]};
     // 2. Contact coordinates by inverting the contact map.
@@ -150,7 +150,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     Vec4 force_error{fi.force_valid ? Vec4{fi.x_desired - fo.x_measured} : Vec4::Zero()};
     if (kind == ContactKind::point_with_friction) force_error(3) = 0.0;
     const Vec6 relative_lf{fo.rolling_twist_lf + cfg.compliance[i] * force_error};
-    fo.twist_desired_t = kin::adjoint_inverse(g_ot) * v_o + kin::adjoint(g_t_lf) * relative_lf;
+    fo.twist_desired_t = kinematics::adjoint_inverse(g_ot) * v_o + kinematics::adjoint(g_t_lf) * relative_lf;
 
     if (!ws.alpha_f_desired_valid) ws.alpha_f_desired[i] = fo.eta.alpha_f;
     else ws.alpha_f_desired[i] += dt * fo.planned_rates.alpha_f_dot;
@@ -168,20 +168,20 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
   // The object's twist from the fingers' measured motion; its rotation advances the orientation
   // the next cycle uses.
   if (cfg.object_orientation_from_fingers) {
-    std::array<FingerMotion, hand::kFingers> motion{};
-    for (std::size_t i{0}; i < hand::kFingers; ++i) {
+    std::array<FingerMotion, hand_description::kFingers> motion{};
+    for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
       const FingerOutput& fo{out.fingers[i]};
       FingerMotion& fm{motion[i]};
       fm.touching = fo.touching;
       fm.kind = cfg.contact_kinds[i];
-      const kin::Jacobian<6> js{kin::spatial_jacobian(model.hand[i].chain, in.fingers[i].q_rad)};
-      fm.tip_twist_spatial_w = kin::adjoint(model.hand[i].base_pose_w) * (js * in.fingers[i].qd_rad_s);
+      const kinematics::Jacobian<6> js{kinematics::spatial_jacobian(model.hand[i].chain, in.fingers[i].q_rad)};
+      fm.tip_twist_spatial_w = kinematics::adjoint(model.hand[i].base_pose_w) * (js * in.fingers[i].qd_rad_s);
       fm.contact_point_w_m = g_wo.apply(model.object.point(fo.eta.alpha_o));
       fm.normal_w = g_wo.rotation * model.object.gauss_frame(fo.eta.alpha_o).col(2);
     }
     out.object_twist = estimate_object_twist(motion);
     if (out.object_twist.valid) {
-      ws.object_rotation_w = kin::exp_so3(out.object_twist.twist_spatial_w.tail<3>() * dt) * ws.object_rotation_w;
+      ws.object_rotation_w = kinematics::exp_so3(out.object_twist.twist_spatial_w.tail<3>() * dt) * ws.object_rotation_w;
     } else {
       ++ws.object_twist_unobservable;
     }

@@ -19,11 +19,11 @@ void validate(const JointMappingConfig& config) {
   if (!(config.max_damping >= 0.0)) throw std::invalid_argument{"JointMappingConfig: max_damping must be >= 0"};
 }
 
-JointCommand map_fingertip_twist(const hand::FingerChain& chain, const FingerJoints& q_measured,
+JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const FingerJoints& q_measured,
                                  const FingerJoints& q_setpoint, const Vec6& twist_t, CommandMode mode,
                                  const JointMappingConfig& config) noexcept {
   JointCommand out{};
-  const kin::Jacobian<6> jb{kin::body_jacobian(chain, q_measured)};
+  const kinematics::Jacobian<6> jb{kinematics::body_jacobian(chain, q_measured)};
   const Mat6 jjt{jb * jb.transpose()};
   const Eigen::SelfAdjointEigenSolver<Mat6> eig{jjt, Eigen::EigenvaluesOnly};
   out.min_singular_value = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));

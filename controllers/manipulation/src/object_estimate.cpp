@@ -6,7 +6,7 @@
 
 namespace handrig::manipulation {
 
-ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::kFingers>& fingers) noexcept {
+ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand_description::kFingers>& fingers) noexcept {
   Mat6 ata{Mat6::Zero()};
   Vec6 atb{Vec6::Zero()};
   int rows{0};
@@ -20,7 +20,7 @@ ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::k
     const Vec3& p{f.contact_point_w_m};
     // Velocity of the material point at p: v + w x p = v - p x w, i.e. [I, -p^] (v, w).
     const Vec3 tip_velocity{f.tip_twist_spatial_w.head<3>() + f.tip_twist_spatial_w.tail<3>().cross(p)};
-    const Mat3 minus_p_hat{-kin::hat(p)};
+    const Mat3 minus_p_hat{-kinematics::hat(p)};
     for (int r{0}; r < 3; ++r) {
       Vec6 a;
       a.head<3>() = Vec3::Unit(r);
@@ -57,7 +57,7 @@ ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::k
 }
 
 Se3 integrate_spatial(const Se3& pose_w, const Vec6& twist_spatial_w, double dt_s) noexcept {
-  return kin::exp_se3(twist_spatial_w * dt_s) * pose_w;
+  return kinematics::exp_se3(twist_spatial_w * dt_s) * pose_w;
 }
 
 }  // namespace handrig::manipulation

@@ -40,9 +40,9 @@ ObjectTrajectory::ObjectTrajectory(const Se3& start_w, const Vec6& unit_twist_w,
 
 ObjectReference ObjectTrajectory::at(double t_s) const noexcept {
   ObjectReference r{};
-  r.pose_w = kin::exp_se3(twist_w_ * (amount_ * law_.position(t_s))) * start_w_;
+  r.pose_w = kinematics::exp_se3(twist_w_ * (amount_ * law_.position(t_s))) * start_w_;
   r.twist_spatial_w = twist_w_ * (amount_ * law_.rate(t_s));
-  r.twist_body_o = kin::adjoint_inverse(r.pose_w) * r.twist_spatial_w;
+  r.twist_body_o = kinematics::adjoint_inverse(r.pose_w) * r.twist_spatial_w;
   return r;
 }
 
@@ -52,11 +52,11 @@ ObjectTrajectory paper_lift(const Se3& start_w, double duration_s) {
   return ObjectTrajectory{start_w, z, 0.1, duration_s};
 }
 
-ContactPlan::ContactPlan(const std::array<ContactCoordinates, hand::kFingers>& start,
-                         const std::array<Vec2, hand::kFingers>& alpha_o_goal, double duration_s)
+ContactPlan::ContactPlan(const std::array<ContactCoordinates, hand_description::kFingers>& start,
+                         const std::array<Vec2, hand_description::kFingers>& alpha_o_goal, double duration_s)
     : law_{duration_s} {
   if (!(duration_s > 0.0)) throw std::invalid_argument{"ContactPlan: duration_s must be > 0"};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     if (!start[i].alpha_o.allFinite() || !std::isfinite(start[i].psi_rad) || !alpha_o_goal[i].allFinite())
       throw std::invalid_argument{"ContactPlan: finger " + std::to_string(i) + " has a non-finite coordinate"};
     start_[i] = start[i].alpha_o;
@@ -65,14 +65,14 @@ ContactPlan::ContactPlan(const std::array<ContactCoordinates, hand::kFingers>& s
   }
 }
 
-ContactPlan ContactPlan::hold(const std::array<ContactCoordinates, hand::kFingers>& start) {
-  std::array<Vec2, hand::kFingers> goal{};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) goal[i] = start[i].alpha_o;
+ContactPlan ContactPlan::hold(const std::array<ContactCoordinates, hand_description::kFingers>& start) {
+  std::array<Vec2, hand_description::kFingers> goal{};
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) goal[i] = start[i].alpha_o;
   return ContactPlan{start, goal, 1.0};
 }
 
 ContactPlanPoint ContactPlan::at(std::size_t finger, double t_s) const noexcept {
-  const std::size_t i{std::min(finger, hand::kFingers - 1)};
+  const std::size_t i{std::min(finger, hand_description::kFingers - 1)};
   ContactPlanPoint p{};
   const Vec2 delta{goal_[i] - start_[i]};
   p.alpha_o = start_[i] + law_.position(t_s) * delta;
@@ -82,12 +82,12 @@ ContactPlanPoint ContactPlan::at(std::size_t finger, double t_s) const noexcept 
   return p;
 }
 
-std::array<Vec2, hand::kFingers> symmetric_equator_goals(const std::array<Vec2, hand::kFingers>& alpha_o_start,
+std::array<Vec2, hand_description::kFingers> symmetric_equator_goals(const std::array<Vec2, hand_description::kFingers>& alpha_o_start,
                                                           double first_longitude_rad) {
   constexpr double third{2.0 * kPi / 3.0};
-  std::array<Vec2, hand::kFingers> goal{};
+  std::array<Vec2, hand_description::kFingers> goal{};
   const double v0{alpha_o_start[0](1)};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const double relative{wrap(alpha_o_start[i](1) - v0)};
     const double n{std::round(relative / third)};
     // Unwrapped next to the start longitude.
@@ -97,19 +97,19 @@ std::array<Vec2, hand::kFingers> symmetric_equator_goals(const std::array<Vec2, 
   return goal;
 }
 
-std::array<Vec2, hand::kFingers> symmetric_equator_goals(const std::array<Vec2, hand::kFingers>& alpha_o_start) {
+std::array<Vec2, hand_description::kFingers> symmetric_equator_goals(const std::array<Vec2, hand_description::kFingers>& alpha_o_start) {
   constexpr double third{2.0 * kPi / 3.0};
   const double v0{alpha_o_start[0](1)};
   double mean_offset{0.0};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const double relative{wrap(alpha_o_start[i](1) - v0)};
     mean_offset += relative - std::round(relative / third) * third;
   }
-  mean_offset /= static_cast<double>(hand::kFingers);
+  mean_offset /= static_cast<double>(hand_description::kFingers);
   return symmetric_equator_goals(alpha_o_start, v0 + mean_offset);
 }
 
-std::array<Vec2, hand::kFingers> paper_experiment_contacts() {
+std::array<Vec2, hand_description::kFingers> paper_experiment_contacts() {
   return {Vec2{0.0, (5.0 / 6.0 + 1.0 / 100.0) * kPi}, Vec2{0.0, (-0.5 - 1.0 / 40.0) * kPi},
           Vec2{0.0, (1.0 / 6.0 + 1.0 / 40.0) * kPi}};
 }

@@ -2,7 +2,7 @@
 // independent numerical simulation of a fingertip sphere rolling on an object sphere.
 #include "handrig/manipulation/contact_kinematics.hpp"
 
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -372,18 +372,18 @@ TEST(RollingTwist, PaperPrintedRows_WithMfActingOnAlphaODot_MissThePlan) {
 namespace handrig::manipulation {
 namespace {
 
-// The plant places a contact through hand::object_chart_site; the controller reads the same
+// The plant places a contact through hand_description::object_chart_site; the controller reads the same
 // contact through the object's chart. Both must name the same point, also off the equator
 // (before, the bus's emulator took u_o for the latitude and mirrored such a grasp).
 TEST(ObjectChartSite, NamesTheChartsPoint_OffTheEquatorToo) {
   const SphereChart object{SphereChart::object(0.122)};
   for (const Vec2& alpha : {Vec2{0.0, 0.0}, Vec2{0.3, 2.6}, Vec2{-0.4, -1.6}, Vec2{1.2, 0.5}}) {
-    const hand::ContactSite site{hand::object_chart_site(alpha(0), alpha(1))};
-    EXPECT_TRUE((0.122 * hand::outward_normal(site)).isApprox(object.point(alpha), 1e-14)) << alpha.transpose();
+    const hand_description::ContactSite site{hand_description::object_chart_site(alpha(0), alpha(1))};
+    EXPECT_TRUE((0.122 * hand_description::outward_normal(site)).isApprox(object.point(alpha), 1e-14)) << alpha.transpose();
   }
   // By hand: u_o = +30 deg lies south, at z = -R sin 30 deg = -R / 2.
-  const hand::ContactSite south{hand::object_chart_site(std::numbers::pi / 6.0, 0.0)};
-  EXPECT_NEAR(hand::outward_normal(south).z(), -0.5, 1e-15);
+  const hand_description::ContactSite south{hand_description::object_chart_site(std::numbers::pi / 6.0, 0.0)};
+  EXPECT_NEAR(hand_description::outward_normal(south).z(), -0.5, 1e-15);
   EXPECT_NEAR(south.latitude_rad, -std::numbers::pi / 6.0, 1e-15);
 }
 

@@ -2,7 +2,7 @@
 // 12-bit codes; an independent source), and the F/T conversion against the plant's wrench of a
 // known point force.
 #include "handrig/manipulation/contact_state.hpp"
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/plant/ft_sensor.hpp"
 #include "handrig/plant/tactile_array.hpp"
 
@@ -16,7 +16,7 @@
 namespace handrig::manipulation {
 namespace {
 
-constexpr double kRf{hand::kFingertipRadiusM};
+constexpr double kRf{hand_description::kFingertipRadiusM};
 
 struct Stats {
   double rms_m{0.0};
@@ -31,11 +31,11 @@ Stats measure(double limit_rad, const plant::TactileConfig& tc, std::initializer
   const plant::TactileArray array{tc};
   TactileEstimatorConfig ec{};
   ec.paraboloid_refinement = refine;
-  const TactileEstimator est{hand::make_tactile_layout(kRf), ec};
+  const TactileEstimator est{hand_description::make_tactile_layout(kRf), ec};
   const SphereChart chart{SphereChart::fingertip(kRf)};
   Stats s{};
   double sum2{0.0};
-  hand::TactileImage image{};
+  hand_description::TactileImage image{};
   for (double u{-limit_rad}; u <= limit_rad + 1e-12; u += limit_rad / 7.0) {
     for (double v{-limit_rad}; v <= limit_rad + 1e-12; v += limit_rad / 7.0) {
       for (double force : forces) {
@@ -104,8 +104,8 @@ TEST(TactileEstimator, StuckTaxelFarAway_IgnoredByTheWindow) {
   plant::TactileConfig tc{};
   tc.stuck_taxels = {{0, 2000}};  // corner taxel, 40 deg from the pole
   const plant::TactileArray array{tc};
-  const TactileEstimator est{hand::make_tactile_layout(kRf), TactileEstimatorConfig{}};
-  hand::TactileImage image{};
+  const TactileEstimator est{hand_description::make_tactile_layout(kRf), TactileEstimatorConfig{}};
+  hand_description::TactileImage image{};
   const Vec3 truth{SphereChart::fingertip(kRf).point(Vec2{0.1, 0.05})};
   array.sample(truth, 5.0, image);
   const TactileEstimate e{est.estimate(image)};
@@ -114,8 +114,8 @@ TEST(TactileEstimator, StuckTaxelFarAway_IgnoredByTheWindow) {
 }
 
 TEST(TactileEstimator, BlankImage_NoContact) {
-  const TactileEstimator est{hand::make_tactile_layout(kRf), TactileEstimatorConfig{}};
-  hand::TactileImage image{};
+  const TactileEstimator est{hand_description::make_tactile_layout(kRf), TactileEstimatorConfig{}};
+  hand_description::TactileImage image{};
   image.fill(1);  // below the threshold
   EXPECT_FALSE(est.estimate(image).in_contact);
 }
@@ -123,13 +123,13 @@ TEST(TactileEstimator, BlankImage_NoContact) {
 TEST(TactileEstimator, BadConfig_Throws) {
   TactileEstimatorConfig c{};
   c.window_rad = 0.0;
-  EXPECT_THROW((TactileEstimator{hand::make_tactile_layout(kRf), c}), std::invalid_argument);
+  EXPECT_THROW((TactileEstimator{hand_description::make_tactile_layout(kRf), c}), std::invalid_argument);
 }
 
 TEST(ContactForce, FromThePlantsWrenchOfAKnownForce_RecoversXInTheContactFrame) {
-  const hand::HandModel hand{hand::make_hand_model(hand::HandGeometry{})};
-  const hand::FingerJoints q{(hand::FingerJoints{} << 0.1, 0.3, -0.4, 0.2, 0.6, -0.1).finished()};
-  const Se3 g_wt{hand::fingertip_pose_w(hand[1], q)};
+  const hand_description::HandModel hand{hand_description::make_hand_model(hand_description::HandGeometry{})};
+  const hand_description::FingerJoints q{(hand_description::FingerJoints{} << 0.1, 0.3, -0.4, 0.2, 0.6, -0.1).finished()};
+  const Se3 g_wt{hand_description::fingertip_pose_w(hand[1], q)};
   const Se3 g_ws{g_wt * hand[1].tip_to_sensor};
   const SphereChart chart{SphereChart::fingertip(kRf)};
   const Vec2 alpha_f{0.2, -0.15};
@@ -151,7 +151,7 @@ TEST(ContactForce, FromThePlantsWrenchOfAKnownForce_RecoversXInTheContactFrame) 
 TEST(ContactForce, SoftFingerTorsion_IsTheMomentAboutTheNormal) {
   // A pure moment 0.01 N m about z_f applied by the finger on the object: the sensor sees -0.01
   // about z_f (sensor axes parallel to T's).
-  const hand::HandModel hand{hand::make_hand_model(hand::HandGeometry{})};
+  const hand_description::HandModel hand{hand_description::make_hand_model(hand_description::HandGeometry{})};
   const SphereChart chart{SphereChart::fingertip(kRf)};
   const Se3 g_t_lf{chart.contact_frame(Vec2{-0.1, 0.3})};
   Vec6 wrench_s{Vec6::Zero()};

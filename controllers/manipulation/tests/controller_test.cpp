@@ -31,7 +31,7 @@ TEST(ManipulationStep, StaticGrasp_RecoversTheContactsAndCommandsNothing) {
     const FingerOutput& f{out.fingers[i]};
     EXPECT_EQ(f.source, ContactSource::tactile);
     EXPECT_NEAR(f.eta.alpha_o(0), 0.0, 1e-6);
-    EXPECT_NEAR(std::remainder(f.eta.alpha_o(1) - hand::HandGeometry{}.base_angles_rad[i], 2 * M_PI), 0.0, 1e-6);
+    EXPECT_NEAR(std::remainder(f.eta.alpha_o(1) - hand_description::HandGeometry{}.base_angles_rad[i], 2 * M_PI), 0.0, 1e-6);
     EXPECT_NEAR(f.eta.alpha_f.norm(), 0.0, 1e-6);
     EXPECT_NEAR(f.eta.psi_rad, 0.0, 1e-6);
     EXPECT_NEAR(f.gap_m, -s.depth_m, 1e-9);
@@ -51,11 +51,11 @@ TEST(ManipulationStep, ObjectLift_EveryFingertipTranslatesWithTheObject) {
   ASSERT_EQ(step(m, ws, s.input, out), StepStatus::ok);
   for (std::size_t i{0}; i < 3; ++i) {
     const FingerOutput& f{out.fingers[i]};
-    const Se3 g_wt{hand::fingertip_pose_w(s.hand[i], s.q[i])};
+    const Se3 g_wt{hand_description::fingertip_pose_w(s.hand[i], s.q[i])};
     // Linear velocity of T's origin in W, and the angular velocity.
     EXPECT_TRUE((g_wt.rotation * f.twist_desired_t.head<3>()).isApprox(Vec3{0, 0, 0.01}, 1e-9));
     EXPECT_LT(f.twist_desired_t.tail<3>().norm(), 1e-9);
-    EXPECT_TRUE((kin::body_jacobian(s.hand[i].chain, s.q[i]) * f.command.velocity_rad_s).isApprox(f.twist_desired_t, 1e-8));
+    EXPECT_TRUE((kinematics::body_jacobian(s.hand[i].chain, s.q[i]) * f.command.velocity_rad_s).isApprox(f.twist_desired_t, 1e-8));
   }
 }
 
@@ -67,9 +67,9 @@ TEST(ManipulationStep, NormalForceShortfall_PressesInAtCTimesTheError) {
   CycleOutput out{};
   ASSERT_EQ(step(m, ws, s.input, out), StepStatus::ok);
   for (std::size_t i{0}; i < 3; ++i) {
-    const double phi{hand::HandGeometry{}.base_angles_rad[i]};
+    const double phi{hand_description::HandGeometry{}.base_angles_rad[i]};
     const Vec3 n{std::cos(phi), std::sin(phi), 0.0};
-    const Se3 g_wt{hand::fingertip_pose_w(s.hand[i], s.q[i])};
+    const Se3 g_wt{hand_description::fingertip_pose_w(s.hand[i], s.q[i])};
     // 0.001 m/(N s) x 2 N = 2 mm/s towards the centre.
     EXPECT_TRUE((g_wt.rotation * out.fingers[i].twist_desired_t.head<3>()).isApprox(-0.002 * n, 1e-6));
   }
@@ -112,7 +112,7 @@ TEST(ManipulationStep, RegraspAlongTheEquator_AlphaFDesiredRollsRTimesOverRf) {
   std::array<ContactCoordinates, 3> start{};
   std::array<Vec2, 3> goal{};
   for (std::size_t i{0}; i < 3; ++i) {
-    start[i].alpha_o = Vec2{0.0, hand::HandGeometry{}.base_angles_rad[i]};
+    start[i].alpha_o = Vec2{0.0, hand_description::HandGeometry{}.base_angles_rad[i]};
     goal[i] = start[i].alpha_o + Vec2{0.0, 0.02};
   }
   const ContactPlan plan{start, goal, 1.0};
@@ -137,16 +137,16 @@ struct Loop {
   test::Scenario s;
   ManipulationModel m{make_manipulation_model(s.hand, ManipulationConfig{})};
   ManipulationWorkspace ws{make_workspace(m, s.q)};
-  hand::TactileLayout layout{hand::make_tactile_layout()};
+  hand_description::TactileLayout layout{hand_description::make_tactile_layout()};
   CycleOutput out{};
 
   void readings(const Se3& object_w) {
     for (std::size_t i{0}; i < 3; ++i) {
       FingerInput& f{s.input.fingers[i]};
-      const Se3 g_wt{hand::fingertip_pose_w(s.hand[i], f.q_rad)};
+      const Se3 g_wt{hand_description::fingertip_pose_w(s.hand[i], f.q_rad)};
       const Vec3 towards_w{(object_w.translation - g_wt.translation).normalized()};
       const Vec3 towards_t{g_wt.rotation.transpose() * towards_w};
-      for (std::size_t k{0}; k < hand::kTaxels; ++k) {
+      for (std::size_t k{0}; k < hand_description::kTaxels; ++k) {
         const double d{0.02 * std::acos(std::clamp(layout.positions_t_m[k].dot(towards_t) / 0.02, -1.0, 1.0))};
         f.tactile[k] = static_cast<std::uint16_t>(std::max(0.0, std::round(1000.0 * (1.0 - d / 0.004))));
       }
@@ -200,7 +200,7 @@ TEST(ManipulationLoop, RollingRegrasp_ContactsArriveWhereThePlanSaysAndAlphaFAsP
   std::array<ContactCoordinates, 3> start{};
   std::array<Vec2, 3> goal{};
   for (std::size_t i{0}; i < 3; ++i) {
-    start[i].alpha_o = Vec2{0.0, hand::HandGeometry{}.base_angles_rad[i]};
+    start[i].alpha_o = Vec2{0.0, hand_description::HandGeometry{}.base_angles_rad[i]};
     goal[i] = start[i].alpha_o + Vec2{0.0, 0.03};  // roll 0.03 rad east on the object
   }
   const ContactPlan plan{start, goal, 2.0};
@@ -263,7 +263,7 @@ TEST(ManipulationLoop, PapersSecondExperiment_LiftAndRollToThreeSymmetricPointsO
     // The true squeeze (from the geometry, not the controller's estimate): rolling about the
     // tactile estimate of the contact point, off the true one by a fraction of a millimetre, turns
     // part of the rolling into a normal motion, which the compliance term corrects.
-    const Se3 g_wt{hand::fingertip_pose_w(l.s.hand[i], l.s.input.fingers[i].q_rad)};
+    const Se3 g_wt{hand_description::fingertip_pose_w(l.s.hand[i], l.s.input.fingers[i].q_rad)};
     const double true_gap{(l.s.input.object_reference.pose_w.translation - g_wt.translation).norm() - 0.142};
     EXPECT_NEAR(true_gap, -0.0005, 2e-6) << i;
     EXPECT_NEAR(f.x_measured(2), 5.0, 0.02) << i;
@@ -298,12 +298,12 @@ TEST(ManipulationLoop, TurningObject_OrientationFollowedFromTheFingersMotion) {
     l.advance();
   }
   EXPECT_EQ(l.ws.object_twist_unobservable, 0U);
-  const Mat3 expected{kin::exp_so3(Vec3{0.0, 0.0, 0.3})};
-  EXPECT_LT(kin::log_so3(expected.transpose() * l.ws.object_rotation_w).norm(), 1e-3);
+  const Mat3 expected{kinematics::exp_so3(Vec3{0.0, 0.0, 0.3})};
+  EXPECT_LT(kinematics::log_so3(expected.transpose() * l.ws.object_rotation_w).norm(), 1e-3);
   for (std::size_t i{0}; i < 3; ++i) {
     // In O's chart the contacts stay where they were: the fingers turned with the object.
     EXPECT_LT((l.out.fingers[i].eta.alpha_o - alpha_o0[i]).norm(), 2e-3) << i;
-    const Se3 g_wt{hand::fingertip_pose_w(l.s.hand[i], l.s.input.fingers[i].q_rad)};
+    const Se3 g_wt{hand_description::fingertip_pose_w(l.s.hand[i], l.s.input.fingers[i].q_rad)};
     EXPECT_NEAR((traj.at(3.0).pose_w.translation - g_wt.translation).norm() - 0.142, -0.0005, 2e-6) << i;
   }
 }

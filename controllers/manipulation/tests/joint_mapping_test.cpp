@@ -9,36 +9,36 @@
 namespace handrig::manipulation {
 namespace {
 
-hand::FingerChain finger_chain() { return hand::make_hand_model(hand::HandGeometry{})[0].chain; }
+hand_description::FingerChain finger_chain() { return hand_description::make_hand_model(hand_description::HandGeometry{})[0].chain; }
 
 const FingerJoints kBent{(FingerJoints{} << 0.1, 0.3, -0.4, 0.2, 0.6, -0.1).finished()};
 
 TEST(FingerJacobian, BodyJacobian_MatchesFiniteDifferencesOfForwardKinematics) {
-  const hand::FingerChain chain{finger_chain()};
-  const kin::Jacobian<6> jb{kin::body_jacobian(chain, kBent)};
-  const Se3 g0{kin::forward_kinematics(chain, kBent)};
+  const hand_description::FingerChain chain{finger_chain()};
+  const kinematics::Jacobian<6> jb{kinematics::body_jacobian(chain, kBent)};
+  const Se3 g0{kinematics::forward_kinematics(chain, kBent)};
   const double h{1e-6};
   for (int j{0}; j < 6; ++j) {
     FingerJoints dq{FingerJoints::Zero()};
     dq(j) = h;
-    const Vec6 col{(kin::log_se3(g0.inverse() * kin::forward_kinematics(chain, FingerJoints{kBent + dq})) -
-                    kin::log_se3(g0.inverse() * kin::forward_kinematics(chain, FingerJoints{kBent - dq}))) /
+    const Vec6 col{(kinematics::log_se3(g0.inverse() * kinematics::forward_kinematics(chain, FingerJoints{kBent + dq})) -
+                    kinematics::log_se3(g0.inverse() * kinematics::forward_kinematics(chain, FingerJoints{kBent - dq}))) /
                    (2 * h)};
     EXPECT_TRUE(col.isApprox(jb.col(j), 1e-7)) << "joint " << j << ": " << col.transpose();
   }
   // And the spatial Jacobian is Ad(g) J_b.
-  EXPECT_TRUE(kin::spatial_jacobian(chain, kBent).isApprox(kin::adjoint(g0) * jb, 1e-12));
+  EXPECT_TRUE(kinematics::spatial_jacobian(chain, kBent).isApprox(kinematics::adjoint(g0) * jb, 1e-12));
 }
 
 TEST(JointMapping, RegularConfiguration_ReproducesTheTwistExactly) {
-  const hand::FingerChain chain{finger_chain()};
+  const hand_description::FingerChain chain{finger_chain()};
   Vec6 v;
   v << 0.01, -0.005, 0.002, 0.02, 0.01, -0.03;
   const JointMappingConfig cfg{};
   const JointCommand c{map_fingertip_twist(chain, kBent, kBent, v, CommandMode::velocity, cfg)};
   ASSERT_GT(c.min_singular_value, cfg.singular_value_threshold);
   EXPECT_EQ(c.damping, 0.0);
-  EXPECT_TRUE((kin::body_jacobian(chain, kBent) * c.velocity_rad_s).isApprox(v, 1e-10));
+  EXPECT_TRUE((kinematics::body_jacobian(chain, kBent) * c.velocity_rad_s).isApprox(v, 1e-10));
   EXPECT_EQ(c.velocity_clamps, 0);
   EXPECT_EQ(c.position_clamps, 0);
   EXPECT_TRUE(c.position_rad.isApprox(kBent + cfg.cycle_s * c.velocity_rad_s, 1e-15));
@@ -47,7 +47,7 @@ TEST(JointMapping, RegularConfiguration_ReproducesTheTwistExactly) {
 TEST(JointMapping, WristSingularity_DampsAndStaysBounded) {
   // q = 0: joints 4 and 6 coaxial, sigma_min(J_b) = 0. A twist about the lost direction must not
   // blow up: |q'| <= |V| / (2 lambda_max) (the DLS bound sigma / (sigma^2 + lambda^2) <= 1/(2 lambda)).
-  const hand::FingerChain chain{finger_chain()};
+  const hand_description::FingerChain chain{finger_chain()};
   Vec6 v;
   v << 0.0, 0.0, 0.0, 0.0, 0.05, 0.0;
   JointMappingConfig cfg{};
@@ -61,7 +61,7 @@ TEST(JointMapping, WristSingularity_DampsAndStaysBounded) {
 }
 
 TEST(JointMapping, FastTwist_ScaledToTheVelocityLimitKeepingDirection) {
-  const hand::FingerChain chain{finger_chain()};
+  const hand_description::FingerChain chain{finger_chain()};
   Vec6 v;
   v << 2.0, 0.0, 0.0, 0.0, 0.0, 0.0;  // 2 m/s: far beyond 2 rad/s joints
   const JointMappingConfig cfg{};
@@ -78,12 +78,12 @@ TEST(JointMapping, FastTwist_ScaledToTheVelocityLimitKeepingDirection) {
 }
 
 TEST(JointMapping, SetPointAtTheUpperLimit_HeldThereAndCounted) {
-  const hand::FingerChain chain{finger_chain()};
+  const hand_description::FingerChain chain{finger_chain()};
   JointMappingConfig cfg{};
   FingerJoints q{kBent};
   q(1) = chain.upper_limits(1) - cfg.limit_margin_rad;  // shoulder at its limit (less the margin)
   // A twist that needs the shoulder to go further up: the shoulder's own column.
-  const Vec6 v{kin::body_jacobian(chain, q).col(1) * 0.5};
+  const Vec6 v{kinematics::body_jacobian(chain, q).col(1) * 0.5};
   for (CommandMode mode : {CommandMode::velocity, CommandMode::position}) {
     const JointCommand c{map_fingertip_twist(chain, q, q, v, mode, cfg)};
     EXPECT_EQ(c.position_clamps, 1);
@@ -93,7 +93,7 @@ TEST(JointMapping, SetPointAtTheUpperLimit_HeldThereAndCounted) {
 }
 
 TEST(JointMapping, PositionMode_IntegratesFromThePreviousSetPoint) {
-  const hand::FingerChain chain{finger_chain()};
+  const hand_description::FingerChain chain{finger_chain()};
   const JointMappingConfig cfg{};
   Vec6 v;
   v << 0.0, 0.0, 0.01, 0.0, 0.0, 0.0;

@@ -19,7 +19,7 @@ constexpr double kRf{0.02};
 template <class Path>
 Vec6 body_velocity_fd(const Path& g, double t, double h = 1e-6) {
   const Se3 g0{g(t)};
-  return (kin::log_se3(g0.inverse() * g(t + h)) - kin::log_se3(g0.inverse() * g(t - h))) / (2 * h);
+  return (kinematics::log_se3(g0.inverse() * g(t + h)) - kinematics::log_se3(g0.inverse() * g(t - h))) / (2 * h);
 }
 
 TEST(Adjoint, PureTranslationAndQuarterTurn_MatchHandDerivedBlocks) {
@@ -28,26 +28,26 @@ TEST(Adjoint, PureTranslationAndQuarterTurn_MatchHandDerivedBlocks) {
   Mat6 expected{Mat6::Identity()};
   // [I, p^; 0, I], p^ = [0 -3 2; 3 0 -1; -2 1 0].
   expected.topRightCorner<3, 3>() << 0, -3, 2, 3, 0, -1, -2, 1, 0;
-  EXPECT_TRUE(kin::adjoint(g).isApprox(expected, 1e-15));
+  EXPECT_TRUE(kinematics::adjoint(g).isApprox(expected, 1e-15));
   Se3 r{};
   r.rotation << 0, -1, 0, 1, 0, 0, 0, 0, 1;  // Rz(90 deg)
   Vec6 v;
   v << 1, 0, 0, 0, 1, 0;  // x velocity, y spin
   Vec6 rv;
   rv << 0, 1, 0, -1, 0, 0;  // both turned by 90 deg about z
-  EXPECT_TRUE((kin::adjoint(r) * v).isApprox(rv, 1e-15));
-  EXPECT_TRUE((kin::adjoint_inverse(r) * rv).isApprox(v, 1e-15));
+  EXPECT_TRUE((kinematics::adjoint(r) * v).isApprox(rv, 1e-15));
+  EXPECT_TRUE((kinematics::adjoint_inverse(r) * rv).isApprox(v, 1e-15));
 }
 
 TEST(Adjoint, BodyToSpatial_MatchesFiniteDifferences) {
   Vec6 xi;
   xi << 0.1, -0.2, 0.3, 0.4, 0.5, -0.6;
-  const Se3 g0{kin::exp_se3((Vec6{} << 0.3, 0.1, -0.2, 0.7, -0.3, 0.2).finished())};
-  auto g = [&](double t) { return g0 * kin::exp_se3(xi * t); };
+  const Se3 g0{kinematics::exp_se3((Vec6{} << 0.3, 0.1, -0.2, 0.7, -0.3, 0.2).finished())};
+  auto g = [&](double t) { return g0 * kinematics::exp_se3(xi * t); };
   const double h{1e-6};
   // Spatial velocity (g' g^-1)^v at t = 0 by differences of log(g(t) g(0)^-1).
-  const Vec6 spatial{(kin::log_se3(g(h) * g0.inverse()) - kin::log_se3(g(-h) * g0.inverse())) / (2 * h)};
-  EXPECT_TRUE(spatial.isApprox(kin::adjoint(g0) * xi, 1e-8));
+  const Vec6 spatial{(kinematics::log_se3(g(h) * g0.inverse()) - kinematics::log_se3(g(-h) * g0.inverse())) / (2 * h)};
+  EXPECT_TRUE(spatial.isApprox(kinematics::adjoint(g0) * xi, 1e-8));
   EXPECT_TRUE(body_velocity_fd(g, 0.0).isApprox(xi, 1e-8));
 }
 
@@ -63,16 +63,16 @@ TEST(Law53, Composition_FingertipBodyTwistIsAdTOTimesObjectPlusRelative) {
   const ContactCoordinates eta{Vec2{0.1, 0.7}, Vec2{-0.2, 0.3}, 0.4};
   const Se3 g_ot0{fingertip_pose_in_object(o, f, eta)};
   const Se3 g_t_lf{f.contact_frame(eta.alpha_f)};
-  const Se3 g_wo0{kin::exp_se3((Vec6{} << 0.0, 0.0, 0.56, 0.0, 0.0, 0.3).finished())};
+  const Se3 g_wo0{kinematics::exp_se3((Vec6{} << 0.0, 0.0, 0.56, 0.0, 0.0, 0.3).finished())};
   // L_f (fixed in T) moves relative to L_o (fixed in O) with body twist v_rel_lf.
   const Se3 g_o_lo{o.contact_frame(eta.alpha_o)};
   const Se3 g_lo_lf0{g_o_lo.inverse() * g_ot0 * g_t_lf};
   auto g_wt = [&](double t) {
-    const Se3 g_wo{g_wo0 * kin::exp_se3(v_o * t)};
-    const Se3 g_lo_lf{g_lo_lf0 * kin::exp_se3(v_rel_lf * t)};
+    const Se3 g_wo{g_wo0 * kinematics::exp_se3(v_o * t)};
+    const Se3 g_lo_lf{g_lo_lf0 * kinematics::exp_se3(v_rel_lf * t)};
     return g_wo * g_o_lo * g_lo_lf * g_t_lf.inverse();
   };
-  const Vec6 predicted{kin::adjoint_inverse(g_ot0) * v_o + kin::adjoint(g_t_lf) * v_rel_lf};
+  const Vec6 predicted{kinematics::adjoint_inverse(g_ot0) * v_o + kinematics::adjoint(g_t_lf) * v_rel_lf};
   EXPECT_TRUE(body_velocity_fd(g_wt, 0.0).isApprox(predicted, 1e-7)) << body_velocity_fd(g_wt, 0.0).transpose();
 }
 
@@ -88,11 +88,11 @@ Moved move(const ContactCoordinates& eta, const Vec6& v_o, const Vec6& v_rel_lf,
   const SphereChart f{SphereChart::fingertip(kRf)};
   Se3 g_ot{fingertip_pose_in_object(o, f, eta)};
   g_ot.translation += gap * g_ot.translation.normalized();
-  const Se3 g_wo{kin::exp_se3((Vec6{} << 0.05, -0.02, 0.56, 0.2, 0.1, 0.3).finished())};
+  const Se3 g_wo{kinematics::exp_se3((Vec6{} << 0.05, -0.02, 0.56, 0.2, 0.1, 0.3).finished())};
   const Se3 g_wt{g_wo * g_ot};
-  const Vec6 v_t{kin::adjoint_inverse(g_ot) * v_o + kin::adjoint(f.contact_frame(eta.alpha_f)) * v_rel_lf};
-  const Se3 g_wo1{g_wo * kin::exp_se3(v_o * h)};
-  const Se3 g_wt1{g_wt * kin::exp_se3(v_t * h)};
+  const Vec6 v_t{kinematics::adjoint_inverse(g_ot) * v_o + kinematics::adjoint(f.contact_frame(eta.alpha_f)) * v_rel_lf};
+  const Se3 g_wo1{g_wo * kinematics::exp_se3(v_o * h)};
+  const Se3 g_wt1{g_wt * kinematics::exp_se3(v_t * h)};
   return {contact_from_pose(o, f, g_ot), contact_from_pose(o, f, g_wo1.inverse() * g_wt1)};
 }
 

@@ -88,7 +88,7 @@ TEST(ObjectTwist, IntegratedOverASecond_FollowsTheObjectsOrientation) {
     ASSERT_TRUE(e.valid);
     g = integrate_spatial(g, e.twist_spatial_w, 0.001);
   }
-  EXPECT_TRUE(g.rotation.isApprox(kin::exp_so3(Vec3{0.0, 0.0, 0.2}), 1e-10));
+  EXPECT_TRUE(g.rotation.isApprox(kinematics::exp_so3(Vec3{0.0, 0.0, 0.2}), 1e-10));
   EXPECT_TRUE(g.translation.isApprox(c, 1e-12));
 }
 

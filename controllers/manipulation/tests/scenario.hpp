@@ -6,8 +6,8 @@
 // Not at 0.56 m (docs/plant-models.md's grasp): there the forearms are horizontal and along the
 // normals, joints 4 and 6 coaxial, sigma_min(J_b) = 4.7e-4 (a wrist singularity); at 0.50 m the
 // wrist bends (q5 = -0.23 rad) and sigma_min = 0.042.
-#include "handrig/hand/hand_model.hpp"
-#include "handrig/hand/tactile_layout.hpp"
+#include "handrig/hand_description/hand_model.hpp"
+#include "handrig/hand_description/tactile_layout.hpp"
 #include "handrig/manipulation/controller.hpp"
 
 #include <algorithm>
@@ -16,33 +16,33 @@
 namespace handrig::manipulation::test {
 
 struct Scenario {
-  hand::HandModel hand{hand::make_hand_model(hand::HandGeometry{})};
+  hand_description::HandModel hand{hand_description::make_hand_model(hand_description::HandGeometry{})};
   Vec3 centre_w{0.0, 0.0, 0.50};
   double depth_m{0.0005};
-  std::array<FingerJoints, hand::kFingers> q{};
+  std::array<FingerJoints, hand_description::kFingers> q{};
   CycleInput input{};
 
   /// `longitudes_w_rad`: the contact sites' longitudes in W (default: the bases' angles);
   /// `object_yaw_rad`: O turned about z_W by this (a contact at O-longitude v is at W-longitude
   /// v + yaw).
   explicit Scenario(double normal_force_n = 5.0, double centre_z_m = 0.50,
-                    std::array<double, hand::kFingers> longitudes_w_rad = hand::HandGeometry{}.base_angles_rad,
+                    std::array<double, hand_description::kFingers> longitudes_w_rad = hand_description::HandGeometry{}.base_angles_rad,
                     double object_yaw_rad = 0.0) {
     centre_w.z() = centre_z_m;
-    std::array<hand::ContactSite, hand::kFingers> sites{};
-    for (std::size_t i{0}; i < hand::kFingers; ++i) sites[i].longitude_rad = longitudes_w_rad[i];
-    input.object_pose_w.rotation = kin::exp_so3(Vec3{0.0, 0.0, object_yaw_rad});
-    q = hand::solve_grasp(hand, centre_w, 0.122, hand::kFingertipRadiusM, sites, depth_m);
-    const hand::TactileLayout layout{hand::make_tactile_layout()};
+    std::array<hand_description::ContactSite, hand_description::kFingers> sites{};
+    for (std::size_t i{0}; i < hand_description::kFingers; ++i) sites[i].longitude_rad = longitudes_w_rad[i];
+    input.object_pose_w.rotation = kinematics::exp_so3(Vec3{0.0, 0.0, object_yaw_rad});
+    q = hand_description::solve_grasp(hand, centre_w, 0.122, hand_description::kFingertipRadiusM, sites, depth_m);
+    const hand_description::TactileLayout layout{hand_description::make_tactile_layout()};
     input.object_pose_w.translation = centre_w;
     input.object_reference.pose_w = input.object_pose_w;
-    for (std::size_t i{0}; i < hand::kFingers; ++i) {
+    for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
       FingerInput& f{input.fingers[i]};
       f.q_rad = q[i];
       // A cone of pressure around the pole, 4 mm of arc wide: symmetric about the pole.
-      for (std::size_t k{0}; k < hand::kTaxels; ++k) {
-        const double d{hand::kFingertipRadiusM *
-                       std::acos(std::clamp(layout.positions_t_m[k].z() / hand::kFingertipRadiusM, -1.0, 1.0))};
+      for (std::size_t k{0}; k < hand_description::kTaxels; ++k) {
+        const double d{hand_description::kFingertipRadiusM *
+                       std::acos(std::clamp(layout.positions_t_m[k].z() / hand_description::kFingertipRadiusM, -1.0, 1.0))};
         f.tactile[k] = static_cast<std::uint16_t>(std::max(0.0, std::round(1000.0 * (1.0 - d / 0.004))));
       }
       // The finger pushes along z_T (= z_f at the pole) with normal_force_n: the object pushes the

@@ -30,7 +30,7 @@ TEST(TimeLaw, Quintic_EndpointsMidpointAndDerivatives) {
 
 TEST(ObjectTrajectory, PaperLift_100mmAlongZInTenSeconds) {
   Se3 start{};
-  start.rotation = kin::exp_so3(Vec3{0.0, 0.0, -kPi / 6});
+  start.rotation = kinematics::exp_so3(Vec3{0.0, 0.0, -kPi / 6});
   start.translation = Vec3{0.0, 0.0, 0.56};
   const ObjectTrajectory traj{paper_lift(start)};
   EXPECT_TRUE(traj.at(10.0).pose_w.translation.isApprox(Vec3{0.0, 0.0, 0.66}, 1e-14));
@@ -49,12 +49,12 @@ TEST(ObjectTrajectory, PaperLift_100mmAlongZInTenSeconds) {
 TEST(ObjectTrajectory, Screw_BodyTwistMatchesFiniteDifferences) {
   Vec6 xi;
   xi << 0.1, 0.0, 0.2, 0.0, 0.6, 0.8;  // |w| = 1: a screw
-  const Se3 start{kin::exp_se3((Vec6{} << 0.0, 0.1, 0.5, 0.3, 0.0, 0.2).finished())};
+  const Se3 start{kinematics::exp_se3((Vec6{} << 0.0, 0.1, 0.5, 0.3, 0.0, 0.2).finished())};
   const ObjectTrajectory traj{start, xi, 0.5, 4.0};
   const double t{1.7};
   const double h{1e-6};
   const Se3 g{traj.at(t).pose_w};
-  const Vec6 fd{(kin::log_se3(g.inverse() * traj.at(t + h).pose_w) - kin::log_se3(g.inverse() * traj.at(t - h).pose_w)) /
+  const Vec6 fd{(kinematics::log_se3(g.inverse() * traj.at(t + h).pose_w) - kinematics::log_se3(g.inverse() * traj.at(t - h).pose_w)) /
                 (2 * h)};
   EXPECT_TRUE(fd.isApprox(traj.at(t).twist_body_o, 1e-7));
 }

@@ -57,14 +57,14 @@ using JointGroupPtr = std::unique_ptr<dxJointGroup, JointGroupDeleter>;
 
 Eigen::Vector3d to_eigen(const dReal* v) { return {v[0], v[1], v[2]}; }
 
-kin::Mat3 rotation_of(dBodyID body) {
+kinematics::Mat3 rotation_of(dBodyID body) {
   const dReal* r{dBodyGetRotation(body)};  // 3x4, row-major
-  kin::Mat3 m;
+  kinematics::Mat3 m;
   m << r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10];
   return m;
 }
 
-void set_rotation(dBodyID body, const kin::Mat3& m) {
+void set_rotation(dBodyID body, const kinematics::Mat3& m) {
   dMatrix3 r{};
   for (int row{0}; row < 3; ++row)
     for (int col{0}; col < 3; ++col) r[4 * row + col] = m(row, col);
@@ -74,7 +74,7 @@ void set_rotation(dBodyID body, const kin::Mat3& m) {
 struct Fingertip {
   dBodyID body{nullptr};
   GeomPtr geom;
-  kin::Se3 target{};
+  kinematics::Se3 target{};
   bool enabled{true};
   ContactSample contact{};
   dJointFeedback feedback{};
@@ -229,7 +229,7 @@ RigidBodyState ContactWorld::object_state() const {
   return s;
 }
 
-void ContactWorld::set_fingertip_pose(std::size_t i, const kin::Se3& pose_w) {
+void ContactWorld::set_fingertip_pose(std::size_t i, const kinematics::Se3& pose_w) {
   Fingertip& tip{impl_->tips.at(i)};
   tip.target = pose_w;
   dBodySetPosition(tip.body, pose_w.translation.x(), pose_w.translation.y(), pose_w.translation.z());
@@ -241,7 +241,7 @@ void ContactWorld::set_fingertip_pose(std::size_t i, const kin::Se3& pose_w) {
   tip.contact = ContactSample{};
 }
 
-void ContactWorld::set_fingertip_target(std::size_t i, const kin::Se3& pose_w) {
+void ContactWorld::set_fingertip_target(std::size_t i, const kinematics::Se3& pose_w) {
   impl_->tips.at(i).target = pose_w;
 }
 
@@ -256,7 +256,7 @@ void ContactWorld::set_fingertip_enabled(std::size_t i, bool enabled) {
   }
 }
 
-kin::Se3 ContactWorld::fingertip_pose(std::size_t i) const {
+kinematics::Se3 ContactWorld::fingertip_pose(std::size_t i) const {
   const Fingertip& tip{impl_->tips.at(i)};
   return {rotation_of(tip.body), to_eigen(dBodyGetPosition(tip.body))};
 }
@@ -267,9 +267,9 @@ StepStatus ContactWorld::step(double dt_s) noexcept {
   const double h{dt_s / m.config.substeps};
   // Kinematic fingertips: constant twist from the current pose to the target over dt.
   for (Fingertip& tip : m.tips) {
-    const kin::Mat3 r_now{rotation_of(tip.body)};
+    const kinematics::Mat3 r_now{rotation_of(tip.body)};
     const Eigen::Vector3d v{(tip.target.translation - to_eigen(dBodyGetPosition(tip.body))) / dt_s};
-    const Eigen::Vector3d w{kin::log_so3(tip.target.rotation * r_now.transpose()) / dt_s};
+    const Eigen::Vector3d w{kinematics::log_so3(tip.target.rotation * r_now.transpose()) / dt_s};
     dBodySetLinearVel(tip.body, v.x(), v.y(), v.z());
     dBodySetAngularVel(tip.body, w.x(), w.y(), w.z());
     tip.contact.active = false;

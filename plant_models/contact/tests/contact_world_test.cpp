@@ -10,7 +10,7 @@ namespace {
 
 constexpr double kDt{1e-3};  // [s]
 
-kin::Se3 at(const Eigen::Vector3d& p) { return {kin::Mat3::Identity(), p}; }
+kinematics::Se3 at(const Eigen::Vector3d& p) { return {kinematics::Mat3::Identity(), p}; }
 
 TEST(ContactWorld, ObjectReleasedWithoutFingers_FallsAsHalfGTSquared) {
   ContactWorldConfig config{};
@@ -97,8 +97,8 @@ double drop_after_half_second(double friction_margin) {
   const double normal_force{friction_margin * weight / (2.0 * config.surface.friction_coefficient)};
   const double depth{normal_force / config.surface.stiffness_n_per_m};
   const double offset{config.object_radius_m + config.fingertip_radius_m - depth};
-  const kin::Se3 left{at(Eigen::Vector3d{-offset, 0.0, 0.0})};
-  const kin::Se3 right{at(Eigen::Vector3d{offset, 0.0, 0.0})};
+  const kinematics::Se3 left{at(Eigen::Vector3d{-offset, 0.0, 0.0})};
+  const kinematics::Se3 right{at(Eigen::Vector3d{offset, 0.0, 0.0})};
   world.set_fingertip_pose(0, left);
   world.set_fingertip_pose(1, right);
   world.set_object_state(RigidBodyState{});
@@ -128,7 +128,7 @@ TEST(ContactWorld, SameInputs_SameTrajectoryBitForBit) {
     for (int k{0}; k < 400; ++k) {
       const double t{k * kDt};
       const double squeeze{0.141 - 0.002 * std::sin(20.0 * t)};
-      world.set_fingertip_target(0, {kin::exp_so3(Eigen::Vector3d{0, 0, 0.3 * t}), Eigen::Vector3d{-squeeze, 0, 0.01 * t}});
+      world.set_fingertip_target(0, {kinematics::exp_so3(Eigen::Vector3d{0, 0, 0.3 * t}), Eigen::Vector3d{-squeeze, 0, 0.01 * t}});
       world.set_fingertip_target(1, at(Eigen::Vector3d{squeeze, 0.0, 0.0}));
       world.step(kDt);
     }

@@ -89,7 +89,7 @@ HandEmulator::HandEmulator(const EmulatorConfig& config, std::span<can::Channel*
     initial_joints_ = init.joint_positions_rad;
   } else {
     try {
-      initial_joints_ = hand::solve_grasp(plant_->model(), init.object_position_m, config_.plant.world.object_radius_m,
+      initial_joints_ = hand_description::solve_grasp(plant_->model(), init.object_position_m, config_.plant.world.object_radius_m,
                                           config_.plant.world.fingertip_radius_m, init.sites, init.depth_m);
     } catch (const std::exception& e) {
       throw std::runtime_error{std::string{"HandEmulator: initial.sites: "} + e.what()};

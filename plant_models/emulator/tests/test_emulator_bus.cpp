@@ -41,7 +41,7 @@ TEST(EmulatorBus, PositionHold_KeepsTheGraspedObjectWithinATenthOfAMillimetre) {
   EmulatedHand hand;
   hand.power_on();
   ASSERT_EQ(hand.bring_up(), 4);
-  const kin::Vec3 start = hand.emulator->state().object.position_m;
+  const kinematics::Vec3 start = hand.emulator->state().object.position_m;
   double worst = 0.0;
   for (int c = 0; c < 1000; ++c) {
     hand.cycle_holding();
@@ -68,7 +68,7 @@ TEST(EmulatorBus, PositionHold_KeepsTheGraspedObjectWithinATenthOfAMillimetre) {
 TEST(EmulatorBus, CspStep_JointFollowsTheServoModelsSecondOrderResponse) {
   EmulatorConfig config{};
   config.plant.integrator.input_hold = plant::InputHold::zero_order;  // a step stays a step
-  config.initial.object_position_m = kin::Vec3{0.0, 0.0, -10.0};       // far away: no contact
+  config.initial.object_position_m = kinematics::Vec3{0.0, 0.0, -10.0};       // far away: no contact
   config.initial.use_joint_positions = true;
   for (auto& q : config.initial.joint_positions_rad) q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
   EmulatedHand hand{config};
@@ -303,7 +303,7 @@ TEST(EmulatorBus, ThreeBuses_EachFingerOnItsOwnBusWithItsOwnMaster) {
     return q;
   };
   int operational_at = 0;
-  const kin::Vec3 start = emulator.state().object.position_m;
+  const kinematics::Vec3 start = emulator.state().object.position_m;
   for (int cycle = 1; cycle <= 300; ++cycle) {
     for (std::size_t f = 0; f < kFingers; ++f) masters[f]->begin_cycle(now, *master_channels[f]);
     deliver();

@@ -327,7 +327,7 @@ TEST(EmulatorFaults, StopFollowing_TheDriveFaultsWithAFollowingError) {
   EXPECT_EQ(hand.joints[0]->last_emergency().error_code, canopen::emcy_code::following_error);
   EXPECT_EQ(hand.joints[0]->last_emergency().manufacturer[0], 1);  // the joint
   // The grasp did not notice: the frozen joint held the finger where it was.
-  EXPECT_LT((hand.emulator->state().object.position_m - kin::Vec3{0.0, 0.0, 0.56}).norm(), 1e-3);
+  EXPECT_LT((hand.emulator->state().object.position_m - kinematics::Vec3{0.0, 0.0, 0.56}).norm(), 1e-3);
   EXPECT_EQ(hand.joints[1]->state(), nodes::DeviceState::operational);
 }
 

@@ -48,7 +48,7 @@ TEST(EmulatorRealTime, PlantFollowsTheClockAndSyncSamplesTheLatestState) {
               static_cast<unsigned long long>(c.real_time_steps), static_cast<unsigned long long>(c.overruns),
               static_cast<long long>(c.worst_late_us));
   // The joints still hold the grasp (they were commanded through the bus all along).
-  EXPECT_LT((hand.emulator->state().object.position_m - kin::Vec3{0.0, 0.0, 0.56}).norm(), 1e-3);
+  EXPECT_LT((hand.emulator->state().object.position_m - kinematics::Vec3{0.0, 0.0, 0.56}).norm(), 1e-3);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ void run_grasp(benchmark::State& state, bool tactile, int substeps, Servo servo 
   if (servo == Servo::bdf_zero_order_hold) config.integrator.method = ServoMethod::bdf_newton_dense;
   HandPlant plant{config};
   RigidBodyState object{};
-  object.position_m = handrig::kin::Vec3{0.0, 0.0, 0.56};
+  object.position_m = handrig::kinematics::Vec3{0.0, 0.0, 0.56};
   const auto& a{config.geometry.base_angles_rad};
   const auto q0{solve_grasp(plant.model(), object.position_m, config.world.object_radius_m,
                             config.world.fingertip_radius_m,

@@ -70,13 +70,13 @@ struct HandPlant::Impl {
   FingerJoints contact_torques(std::size_t i) const {
     const FingerState& f{state.fingers[i]};
     if (!f.contact.active) return FingerJoints::Zero();
-    const kin::Se3 w_to_b{model[i].base_pose_w.inverse()};
-    const kin::Vec3 force_b{w_to_b.rotation * (-f.contact.force_on_object_w_n)};
-    const kin::Vec3 point_b{w_to_b.apply(f.contact.point_w_m)};
-    kin::Vec6 wrench;
+    const kinematics::Se3 w_to_b{model[i].base_pose_w.inverse()};
+    const kinematics::Vec3 force_b{w_to_b.rotation * (-f.contact.force_on_object_w_n)};
+    const kinematics::Vec3 point_b{w_to_b.apply(f.contact.point_w_m)};
+    kinematics::Vec6 wrench;
     wrench.head<3>() = force_b;
     wrench.tail<3>() = point_b.cross(force_b);
-    return kin::spatial_jacobian(model[i].chain, f.position_rad).transpose() * wrench;
+    return kinematics::spatial_jacobian(model[i].chain, f.position_rad).transpose() * wrench;
   }
 
   void read_joints() {
@@ -95,7 +95,7 @@ struct HandPlant::Impl {
       f.sensor_pose_w = f.fingertip_pose_w * model[i].tip_to_sensor;
       // The spatial Jacobian gives the twist in the finger's base frame B; Ad_(g_WB) moves it to W.
       f.fingertip_twist_w =
-          kin::adjoint(model[i].base_pose_w) * (kin::spatial_jacobian(model[i].chain, f.position_rad) * f.velocity_rad_per_s);
+          kinematics::adjoint(model[i].base_pose_w) * (kinematics::spatial_jacobian(model[i].chain, f.position_rad) * f.velocity_rad_per_s);
     }
   }
 
@@ -122,12 +122,12 @@ struct HandPlant::Impl {
   }
 };
 
-double contact_slip_speed_m_per_s(const RigidBodyState& object, const kin::Vec6& fingertip_twist_w,
-                                  const kin::Vec3& point_w, const kin::Vec3& normal_w) noexcept {
-  const kin::Vec3 object_point_v{object.linear_velocity_m_per_s +
+double contact_slip_speed_m_per_s(const RigidBodyState& object, const kinematics::Vec6& fingertip_twist_w,
+                                  const kinematics::Vec3& point_w, const kinematics::Vec3& normal_w) noexcept {
+  const kinematics::Vec3 object_point_v{object.linear_velocity_m_per_s +
                                  object.angular_velocity_rad_per_s.cross(point_w - object.position_m)};
-  const kin::Vec3 tip_point_v{fingertip_twist_w.head<3>() + fingertip_twist_w.tail<3>().cross(point_w)};
-  const kin::Vec3 relative{object_point_v - tip_point_v};
+  const kinematics::Vec3 tip_point_v{fingertip_twist_w.head<3>() + fingertip_twist_w.tail<3>().cross(point_w)};
+  const kinematics::Vec3 relative{object_point_v - tip_point_v};
   return (relative - relative.dot(normal_w) * normal_w).norm();
 }
 

@@ -14,7 +14,7 @@ namespace {
 TEST(HandPlantAllocation, SteppingAGraspAfterSetUp_AllocatesNothing) {
   HandPlant plant{HandPlantConfig{}};
   RigidBodyState object{};
-  object.position_m = kin::Vec3{0.0, 0.0, 0.56};
+  object.position_m = kinematics::Vec3{0.0, 0.0, 0.56};
   const auto& a{plant.config().geometry.base_angles_rad};
   const auto q0{solve_grasp(plant.model(), object.position_m, 0.122, 0.02,
                             {ContactSite{a[0], 0.0}, ContactSite{a[1], 0.0}, ContactSite{a[2], 0.0}}, 5e-4)};

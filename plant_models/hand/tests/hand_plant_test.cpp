@@ -21,7 +21,7 @@ struct Grasp {
 // fingertip commanded `depth_m` into the sphere, which starts at rest at (0, 0, 0.56).
 Grasp equator_grasp(const HandPlant& plant, double depth_m) {
   Grasp g{};
-  g.object.position_m = kin::Vec3{0.0, 0.0, 0.56};
+  g.object.position_m = kinematics::Vec3{0.0, 0.0, 0.56};
   const auto& w{plant.config().world};
   const auto& angles{plant.config().geometry.base_angles_rad};
   g.q = solve_grasp(plant.model(), g.object.position_m, w.object_radius_m, w.fingertip_radius_m,
@@ -49,7 +49,7 @@ TEST(HandPlant, SymmetricSqueezeHeldByPositionServos_ObjectStaysWithinATenthOfAM
   std::printf("worst object displacement over 1 s: %.3e m\n", worst);
   // Equilibrium, G x = -f_gravity: the three contact forces carry the weight and cancel sideways.
   const double weight{0.6 * 9.81};
-  kin::Vec3 total{kin::Vec3::Zero()};
+  kinematics::Vec3 total{kinematics::Vec3::Zero()};
   for (const FingerState& f : plant.state().fingers) {
     ASSERT_TRUE(f.contact.active);
     total += f.contact.force_on_object_w_n;
@@ -71,8 +71,8 @@ TEST(HandPlant, FtSensorInAGrasp_ReadsTheContactForceWithinItsNoise) {
   for (int k{0}; k < 200; ++k) plant.step(kSync, cmd);
   const FtSensorConfig& ft{plant.config().ft};
   constexpr int kSamples{400};
-  std::array<kin::Vec3, kFingers> mean_force_w{};
-  for (kin::Vec3& m : mean_force_w) m.setZero();  // Eigen does not zero on {}
+  std::array<kinematics::Vec3, kFingers> mean_force_w{};
+  for (kinematics::Vec3& m : mean_force_w) m.setZero();  // Eigen does not zero on {}
   for (int k{0}; k < kSamples; ++k) {
     plant.step(kSync, cmd);
     for (std::size_t i{0}; i < kFingers; ++i) {
@@ -140,7 +140,7 @@ TEST(HandPlant, SameInputs_SameStateBitForBit) {
     EXPECT_EQ(std::memcmp(a.fingers[i].ft.wrench.data(), b.fingers[i].ft.wrench.data(), 6 * sizeof(double)), 0);
     EXPECT_EQ(a.fingers[i].tactile, b.fingers[i].tactile);
   }
-  EXPECT_GT((a.object.position_m - kin::Vec3{0, 0, 0.56}).norm(), 1e-6);  // it did move
+  EXPECT_GT((a.object.position_m - kinematics::Vec3{0, 0, 0.56}).norm(), 1e-6);  // it did move
 }
 
 TEST(HandPlant, ResetThenSameInputs_ReplaysBitForBit) {
@@ -190,22 +190,22 @@ TEST(HandPlant, Tactile_ShowsTheContactNearTheFingertipPole) {
 // moves with the surface there too.
 TEST(ContactSlip, ClosedFormCases) {
   RigidBodyState object{};
-  object.angular_velocity_rad_per_s = kin::Vec3{0.0, 0.0, 2.0};
-  const kin::Vec3 p{0.05, 0.0, 0.0};
-  const kin::Vec3 n{1.0, 0.0, 0.0};
-  kin::Vec6 tip{kin::Vec6::Zero()};
+  object.angular_velocity_rad_per_s = kinematics::Vec3{0.0, 0.0, 2.0};
+  const kinematics::Vec3 p{0.05, 0.0, 0.0};
+  const kinematics::Vec3 n{1.0, 0.0, 0.0};
+  kinematics::Vec6 tip{kinematics::Vec6::Zero()};
   EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.1, 1e-15);
-  tip.head<3>() = kin::Vec3{0.3, 0.0, 0.0};
+  tip.head<3>() = kinematics::Vec3{0.3, 0.0, 0.0};
   EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.1, 1e-15);
-  tip.head<3>() = kin::Vec3{0.3, 0.1, 0.0};
+  tip.head<3>() = kinematics::Vec3{0.3, 0.1, 0.0};
   EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.0, 1e-15);
   tip.setZero();
-  tip.tail<3>() = kin::Vec3{0.0, 0.0, 2.0};
+  tip.tail<3>() = kinematics::Vec3{0.0, 0.0, 2.0};
   EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, p, n), 0.0, 1e-15);
   // The object's centre moved to (1, 0, 0) with the point 0.05 beyond: the spin's lever is the
   // same, the fingertip's (about W's origin) is 21 times longer: slip |0.1 - 2.1| = 2 m/s.
-  object.position_m = kin::Vec3{1.0, 0.0, 0.0};
-  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, kin::Vec3{1.05, 0.0, 0.0}, n), 2.0, 1e-12);
+  object.position_m = kinematics::Vec3{1.0, 0.0, 0.0};
+  EXPECT_NEAR(contact_slip_speed_m_per_s(object, tip, kinematics::Vec3{1.05, 0.0, 0.0}, n), 2.0, 1e-12);
 }
 
 // The fingertip's twist in W against the finite difference of its pose: the fingertip frame's
@@ -222,14 +222,14 @@ TEST(HandPlant, FingertipTwist_MatchesTheFingertipsMotion) {
     j.velocity_rad_per_s = 0.2;
   }
   for (int k{0}; k < 100; ++k) ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);  // past the servos' lag
-  const kin::Vec3 before{plant.state().fingers[2].fingertip_pose_w.translation};
+  const kinematics::Vec3 before{plant.state().fingers[2].fingertip_pose_w.translation};
   ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);
-  const kin::Vec6 twist{plant.state().fingers[2].fingertip_twist_w};
-  const kin::Vec3 at{plant.state().fingers[2].fingertip_pose_w.translation};
+  const kinematics::Vec6 twist{plant.state().fingers[2].fingertip_twist_w};
+  const kinematics::Vec3 at{plant.state().fingers[2].fingertip_pose_w.translation};
   ASSERT_EQ(plant.step(kSync, cmd), PlantStatus::ok);
-  const kin::Vec3 after{plant.state().fingers[2].fingertip_pose_w.translation};
-  const kin::Vec3 difference{(after - before) / (2.0 * kSync)};
-  const kin::Vec3 from_twist{twist.head<3>() + twist.tail<3>().cross(at)};
+  const kinematics::Vec3 after{plant.state().fingers[2].fingertip_pose_w.translation};
+  const kinematics::Vec3 difference{(after - before) / (2.0 * kSync)};
+  const kinematics::Vec3 from_twist{twist.head<3>() + twist.tail<3>().cross(at)};
   ASSERT_GT(difference.norm(), 0.01);  // it moves (6 joints at 0.2 rad/s)
   EXPECT_LT((from_twist - difference).norm(), 1e-3 * difference.norm()) << from_twist.transpose() << " vs "
                                                                          << difference.transpose();

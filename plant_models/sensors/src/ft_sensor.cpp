@@ -6,11 +6,11 @@
 
 namespace handrig::plant {
 
-kin::Vec6 point_force_wrench_in_sensor_frame(const kin::Se3& sensor_pose_w,
-                                             const kin::Vec3& point_w_m,
-                                             const kin::Vec3& force_on_tip_w_n) {
-  const kin::Mat3 rt{sensor_pose_w.rotation.transpose()};
-  kin::Vec6 w;
+kinematics::Vec6 point_force_wrench_in_sensor_frame(const kinematics::Se3& sensor_pose_w,
+                                             const kinematics::Vec3& point_w_m,
+                                             const kinematics::Vec3& force_on_tip_w_n) {
+  const kinematics::Mat3 rt{sensor_pose_w.rotation.transpose()};
+  kinematics::Vec6 w;
   w.head<3>() = rt * force_on_tip_w_n;
   w.tail<3>() = rt * (point_w_m - sensor_pose_w.translation).cross(force_on_tip_w_n);
   return w;
@@ -24,7 +24,7 @@ FtSensor::FtSensor(const FtSensorConfig& config) : config_{config}, rng_{config.
     throw std::invalid_argument{"FtSensorConfig: ranges must be > 0"};
 }
 
-FtSample FtSensor::sample(const kin::Vec6& true_wrench) noexcept {
+FtSample FtSensor::sample(const kinematics::Vec6& true_wrench) noexcept {
   FtSample out{};
   for (int i{0}; i < 6; ++i) {
     const bool force{i < 3};

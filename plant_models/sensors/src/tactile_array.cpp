@@ -15,7 +15,7 @@ TactileArray::TactileArray(const TactileConfig& config) : config_{config} {
   effective_radius_m_ = config.object_radius_m > 0.0 ? 1.0 / (1.0 / r + 1.0 / config.object_radius_m) : r;
   max_code_ = static_cast<std::uint16_t>((1U << static_cast<unsigned>(config.bits)) - 1U);
   pascal_per_count_ = config.full_scale_pressure_pa / max_code_;
-  const hand::TactileLayout layout{hand::make_tactile_layout(r)};
+  const hand_description::TactileLayout layout{hand_description::make_tactile_layout(r)};
   positions_ = layout.positions_t_m;
   areas_ = layout.areas_m2;
   for (std::size_t k : config.dead_taxels) {
@@ -34,13 +34,13 @@ double TactileArray::contact_radius_m(double normal_force_n) const noexcept {
   return std::cbrt(3.0 * normal_force_n * effective_radius_m_ / (4.0 * config_.effective_modulus_pa));
 }
 
-void TactileArray::sample(const kin::Vec3& contact_point_f_m, double normal_force_n,
+void TactileArray::sample(const kinematics::Vec3& contact_point_f_m, double normal_force_n,
                           TactileImage& image) const noexcept {
   const double r{config_.fingertip_radius_m};
   const double a{contact_radius_m(normal_force_n)};
   const double p0{a > 0.0 ? 3.0 * normal_force_n / (2.0 * M_PI * a * a) : 0.0};
   const double n_c{contact_point_f_m.norm()};
-  const kin::Vec3 c_dir{n_c > 0.0 ? kin::Vec3{contact_point_f_m / n_c} : kin::Vec3::UnitZ()};
+  const kinematics::Vec3 c_dir{n_c > 0.0 ? kinematics::Vec3{contact_point_f_m / n_c} : kinematics::Vec3::UnitZ()};
   // Taxels further than the footprint's arc (angle a / r) read 0: test the cheap dot product
   // before the arc length's acos.
   const double cos_footprint{a > 0.0 && a < M_PI * r ? std::cos(a / r) : -1.0};

@@ -9,7 +9,7 @@ namespace {
 
 struct Moments {
   double force_n{0.0};
-  kin::Vec3 centroid_m{kin::Vec3::Zero()};
+  kinematics::Vec3 centroid_m{kinematics::Vec3::Zero()};
   std::uint16_t peak{0};
 };
 
@@ -31,7 +31,7 @@ TEST(TactileArray, PolarContact_ImageIntegratesToTheForceAndPeaksAtHertzP0) {
   const TactileArray array{config};
   const double force{5.0};
   TactileImage image{};
-  array.sample(kin::Vec3{0, 0, config.fingertip_radius_m}, force, image);
+  array.sample(kinematics::Vec3{0, 0, config.fingertip_radius_m}, force, image);
   const Moments m{moments(array, image)};
   EXPECT_NEAR(m.force_n, force, 0.05 * force);
   // The pole lies between the four central taxels: centroid on the axis.
@@ -48,7 +48,7 @@ TEST(TactileArray, PolarContact_ImageIntegratesToTheForceAndPeaksAtHertzP0) {
 
 TEST(TactileArray, OffAxisContact_CentroidFollowsTheContactPoint) {
   const TactileArray array{TactileConfig{}};
-  const kin::Vec3 point{0.004, -0.003, std::sqrt(0.02 * 0.02 - 0.004 * 0.004 - 0.003 * 0.003)};
+  const kinematics::Vec3 point{0.004, -0.003, std::sqrt(0.02 * 0.02 - 0.004 * 0.004 - 0.003 * 0.003)};
   TactileImage image{};
   array.sample(point, 3.0, image);
   const Moments m{moments(array, image)};
@@ -60,7 +60,7 @@ TEST(TactileArray, NoForce_AllZero) {
   const TactileArray array{TactileConfig{}};
   TactileImage image{};
   image.fill(7);
-  array.sample(kin::Vec3{0, 0, 0.02}, 0.0, image);
+  array.sample(kinematics::Vec3{0, 0, 0.02}, 0.0, image);
   for (std::uint16_t v : image) EXPECT_EQ(v, 0);
 }
 
@@ -69,7 +69,7 @@ TEST(TactileArray, HugeForce_SaturatesAtFullScaleEightBit) {
   config.bits = 8;
   const TactileArray array{config};
   TactileImage image{};
-  array.sample(kin::Vec3{0, 0, 0.02}, 500.0, image);
+  array.sample(kinematics::Vec3{0, 0, 0.02}, 500.0, image);
   EXPECT_EQ(array.max_code(), 255);
   EXPECT_EQ(image[7 * 16 + 7], 255);
 }
@@ -80,7 +80,7 @@ TEST(TactileArray, DeadAndStuckTaxels_OverrideTheFootprint) {
   config.stuck_taxels = {{0, 1234}};
   const TactileArray array{config};
   TactileImage image{};
-  array.sample(kin::Vec3{0, 0, 0.02}, 5.0, image);
+  array.sample(kinematics::Vec3{0, 0, 0.02}, 5.0, image);
   EXPECT_EQ(image[7 * 16 + 7], 0);
   EXPECT_GT(image[7 * 16 + 8], 0);
   EXPECT_EQ(image[0], 1234);

@@ -19,20 +19,20 @@ using rig_support::ConfigError;
 ControlConfig control_config(const rig_experiment::ManipulationExperiment& e) {
   ControlConfig out{};
   out.experiment = e.name;
-  controller_node::BusHandConfig& hand = out.hand;
+  bus_hand::BusHandConfig& hand = out.hand;
   hand.period = std::chrono::microseconds{std::llround(e.control_period_s * 1e6)};
   hand.heartbeat_timeout = std::chrono::microseconds{std::llround(e.heartbeat_timeout_s * 1e6)};
   hand.tactile_period_sync_cycles = static_cast<std::uint16_t>(e.tactile_period_cycles);
   // The controller as rig_resolve configures it for the bus and in process alike (the plant's
   // friction and the grasp's placement are the emulator's), read at the bus's scale and period.
-  out.controller = controller_node::controller_config_on_bus(rig_resolve::controller_config(e), hand.period);
+  out.controller = bus_hand::controller_config_on_bus(rig_resolve::controller_config(e), hand.period);
   out.object_position_m = out.controller.motion.object_start_w.translation;
   out.initial_contacts_rad = rig_resolve::initial_contacts_rad(e, out.controller.geometry);
 
   out.max_duration_s = e.max_duration_s;
   out.run_on_after_fault_s = e.run_on_after_fault_s;
-  hand.layout = e.bus_layout == "bus_per_finger" ? controller_node::BusLayout::bus_per_finger
-                                                 : controller_node::BusLayout::one_bus;
+  hand.layout = e.bus_layout == "bus_per_finger" ? bus_hand::BusLayout::bus_per_finger
+                                                 : bus_hand::BusLayout::one_bus;
   out.interfaces = e.bus_interfaces;
   return out;
 }

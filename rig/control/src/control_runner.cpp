@@ -13,7 +13,7 @@
 #include <system_error>
 
 #include "handrig/can/socketcan_channel.hpp"
-#include "handrig/controller_node/bus_hand.hpp"
+#include "handrig/bus_hand/bus_hand.hpp"
 #include "handrig/rig_record/events.hpp"
 #include "handrig/rig_record/manipulation_signals.hpp"
 #include "handrig/rig_record/run_directory.hpp"
@@ -35,7 +35,7 @@ namespace {
 using namespace std::chrono_literals;
 
 const char* device_name(std::size_t device) {
-  static constexpr std::array<const char*, controller_node::BusHand::kDevices> kNames{"joint0", "ft0", "tactile0", "joint1", "ft1",
+  static constexpr std::array<const char*, bus_hand::BusHand::kDevices> kNames{"joint0", "ft0", "tactile0", "joint1", "ft1",
                                                      "tactile1", "joint2", "ft2", "tactile2"};
   return kNames[device];
 }
@@ -44,7 +44,7 @@ const char* device_name(std::size_t device) {
 /// changes are the loop's). Fixed-size records into the recorder's ring; nothing allocates.
 class DeviceWatch {
  public:
-  void check(const controller_node::BusHand& hand, double t, rig_record::RunRecorder* recorder) noexcept {
+  void check(const bus_hand::BusHand& hand, double t, rig_record::RunRecorder* recorder) noexcept {
     std::array<char, 104> text{};
     for (std::size_t d = 0; d < states_.size(); ++d) {
       const nodes::DeviceProxy& p = hand.device(d);
@@ -70,8 +70,8 @@ class DeviceWatch {
   static void push(rig_record::RunRecorder* recorder, const rig_record::Event& e) noexcept {
     if (recorder != nullptr) (void)recorder->push(e);
   }
-  std::array<nodes::DeviceState, controller_node::BusHand::kDevices> states_{};
-  std::array<std::uint64_t, controller_node::BusHand::kDevices> emergencies_{};
+  std::array<nodes::DeviceState, bus_hand::BusHand::kDevices> states_{};
+  std::array<std::uint64_t, bus_hand::BusHand::kDevices> emergencies_{};
 };
 
 }  // namespace
@@ -79,7 +79,7 @@ class DeviceWatch {
 int run_control(const ControlOptions& options) {
   ControlConfig config = load_control_config(options.config);
   if (!options.interfaces.empty()) config.interfaces = options.interfaces;
-  const std::size_t wanted = config.hand.layout == controller_node::BusLayout::one_bus ? 1 : 3;
+  const std::size_t wanted = config.hand.layout == bus_hand::BusLayout::one_bus ? 1 : 3;
   if (config.interfaces.size() != wanted) {
     throw std::invalid_argument{"the layout needs " + std::to_string(wanted) +
                                 " interface(s) (bus.interfaces or --iface), got " +
@@ -118,7 +118,7 @@ int run_control(const ControlOptions& options) {
   const std::chrono::microseconds period = config.hand.period;
   config.hand.receive_wait = lockstep ? std::chrono::nanoseconds{std::chrono::milliseconds{options.lockstep_wait_ms}}
                                       : std::chrono::nanoseconds{period} * 8 / 10;
-  controller_node::BusHand hand{config.hand, channels};
+  bus_hand::BusHand hand{config.hand, channels};
   grasp_controller::GraspController controller{config.controller};
   const StopSignals signals;
   const double period_s = static_cast<double>(period.count()) * 1e-6;
@@ -153,7 +153,7 @@ int run_control(const ControlOptions& options) {
       if (::poll(fds.data(), fds.size(), 100) < 0 && errno != EINTR) throw std::system_error{errno, std::generic_category(), "poll"};
       hand.poll(clock_now());
       all_seen = true;
-      for (std::size_t d = 0; d < controller_node::BusHand::kDevices; ++d)
+      for (std::size_t d = 0; d < bus_hand::BusHand::kDevices; ++d)
         all_seen = all_seen && hand.device(d).state() != nodes::DeviceState::unconfigured;
     }
     if (!all_seen && stop_signal_received() == 0) std::fprintf(stderr, "rig control: not every device booted within 10 s; starting anyway\n");
@@ -192,7 +192,7 @@ int run_control(const ControlOptions& options) {
   rig_record::RecorderStats stats{};
   if (recorder) stats = recorder->finish();
 
-  const controller_node::BusHandCounters& k = hand.counters();
+  const bus_hand::BusHandCounters& k = hand.counters();
   const grasp_controller::CycleRecord& last = loop.record();
   if (!options.summary.empty()) {
     nlohmann::json done = rig_record::incomplete_summary(config.experiment, "manipulation", started_utc);

@@ -38,12 +38,12 @@ struct LiftMetrics {
     ++measured_cycles;
     for (std::size_t i = 0; i < grasp_controller::kFingers; ++i) {
       if (!rec.force_reading_used[i]) continue;
-      const kin::Vec3 d{rec.x_desired[i].head<3>()};
-      const kin::Vec3 m{rec.x_measured[i].head<3>()};
+      const kinematics::Vec3 d{rec.x_desired[i].head<3>()};
+      const kinematics::Vec3 m{rec.x_measured[i].head<3>()};
       force_max_n = std::max(force_max_n, (d - m).norm());
     }
-    const kin::Vec3 p{truth.object.position_m};
-    const kin::Vec3 p_d{rec.object_desired_w.translation};
+    const kinematics::Vec3 p{truth.object.position_m};
+    const kinematics::Vec3 p_d{rec.object_desired_w.translation};
     position_max_mm = std::max(position_max_mm, (p - p_d).norm() * 1e3);
   }
 

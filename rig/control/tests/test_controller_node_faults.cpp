@@ -91,7 +91,7 @@ TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_Los
                               if (!r.wrench_fresh || !r.joints_fresh) ++cycles_with_loss;
                             });
   m.print("5 % frame loss on finger 1");
-  const controller_node::FingerProxies& p = hand.bus->finger(1);
+  const bus_hand::FingerProxies& p = hand.bus->finger(1);
   // Counted where the protocol counts them, and never used as this cycle's data.
   EXPECT_FALSE(used_stale_force);
   EXPECT_FALSE(commanded_on_stale_joints);

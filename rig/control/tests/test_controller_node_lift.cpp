@@ -29,13 +29,13 @@ TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
   // 100 mm above the start: the reference's end point, independently of the controller.
   EXPECT_NEAR(m.final_height_m, config.object_position_m.z() + 0.1, 1e-3);
 
-  const controller_node::BusHand& node = *hand.bus;
+  const bus_hand::BusHand& node = *hand.bus;
   EXPECT_EQ(node.counters().incomplete_cycles, 0U);
   EXPECT_EQ(node.counters().receive_errors, 0U);
   EXPECT_EQ(hand.controller.counters().stale_joint_cycles, 0U);
   EXPECT_EQ(hand.controller.supervisor().counters().infeasible_cycles, 0U);
   for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {
-    const controller_node::FingerProxies& p = node.finger(f);
+    const bus_hand::FingerProxies& p = node.finger(f);
     EXPECT_EQ(p.joint->counters().late_frames, 0U) << f;
     EXPECT_EQ(p.force_torque->counters().late_frames, 0U) << f;
     EXPECT_EQ(p.tactile->counters().late_frames, 0U) << f;

@@ -83,8 +83,8 @@ Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t 
       double& slot = !injected ? o.force_before_n : (o.cycles_after_window > 100 ? o.force_after_n : o.force_during_n);
       for (std::size_t i = 0; i < grasp_controller::kFingers; ++i) {
         if (!rec.force_reading_used[i]) continue;
-        const kin::Vec3 d{rec.x_desired[i].head<3>()};
-        const kin::Vec3 m{rec.x_measured[i].head<3>()};
+        const kinematics::Vec3 d{rec.x_desired[i].head<3>()};
+        const kinematics::Vec3 m{rec.x_measured[i].head<3>()};
         slot = std::max(slot, (d - m).norm());
       }
     }
@@ -113,7 +113,7 @@ Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t 
 void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
   o.m.print(what);
   const grasp_controller::ControllerCounters& c = hand.controller.counters();
-  const controller_node::BusHandCounters& n = hand.bus->counters();
+  const bus_hand::BusHandCounters& n = hand.bus->counters();
   std::printf("  window %ld cycles: wrench not fresh %ld, joints not fresh %ld, saturated %ld, force used %ld, "
               "not commanded %ld; run: used stale %ld, used saturated %ld, commanded stale %ld\n",
               o.w.cycles, o.w.wrench_not_fresh, o.w.joints_not_fresh, o.w.saturated, o.w.force_used,
@@ -127,7 +127,7 @@ void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
   std::printf("  force error max: before %.3f N, during (to 100 cycles after the window) %.3f N, after %.3f N\n",
               o.force_before_n, o.force_during_n, o.force_after_n);
   for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {
-    const controller_node::FingerProxies& p = hand.bus->finger(f);
+    const bus_hand::FingerProxies& p = hand.bus->finger(f);
     for (const nodes::DeviceProxy* d : {static_cast<const nodes::DeviceProxy*>(p.joint.get()),
                                         static_cast<const nodes::DeviceProxy*>(p.force_torque.get())}) {
       const nodes::ProxyCounters& k = d->counters();
@@ -215,7 +215,7 @@ TEST(ControllerNodeMoreFaults, DuplicateFramesOfOneFinger_CountedNoEffect) {
     }
   });
   print("ft0 + joint0 duplicate 20 % for 2 s at 5 s", o, hand);
-  const controller_node::FingerProxies& p = hand.bus->finger(0);
+  const bus_hand::FingerProxies& p = hand.bus->finger(0);
   EXPECT_GT(p.force_torque->counters().duplicate_frames, 2000U * 2 / 10 / 2);
   EXPECT_GT(p.joint->counters().duplicate_frames, 2000U * 2 / 10 / 2);
   EXPECT_EQ(o.w.wrench_not_fresh, 0);
@@ -334,8 +334,8 @@ TEST(ControllerNodeMoreFaults, ForceSensorStuck_ReadingUsedTheControllerCannotKn
     if (seen == 2) stuck_value = r.wrench_s;
     if (seen >= static_cast<long>(spec.duration_cycles)) return;  // the end: the live reading again
     max_change = std::max(max_change, (r.wrench_s - stuck_value).norm());
-    const kin::Vec3 truth{hand.emulator->state().fingers[0].true_wrench_sensor.head<3>()};
-    const kin::Vec3 read{r.wrench_s.head<3>()};
+    const kinematics::Vec3 truth{hand.emulator->state().fingers[0].true_wrench_sensor.head<3>()};
+    const kinematics::Vec3 read{r.wrench_s.head<3>()};
     max_truth_dev = std::max(max_truth_dev, (truth - read).norm());
   });
   print("ft0 stuck (at its reading) for 1 s at 5 s", o, hand);
@@ -361,16 +361,16 @@ TEST(ControllerNodeMoreFaults, ForceSensorBiased_UsedMeasuredErrorSmallTruthOffB
   long late_window = 0;
   const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings& r) {
     if (++late_window < 2 || late_window >= static_cast<long>(spec.duration_cycles)) return;  // the fault's own cycles
-    const kin::Vec3 truth{hand.emulator->state().fingers[0].true_wrench_sensor.head<3>()};
-    const kin::Vec3 read{r.wrench_s.head<3>()};
-    const kin::Vec3 off{read - truth};
-    const kin::Vec3 bias{0.0, 0.0, kBiasN};
+    const kinematics::Vec3 truth{hand.emulator->state().fingers[0].true_wrench_sensor.head<3>()};
+    const kinematics::Vec3 read{r.wrench_s.head<3>()};
+    const kinematics::Vec3 off{read - truth};
+    const kinematics::Vec3 bias{0.0, 0.0, kBiasN};
     offset_min = std::min(offset_min, off.norm());
     offset_max = std::max(offset_max, off.norm());
     offset_dev_max = std::max(offset_dev_max, (off - bias).norm());
     if (late_window < 200) return;  // after the controller's response to the step
-    const kin::Vec3 d{rec.x_desired[0].head<3>()};
-    const kin::Vec3 m{rec.x_measured[0].head<3>()};
+    const kinematics::Vec3 d{rec.x_desired[0].head<3>()};
+    const kinematics::Vec3 m{rec.x_measured[0].head<3>()};
     const double e = (d - m).norm();
     measured_max = std::max(measured_max, e);
   });

@@ -41,9 +41,9 @@ TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProces
   for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {
     const double u = e.contacts_deg[f][0] * kDeg;
     const double v = e.contacts_deg[f][1] * kDeg;
-    const kin::Vec3 expected{reach * std::cos(u) * std::cos(v), reach * std::cos(u) * std::sin(v),
+    const kinematics::Vec3 expected{reach * std::cos(u) * std::cos(v), reach * std::cos(u) * std::sin(v),
                              e.object_center_m[2] - reach * std::sin(u)};
-    const kin::Vec3 tip = hand.emulator->state().fingers[f].fingertip_pose_w.translation;
+    const kinematics::Vec3 tip = hand.emulator->state().fingers[f].fingertip_pose_w.translation;
     EXPECT_LT((tip - expected).norm(), 1e-6) << "finger " << f << " at " << tip.transpose() << ", expected "
                                              << expected.transpose();
   }

@@ -1,7 +1,7 @@
 #pragma once
 // The controller against the emulated hand on the in-process bus (drivers/can's VirtualBus), in
 // lockstep, through the rig's one loop as `rig control` runs it: rig_loop::ControlLoop over a
-// controller_node::BusHand. One cycle() is one SYNC period of the controller's time. Controller
+// bus_hand::BusHand. One cycle() is one SYNC period of the controller's time. Controller
 // and emulator are configured as `rig run` configures them from the experiment
 // (ResolvedExperiment); the emulator's plant is the truth the controller does not see.
 //
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "handrig/can/virtual_bus.hpp"
-#include "handrig/controller_node/bus_hand.hpp"
+#include "handrig/bus_hand/bus_hand.hpp"
 #include "handrig/emulator/hand_emulator.hpp"
 #include "handrig/rig_control/control_config.hpp"
 #include "handrig/rig_emulate/emulate_config.hpp"
@@ -89,7 +89,7 @@ class VirtualBusRig {
  public:
   VirtualBusRig(const ControlConfig& config, const emulator::EmulatorConfig& emulator_config)
       : controller{config.controller}, period{config.hand.period} {
-    const std::size_t channels = config.hand.layout == controller_node::BusLayout::one_bus ? 1 : 3;
+    const std::size_t channels = config.hand.layout == bus_hand::BusLayout::one_bus ? 1 : 3;
     for (std::size_t c = 0; c < channels; ++c) {
       buses.push_back(std::make_unique<can::VirtualBus>(can::VirtualBusConfig{.transmit_queue_capacity = 1024,
                                                                               .seed = 1 + c}));
@@ -105,9 +105,9 @@ class VirtualBusRig {
     for (auto& c : controller_channels) ctl.push_back(c.get());
     for (auto& c : emulator_channels) emu.push_back(c.get());
     emulator = std::make_unique<emulator::HandEmulator>(emulator_config, emu);
-    controller_node::BusHandConfig hand_config = config.hand;
+    bus_hand::BusHandConfig hand_config = config.hand;
     hand_config.receive_wait = 0ns;  // the in-process channel never blocks: take what was delivered
-    bus = std::make_unique<controller_node::BusHand>(hand_config, ctl);
+    bus = std::make_unique<bus_hand::BusHand>(hand_config, ctl);
     const double period_s = static_cast<double>(period.count()) * 1e-6;
     loop = std::make_unique<rig_loop::ControlLoop>(
         rig_loop::ControlLoopConfig{.end = {.period_s = period_s,
@@ -150,7 +150,7 @@ class VirtualBusRig {
   std::vector<std::unique_ptr<PumpedChannel>> controller_channels{};
   std::vector<std::unique_ptr<can::VirtualChannel>> emulator_channels{};
   std::unique_ptr<emulator::HandEmulator> emulator{};
-  std::unique_ptr<controller_node::BusHand> bus{};
+  std::unique_ptr<bus_hand::BusHand> bus{};
   std::unique_ptr<rig_loop::ControlLoop> loop{};
   std::chrono::microseconds now{1s};
   std::chrono::microseconds period{1000};

@@ -150,7 +150,7 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
       c.plant.world.object_mass_kg = m.positive("mass_kg", c.plant.world.object_mass_kg);
       const auto p = m.vector<3>("position_m", {c.initial.object_position_m.x(), c.initial.object_position_m.y(),
                                                 c.initial.object_position_m.z()});
-      c.initial.object_position_m = kin::Vec3{p[0], p[1], p[2]};
+      c.initial.object_position_m = kinematics::Vec3{p[0], p[1], p[2]};
     }
 
     if (top.has("grasp")) {

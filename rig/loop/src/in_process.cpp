@@ -16,19 +16,19 @@ double angular_distance(double a, double b) {
 
 }  // namespace
 
-InitialGrasp paper_initial_grasp(const hand::HandGeometry& geometry) {
+InitialGrasp paper_initial_grasp(const hand_description::HandGeometry& geometry) {
   return nearest_finger_grasp(geometry, manipulation::paper_experiment_contacts());
 }
 
-InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
-                                  const std::array<manipulation::Vec2, hand::kFingers>& contacts) {
+InitialGrasp nearest_finger_grasp(const hand_description::HandGeometry& geometry,
+                                  const std::array<manipulation::Vec2, hand_description::kFingers>& contacts) {
   InitialGrasp grasp{};
-  std::array<bool, hand::kFingers> taken{};
-  for (std::size_t finger{0}; finger < hand::kFingers; ++finger) {
-    std::size_t best{hand::kFingers};
-    for (std::size_t c{0}; c < hand::kFingers; ++c) {
+  std::array<bool, hand_description::kFingers> taken{};
+  for (std::size_t finger{0}; finger < hand_description::kFingers; ++finger) {
+    std::size_t best{hand_description::kFingers};
+    for (std::size_t c{0}; c < hand_description::kFingers; ++c) {
       if (taken[c]) continue;
-      if (best == hand::kFingers || angular_distance(contacts[c](1), geometry.base_angles_rad[finger]) <
+      if (best == hand_description::kFingers || angular_distance(contacts[c](1), geometry.base_angles_rad[finger]) <
                                         angular_distance(contacts[best](1), geometry.base_angles_rad[finger]))
         best = c;
     }
@@ -59,7 +59,7 @@ void require_same(bool same, const char* field, const char* plant_field) {
   }
 }
 
-bool same_geometry(const hand::HandGeometry& a, const hand::HandGeometry& b) {
+bool same_geometry(const hand_description::HandGeometry& a, const hand_description::HandGeometry& b) {
   return a.links.shoulder_height_m == b.links.shoulder_height_m && a.links.upper_arm_m == b.links.upper_arm_m &&
          a.links.forearm_m == b.links.forearm_m && a.links.wrist_to_tip_m == b.links.wrist_to_tip_m &&
          a.links.sensor_to_tip_m == b.links.sensor_to_tip_m && a.base_radius_m == b.base_radius_m &&
@@ -81,7 +81,7 @@ void check_controller_models_plant(const InProcessConfig& c) {
   require_same(k.gravity_m_s2 == p.world.gravity_m_per_s2, "gravity_m_s2", "plant.world.gravity_m_per_s2");
   require_same(k.manipulation.joints.cycle_s == p.sync_period_s, "manipulation.joints.cycle_s", "plant.sync_period_s");
   require_same(k.motion.object_start_w.translation == c.grasp.object_center_w_m &&
-                   k.motion.object_start_w.rotation == kin::Mat3::Identity(),
+                   k.motion.object_start_w.rotation == kinematics::Mat3::Identity(),
                "motion.object_start_w", "grasp.object_center_w_m (identity orientation)");
   // The plant's codes are p.tactile.bits wide over full_scale_pressure_pa; the estimator reads
   // them at pascal_per_count. Equal to rounding (the scale is a quotient on one side).

@@ -17,11 +17,11 @@ PlantHand::PlantHand(const plant::HandPlantConfig& plant, const InitialGrasp& gr
     : plant_{std::make_unique<plant::HandPlant>(plant)},
       charts_{TruthCharts::of(plant)},
       tactile_period_cycles_{checked_tactile_period(tactile_period_cycles)} {
-  std::array<hand::ContactSite, hand::kFingers> sites{};
-  for (std::size_t i{0}; i < hand::kFingers; ++i)
-    sites[i] = hand::object_chart_site(grasp.alpha_o[i](0), grasp.alpha_o[i](1));
+  std::array<hand_description::ContactSite, hand_description::kFingers> sites{};
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i)
+    sites[i] = hand_description::object_chart_site(grasp.alpha_o[i](0), grasp.alpha_o[i](1));
   const auto& world{plant.world};
-  const std::array<hand::FingerJoints, hand::kFingers> q0{hand::solve_grasp(
+  const std::array<hand_description::FingerJoints, hand_description::kFingers> q0{hand_description::solve_grasp(
       plant_->model(), grasp.object_center_w_m, world.object_radius_m, world.fingertip_radius_m, sites,
       grasp.squeeze_depth_m)};
   plant::RigidBodyState object{};
@@ -35,7 +35,7 @@ PlantHand::~PlantHand() = default;
 void PlantHand::start(std::chrono::microseconds /*now*/) noexcept {}
 
 void PlantHand::set_force_sensor_silent(std::size_t finger, bool silent, bool lost) noexcept {
-  if (finger >= hand::kFingers) return;
+  if (finger >= hand_description::kFingers) return;
   ft_silent_[finger] = silent;
   ft_lost_[finger] = silent && lost;
 }
@@ -53,7 +53,7 @@ grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, gr
   const plant::HandState& state{plant_->state()};
   inputs.time_s = static_cast<double>(steps_) * plant_->config().sync_period_s;
   const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const plant::FingerState& f{state.fingers[i]};
     grasp_controller::FingerReadings& r{inputs.fingers[i]};
     r.q_rad = f.position_rad;
@@ -80,7 +80,7 @@ grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, gr
 
 void PlantHand::write(std::chrono::microseconds /*now*/, const grasp_controller::CycleRecord* record) noexcept {
   if (record == nullptr) return;
-  for (std::size_t i{0}; i < hand::kFingers; ++i) {
+  for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const grasp_controller::FingerCommandOut& out{record->commands[i]};
     plant::FingerCommand& cmd{command_.fingers[i]};
     if (!out.send) {
@@ -92,7 +92,7 @@ void PlantHand::write(std::chrono::microseconds /*now*/, const grasp_controller:
       }
       continue;
     }
-    for (int j{0}; j < hand::kFingerJoints; ++j) {
+    for (int j{0}; j < hand_description::kFingerJoints; ++j) {
       plant::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
       if (out.mode == manipulation::CommandMode::velocity) {
         jc.mode = plant::JointCommandMode::velocity;

@@ -5,7 +5,7 @@
 namespace handrig::rig_loop {
 namespace {
 
-void set_pose(const kin::Se3& pose, rig_record::ObjectPose& out) noexcept {
+void set_pose(const kinematics::Se3& pose, rig_record::ObjectPose& out) noexcept {
   for (int j{0}; j < 3; ++j) out.position_m[static_cast<std::size_t>(j)] = pose.translation(j);
   const Eigen::Quaterniond q{pose.rotation};
   out.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
@@ -35,7 +35,7 @@ void fill_sample(const grasp_controller::CycleRecord& rec, std::uint64_t cycle, 
     f.contact_angle_rad = eta.psi_rad;
     f.contact_angle_desired_rad = want.psi_rad;
     const grasp_controller::FingerCommandOut& cmd{rec.commands[i]};
-    for (std::size_t j{0}; j < static_cast<std::size_t>(hand::kFingerJoints); ++j) {
+    for (std::size_t j{0}; j < static_cast<std::size_t>(hand_description::kFingerJoints); ++j) {
       const auto row{static_cast<Eigen::Index>(j)};
       f.joint_position_rad[j] = rec.q_rad[i](row);
       f.joint_position_desired_rad[j] = cmd.send ? cmd.position_rad(row) : rig_record::kNotMeasured;
@@ -66,7 +66,7 @@ void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, 
   }
   const Eigen::Quaterniond& q{object.orientation};
   s.object.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
-  const kin::Mat3 r_wo{q.normalized().toRotationMatrix()};
+  const kinematics::Mat3 r_wo{q.normalized().toRotationMatrix()};
   for (std::size_t i{0}; i < grasp_controller::kFingers; ++i) {
     const plant::FingerState& finger{state.fingers[i]};
     rig_record::FingerTruth& f{s.fingers[i]};
@@ -90,12 +90,12 @@ void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, 
     // The contact point's coordinates on each surface: the ray from the sphere's centre through
     // it (coordinates() ignores the length, so the contact's depth does not matter).
     const manipulation::Vec2 alpha_o{charts.object.coordinates(r_wo.transpose() * (c.point_w_m - object.position_m))};
-    const kin::Se3& g_wt{finger.fingertip_pose_w};
+    const kinematics::Se3& g_wt{finger.fingertip_pose_w};
     const manipulation::Vec2 alpha_f{charts.fingertip.coordinates(g_wt.rotation.transpose() * (c.point_w_m - g_wt.translation))};
     f.object_contact_rad = {alpha_o(0), alpha_o(1)};
     f.finger_contact_rad = {alpha_f(0), alpha_f(1)};
-    const kin::Mat3 r_t_lf{charts.fingertip.contact_frame(alpha_f).rotation};
-    const kin::Vec3 x{r_t_lf.transpose() * (g_wt.rotation.transpose() * c.force_on_object_w_n)};
+    const kinematics::Mat3 r_t_lf{charts.fingertip.contact_frame(alpha_f).rotation};
+    const kinematics::Vec3 x{r_t_lf.transpose() * (g_wt.rotation.transpose() * c.force_on_object_w_n)};
     f.force_contact_n = {x(0), x(1), x(2)};
   }
 }

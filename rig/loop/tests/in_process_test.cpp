@@ -25,7 +25,7 @@ InProcessConfig paper_lift_config() {
   c.controller.object_mass_kg = c.plant.world.object_mass_kg;
   c.controller.gravity_m_s2 = c.plant.world.gravity_m_per_s2;
   c.controller.manipulation.joints.cycle_s = c.plant.sync_period_s;
-  c.controller.motion.object_start_w.rotation = kin::Mat3::Identity();
+  c.controller.motion.object_start_w.rotation = kinematics::Mat3::Identity();
   c.controller.motion.object_start_w.translation = c.grasp.object_center_w_m;
   // The bus's tactile codes (docs/protocol.md: 8 bits, 0.4 kPa a count).
   c.plant.tactile.bits = 8;
@@ -62,7 +62,7 @@ Errors run(InProcessRun& r) {
     const grasp_controller::CycleRecord& rec{*s.controller};
     e.final_phase = rec.decision.phase;
     if (rec.time_s < 0.5) continue;
-    for (std::size_t i{0}; i < hand::kFingers; ++i) {
+    for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
       const double err{(rec.x_desired[i] - rec.x_measured[i]).head<3>().norm()};
       e.force_max_n = std::max(e.force_max_n, err);
       force_sq += err * err;

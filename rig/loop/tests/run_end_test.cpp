@@ -86,7 +86,7 @@ TEST(EndRule, FaultShownForTheRunOn_AbortedWithTheFault) {
   EXPECT_EQ(rule.outcome(), RunOutcome::faulted);
   EXPECT_EQ(rule.fault_at_s(), 0.5);
   EXPECT_EQ(rule.fault_sync(), 2U);
-  EndTruth truth{.known = true, .object_position_m = kin::Vec3{0.0, 0.0, 0.45}, .object_z_at_fault_m = 0.44};
+  EndTruth truth{.known = true, .object_position_m = kinematics::Vec3{0.0, 0.0, 0.45}, .object_z_at_fault_m = 0.44};
   const nlohmann::json s = end_summary(rule, &fed.last, truth);
   EXPECT_EQ(s["status"], "aborted");
   EXPECT_EQ(s["reason"], "the controller went to fault: device_lost, finger 0");

@@ -17,7 +17,7 @@ grasp_controller::GraspControllerConfig controller_config(const ManipulationExpe
   k.representation = e.representation == "bhm" ? gfo::Representation::bhm : gfo::Representation::hhm;
   k.friction_mu = e.controller_mu;
   manipulation::ComplianceMatrix compliance{manipulation::ComplianceMatrix::Zero()};
-  compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kin::Mat3::Identity();
+  compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kinematics::Mat3::Identity();
   k.manipulation.compliance = {compliance, compliance, compliance};
   k.manipulation.object_radius_m = e.object_radius_m;
   k.object_mass_kg = e.object_mass_kg;
@@ -29,8 +29,8 @@ grasp_controller::GraspControllerConfig controller_config(const ManipulationExpe
   k.supervisor.grasp_lost_after_s = e.grasp_lost_after_s;
   k.grasp_loss.min_normal_force_share = e.grasp_lost_min_normal_force_share;
   k.grasp_loss.min_checked_normal_force_n = e.grasp_lost_min_checked_normal_force_n;
-  k.motion.object_start_w.rotation = kin::Mat3::Identity();
-  k.motion.object_start_w.translation = kin::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
+  k.motion.object_start_w.rotation = kinematics::Mat3::Identity();
+  k.motion.object_start_w.translation = kinematics::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
   for (int j = 0; j < 6; ++j) k.motion.unit_twist_w(j) = e.twist[static_cast<std::size_t>(j)];
   k.motion.amount = e.amount;
   k.motion.regrasp = e.regrasp;
@@ -39,11 +39,11 @@ grasp_controller::GraspControllerConfig controller_config(const ManipulationExpe
   return k;
 }
 
-std::array<manipulation::Vec2, hand::kFingers> initial_contacts_rad(const ManipulationExperiment& e,
-                                                             const hand::HandGeometry& geometry) {
+std::array<manipulation::Vec2, hand_description::kFingers> initial_contacts_rad(const ManipulationExperiment& e,
+                                                             const hand_description::HandGeometry& geometry) {
   constexpr double kDeg = std::numbers::pi / 180.0;
-  std::array<manipulation::Vec2, hand::kFingers> contacts{};
-  for (std::size_t i = 0; i < hand::kFingers; ++i)
+  std::array<manipulation::Vec2, hand_description::kFingers> contacts{};
+  for (std::size_t i = 0; i < hand_description::kFingers; ++i)
     contacts[i] = manipulation::Vec2{e.contacts_deg[i][0] * kDeg, e.contacts_deg[i][1] * kDeg};
   return rig_loop::nearest_finger_grasp(geometry, contacts).alpha_o;
 }
@@ -64,7 +64,7 @@ rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   c.plant.tactile.full_scale_pressure_pa = tactile.full_scale_pressure_pa();
 
   c.grasp.alpha_o = initial_contacts_rad(e, c.plant.geometry);
-  c.grasp.object_center_w_m = kin::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
+  c.grasp.object_center_w_m = kinematics::Vec3{e.object_center_m[0], e.object_center_m[1], e.object_center_m[2]};
   c.grasp.squeeze_depth_m = e.squeeze_depth_m;
 
   c.controller = controller_config(e);
@@ -93,8 +93,8 @@ EmulatorDescription emulator_description(const ManipulationExperiment& e, const 
   d.object_mass_kg = start.plant.world.object_mass_kg;
   d.object_position_m = start.grasp.object_center_w_m;
   d.squeeze_depth_m = start.grasp.squeeze_depth_m;
-  for (std::size_t i = 0; i < hand::kFingers; ++i)
-    d.sites[i] = hand::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
+  for (std::size_t i = 0; i < hand_description::kFingers; ++i)
+    d.sites[i] = hand_description::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
   d.friction_coefficient = start.plant.world.surface.friction_coefficient;
   d.tactile_period_cycles = start.tactile_period_cycles;
   for (const rig_experiment::ScheduledFault& f : e.faults) {
@@ -132,7 +132,7 @@ std::string emulator_yaml(const EmulatorDescription& d) {
   out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "depth_m" << YAML::Value << d.squeeze_depth_m;
   out << YAML::Key << "sites" << YAML::Value << YAML::BeginSeq;
-  for (const hand::ContactSite& site : d.sites) {
+  for (const hand_description::ContactSite& site : d.sites) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "longitude_rad" << YAML::Value << site.longitude_rad
         << YAML::Key << "latitude_rad" << YAML::Value << site.latitude_rad << YAML::EndMap;
   }

@@ -15,7 +15,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace handrig::kin {
+namespace handrig::kinematics {
 
 template <int N>
 using JointVector = Eigen::Matrix<double, N, 1>;
@@ -111,4 +111,4 @@ IkResult inverse_kinematics(const PoeChain<N>& chain, const Se3& target_pose, Jo
   return result;
 }
 
-}  // namespace handrig::kin
+}  // namespace handrig::kinematics

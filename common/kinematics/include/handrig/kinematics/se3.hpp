@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace handrig::kin {
+namespace handrig::kinematics {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
@@ -61,4 +61,4 @@ Vec6 revolute_twist(const Vec3& axis, const Vec3& point_on_axis_m);
 /// The unit twist of a prismatic joint along unit `axis`: xi = (v, 0).
 Vec6 prismatic_twist(const Vec3& axis);
 
-}  // namespace handrig::kin
+}  // namespace handrig::kinematics

@@ -25,7 +25,7 @@
 #include "handrig/gfo/formulation.hpp"
 #include "handrig/gfo/solver.hpp"
 #include "handrig/grasp_controller/supervisor.hpp"
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/manipulation/controller.hpp"
 
 #include <array>
@@ -35,8 +35,8 @@
 
 namespace handrig::grasp_controller {
 
-using hand::FingerJoints;
-using hand::kFingers;
+using hand_description::FingerJoints;
+using hand_description::kFingers;
 using manipulation::Vec2;
 using manipulation::Vec4;
 using manipulation::Vec6;
@@ -44,7 +44,7 @@ using manipulation::Vec6;
 /// What the object does during the motion phase.
 struct MotionPlan {
   /// The object's start pose g_W,O(0) [m] (the controller's initial estimate, as placed).
-  kin::Se3 object_start_w{};
+  kinematics::Se3 object_start_w{};
   /// Unit spatial twist of the motion, in W; (0,0,1,0,0,0): along z_W.
   Vec6 unit_twist_w{(Vec6{} << 0, 0, 1, 0, 0, 0).finished()};
   /// How far along it [m] (or [rad] for a rotation).
@@ -78,7 +78,7 @@ struct GraspLossConfig {
 };
 
 struct GraspControllerConfig {
-  hand::HandGeometry geometry{};
+  hand_description::HandGeometry geometry{};
   manipulation::ManipulationConfig manipulation{default_manipulation_config()};
   SupervisorConfig supervisor{};
   GraspLossConfig grasp_loss{};
@@ -100,7 +100,7 @@ struct FingerReadings {
   bool wrench_fresh{false};
   bool wrench_saturated{false};
   bool wrench_fault{false};
-  hand::TactileImage tactile{};              ///< the newest complete scan
+  hand_description::TactileImage tactile{};              ///< the newest complete scan
   bool tactile_valid{false};                 ///< false: no scan yet (contact from geometry)
   FingerHealth health{};
 };
@@ -135,8 +135,8 @@ struct CycleRecord {
   std::array<manipulation::ContactCoordinates, kFingers> eta_desired{};
   std::array<FingerJoints, kFingers> q_rad{};
   std::array<FingerCommandOut, kFingers> commands{};
-  kin::Se3 object_desired_w{};
-  kin::Se3 object_estimated_w{};
+  kinematics::Se3 object_desired_w{};
+  kinematics::Se3 object_estimated_w{};
   manipulation::StepStatus law_status{manipulation::StepStatus::ok};
   /// What each finger measured of its contact this cycle (the supervisor sees it next cycle).
   std::array<ContactEvidence, kFingers> contact_evidence{};

@@ -10,7 +10,7 @@
 //   controller.step(inputs)      GraspController::step, when read() says the hand is ready
 //   hand.write(now, record)      cycle k's commands: RPDOs for SYNC k+1, or the plant's command
 //
-// Two implementations: the hand on the bus (controller_node::BusHand: bus masters and device
+// Two implementations: the hand on the bus (bus_hand::BusHand: bus masters and device
 // proxies) and the plant in process (rig_loop::PlantHand). Both allocate nothing and throw
 // nothing after construction; what goes wrong in the cycle is returned (HandRead) or counted.
 

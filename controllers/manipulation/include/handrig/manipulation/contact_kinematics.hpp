@@ -2,7 +2,7 @@
 // Contact kinematics of a spherical fingertip rolling on a spherical object: the charts, the
 // geometric parameters (M, K, T), Montana's equations and their inversions, in the notation of
 // Murray, Li and Sastry (MLS, Ch. 5) that the paper (Liu, Xu, Li 2004, Sec. VII) follows.
-// Units: metres, radians, seconds. Twists are (v, w), linear part first (handrig::kin).
+// Units: metres, radians, seconds. Twists are (v, w), linear part first (handrig::kinematics).
 //
 // Charts (docs/manipulation.md, "Charts"). Both surfaces use the right-handed latitude-longitude
 // chart s(u, v) = (cos u cos v, cos u sin v, -sin u), whose Gauss frame
@@ -34,11 +34,11 @@
 
 namespace handrig::manipulation {
 
-using kin::Mat3;
-using kin::Mat6;
-using kin::Se3;
-using kin::Vec3;
-using kin::Vec6;
+using kinematics::Mat3;
+using kinematics::Mat6;
+using kinematics::Se3;
+using kinematics::Vec3;
+using kinematics::Vec6;
 using Vec2 = Eigen::Vector2d;
 using Mat2 = Eigen::Matrix2d;
 using Row2 = Eigen::RowVector2d;

@@ -4,7 +4,7 @@
 // frames of contact_kinematics.hpp. Pure functions of the readings; nothing allocates after
 // construction.
 
-#include "handrig/hand/tactile_layout.hpp"
+#include "handrig/hand_description/tactile_layout.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 
 #include <cstdint>
@@ -49,12 +49,12 @@ struct TactileEstimate {
 class TactileEstimator {
  public:
   /// Throws std::invalid_argument on a non-positive calibration or window, or a negative threshold.
-  TactileEstimator(const hand::TactileLayout& layout, const TactileEstimatorConfig& config);
-  [[nodiscard]] TactileEstimate estimate(const hand::TactileImage& image) const noexcept;
-  [[nodiscard]] const hand::TactileLayout& layout() const noexcept { return layout_; }
+  TactileEstimator(const hand_description::TactileLayout& layout, const TactileEstimatorConfig& config);
+  [[nodiscard]] TactileEstimate estimate(const hand_description::TactileImage& image) const noexcept;
+  [[nodiscard]] const hand_description::TactileLayout& layout() const noexcept { return layout_; }
 
  private:
-  hand::TactileLayout layout_{};
+  hand_description::TactileLayout layout_{};
   TactileEstimatorConfig config_{};
   SphereChart chart_;
   double cos_window_{0.0};

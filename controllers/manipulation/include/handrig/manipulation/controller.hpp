@@ -19,8 +19,8 @@
 // (p_c + R z_f for each finger in contact); its orientation comes from the caller, or (option)
 // is integrated from the fingers' measured motion (estimate_object_twist).
 
-#include "handrig/hand/hand_model.hpp"
-#include "handrig/hand/tactile_layout.hpp"
+#include "handrig/hand_description/hand_model.hpp"
+#include "handrig/hand_description/tactile_layout.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 #include "handrig/manipulation/contact_state.hpp"
 #include "handrig/manipulation/joint_mapping.hpp"
@@ -41,15 +41,15 @@ ComplianceMatrix paper_compliance();
 
 struct ManipulationConfig {
   double object_radius_m{0.122};                     ///< R (the experiments; 0.110 in the simulation)
-  double fingertip_radius_m{hand::kFingertipRadiusM};  ///< r_f
-  std::array<ContactKind, hand::kFingers> contact_kinds{ContactKind::point_with_friction, ContactKind::point_with_friction,
+  double fingertip_radius_m{hand_description::kFingertipRadiusM};  ///< r_f
+  std::array<ContactKind, hand_description::kFingers> contact_kinds{ContactKind::point_with_friction, ContactKind::point_with_friction,
                                                         ContactKind::point_with_friction};
-  std::array<ComplianceMatrix, hand::kFingers> compliance{paper_compliance(), paper_compliance(), paper_compliance()};
+  std::array<ComplianceMatrix, hand_description::kFingers> compliance{paper_compliance(), paper_compliance(), paper_compliance()};
   CommandMode command_mode{CommandMode::velocity};
   JointMappingConfig joints{};  ///< includes the cycle time dt
   TactileEstimatorConfig tactile{};
   /// F/T bias (f [N], tau [N m]) in each sensor frame, subtracted from the reading.
-  std::array<Vec6, hand::kFingers> ft_bias_s{Vec6::Zero(), Vec6::Zero(), Vec6::Zero()};
+  std::array<Vec6, hand_description::kFingers> ft_bias_s{Vec6::Zero(), Vec6::Zero(), Vec6::Zero()};
   /// Replace the object position estimate by the mean centre implied by the contacts in touch.
   bool object_position_from_contacts{true};
   /// Follow the object's orientation by integrating the twist the touching fingers' measured
@@ -66,23 +66,23 @@ struct ManipulationConfig {
 
 /// The fixed description: built once, read by every cycle.
 struct ManipulationModel {
-  hand::HandModel hand{};
+  hand_description::HandModel hand{};
   ManipulationConfig config{};
   SphereChart object{SphereChart::object(0.122)};
-  SphereChart fingertip{SphereChart::fingertip(hand::kFingertipRadiusM)};
-  TactileEstimator tactile{hand::make_tactile_layout(), TactileEstimatorConfig{}};
+  SphereChart fingertip{SphereChart::fingertip(hand_description::kFingertipRadiusM)};
+  TactileEstimator tactile{hand_description::make_tactile_layout(), TactileEstimatorConfig{}};
 };
 
 /// Validates `config` against `hand` and builds the model. Throws std::invalid_argument with a
 /// message naming the field (e.g. "ManipulationConfig.object_radius_m must be > 0").
-ManipulationModel make_manipulation_model(const hand::HandModel& hand, const ManipulationConfig& config);
+ManipulationModel make_manipulation_model(const hand_description::HandModel& hand, const ManipulationConfig& config);
 
 /// The readings and references of one finger.
 struct FingerInput {
   FingerJoints q_rad{FingerJoints::Zero()};  ///< measured joint positions [rad]
   /// measured joint velocities [rad/s] (used only with object_orientation_from_fingers)
   FingerJoints qd_rad_s{FingerJoints::Zero()};
-  hand::TactileImage tactile{};              ///< the tactile image (codes)
+  hand_description::TactileImage tactile{};              ///< the tactile image (codes)
   Vec6 ft_wrench_s{Vec6::Zero()};            ///< F/T reading (f [N], tau [N m]) in the sensor frame S
   /// False: the F/T reading is not to be used this cycle (stale, saturated, faulty); the force
   /// term C_i (x^d - x) of (53) is then zero for this finger.
@@ -94,7 +94,7 @@ struct FingerInput {
 };
 
 struct CycleInput {
-  std::array<FingerInput, hand::kFingers> fingers{};
+  std::array<FingerInput, hand_description::kFingers> fingers{};
   /// Estimate of g_W,O: its orientation is used as given (unless object_orientation_from_fingers,
   /// then only on the first cycle); its position unless object_position_from_contacts.
   Se3 object_pose_w{};
@@ -122,7 +122,7 @@ struct FingerOutput {
 };
 
 struct CycleOutput {
-  std::array<FingerOutput, hand::kFingers> fingers{};
+  std::array<FingerOutput, hand_description::kFingers> fingers{};
   Se3 object_pose_used_w{};  ///< the object pose the cycle used (position possibly from contacts)
   int touching_fingers{0};
   ObjectTwistEstimate object_twist{};  ///< from the fingers' motion (object_orientation_from_fingers)
@@ -136,8 +136,8 @@ enum class StepStatus : std::uint8_t {
 
 /// Working data, sized at set-up: the position set-points and the integrated alpha_f^d, counters.
 struct ManipulationWorkspace {
-  std::array<FingerJoints, hand::kFingers> q_setpoint{};
-  std::array<Vec2, hand::kFingers> alpha_f_desired{};
+  std::array<FingerJoints, hand_description::kFingers> q_setpoint{};
+  std::array<Vec2, hand_description::kFingers> alpha_f_desired{};
   bool alpha_f_desired_valid{false};
   std::uint64_t cycles{0};
   std::uint64_t velocity_clamps{0};  ///< joint-cycles whose velocity was limited
@@ -151,7 +151,7 @@ struct ManipulationWorkspace {
 
 /// A workspace whose set-points start at the measured joint positions.
 ManipulationWorkspace make_workspace(const ManipulationModel& model,
-                                     const std::array<FingerJoints, hand::kFingers>& q_measured_rad);
+                                     const std::array<FingerJoints, hand_description::kFingers>& q_measured_rad);
 
 /// One cycle. Allocates nothing.
 StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const CycleInput& in,

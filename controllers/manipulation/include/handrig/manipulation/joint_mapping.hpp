@@ -2,12 +2,12 @@
 // Fingertip twist to joint commands: damped least squares through the finger's body Jacobian,
 // then the velocity and joint limits. Nothing allocates.
 
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 
 namespace handrig::manipulation {
 
-using hand::FingerJoints;
+using hand_description::FingerJoints;
 
 /// How the joint command is sent: CiA 402 cyclic synchronous velocity (CSV) or position (CSP).
 enum class CommandMode : std::uint8_t {
@@ -44,7 +44,7 @@ struct JointCommand {
 /// exceeded; then each joint's set-point base + q' dt (base = q_measured in Velocity mode, the
 /// previous set-point `q_setpoint` in Position mode) is clamped into the limits less the margin,
 /// q' recomputed from it, and counted.
-JointCommand map_fingertip_twist(const hand::FingerChain& chain, const FingerJoints& q_measured,
+JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const FingerJoints& q_measured,
                                  const FingerJoints& q_setpoint, const Vec6& twist_t, CommandMode mode,
                                  const JointMappingConfig& config) noexcept;
 

@@ -5,7 +5,7 @@
 // velocities) and integrate it. A sphere's orientation cannot be seen from the contact points; it
 // can be followed from the rolling. Nothing allocates.
 
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 
 #include <array>
@@ -17,7 +17,7 @@ struct FingerMotion {
   bool touching{false};
   ContactKind kind{ContactKind::point_with_friction};
   /// V^s_{W,T}: the fingertip's spatial twist (v at W's origin [m/s], w [rad/s]), in W
-  /// (kin::spatial_jacobian(chain, q) q' moved to W by Ad(g_{W,B})).
+  /// (kinematics::spatial_jacobian(chain, q) q' moved to W by Ad(g_{W,B})).
   Vec6 tip_twist_spatial_w{Vec6::Zero()};
   Vec3 contact_point_w_m{Vec3::Zero()};  ///< p_i [m], in W
   Vec3 normal_w{Vec3::UnitZ()};          ///< the object's outward normal at p_i, in W (unit)
@@ -36,7 +36,7 @@ struct ObjectTwistEstimate {
 /// point at p_i moves with the fingertip's, v_o + w_o x p_i = v_t + w_t x p_i (3 rows per
 /// contact), plus n_i . w_o = n_i . w_t for a soft finger (no relative spin). Three contacts not on
 /// one line determine the twist; fewer, or collinear ones, give valid = false.
-ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand::kFingers>& fingers) noexcept;
+ObjectTwistEstimate estimate_object_twist(const std::array<FingerMotion, hand_description::kFingers>& fingers) noexcept;
 
 /// g <- exp(V^s dt) g: advances a pose g_{W,O} by a spatial twist (in W) held for dt [s].
 Se3 integrate_spatial(const Se3& pose_w, const Vec6& twist_spatial_w, double dt_s) noexcept;

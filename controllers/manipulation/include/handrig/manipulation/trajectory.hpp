@@ -5,7 +5,7 @@
 // experiment: to three symmetric points of the great circle u_o = 0, psi constant).
 // All evaluation is allocation-free; constructors throw std::invalid_argument on bad input.
 
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
 
 #include <array>
@@ -64,29 +64,29 @@ struct ContactPlanPoint {
 class ContactPlan {
  public:
   /// Throws unless duration_s > 0 and every coordinate is finite.
-  ContactPlan(const std::array<ContactCoordinates, hand::kFingers>& start,
-              const std::array<Vec2, hand::kFingers>& alpha_o_goal, double duration_s);
+  ContactPlan(const std::array<ContactCoordinates, hand_description::kFingers>& start,
+              const std::array<Vec2, hand_description::kFingers>& alpha_o_goal, double duration_s);
   /// A plan that keeps the contacts where they are.
-  static ContactPlan hold(const std::array<ContactCoordinates, hand::kFingers>& start);
+  static ContactPlan hold(const std::array<ContactCoordinates, hand_description::kFingers>& start);
   [[nodiscard]] ContactPlanPoint at(std::size_t finger, double t_s) const noexcept;
 
  private:
-  std::array<Vec2, hand::kFingers> start_{};
-  std::array<Vec2, hand::kFingers> goal_{};
-  std::array<double, hand::kFingers> psi_{};
+  std::array<Vec2, hand_description::kFingers> start_{};
+  std::array<Vec2, hand_description::kFingers> goal_{};
+  std::array<double, hand_description::kFingers> psi_{};
   TimeLaw law_{};
 };
 
 /// Three points 2pi/3 apart on the great circle u_o = 0, each the nearest such point to a finger's
 /// start longitude: finger 0 goes to `first_longitude_rad`, fingers 1 and 2 to it plus the
 /// multiple of 2pi/3 nearest their start (returned unwrapped, so the plan rolls the short way).
-std::array<Vec2, hand::kFingers> symmetric_equator_goals(const std::array<Vec2, hand::kFingers>& alpha_o_start,
+std::array<Vec2, hand_description::kFingers> symmetric_equator_goals(const std::array<Vec2, hand_description::kFingers>& alpha_o_start,
                                                           double first_longitude_rad);
 /// The same with the first longitude that minimises the sum of squared longitude changes.
-std::array<Vec2, hand::kFingers> symmetric_equator_goals(const std::array<Vec2, hand::kFingers>& alpha_o_start);
+std::array<Vec2, hand_description::kFingers> symmetric_equator_goals(const std::array<Vec2, hand_description::kFingers>& alpha_o_start);
 
 /// The paper's first experiment's contacts: alpha_o1 = (0, (5/6 + 1/100) pi),
 /// alpha_o2 = (0, (-1/2 - 1/40) pi), alpha_o3 = (0, (1/6 + 1/40) pi).
-std::array<Vec2, hand::kFingers> paper_experiment_contacts();
+std::array<Vec2, hand_description::kFingers> paper_experiment_contacts();
 
 }  // namespace handrig::manipulation

@@ -100,13 +100,13 @@ class ContactWorld {
 
   /// Places fingertip i at pose_w (fingertip frame in W) at rest and forgets its last contact,
   /// e.g. at set-up.
-  void set_fingertip_pose(std::size_t i, const kin::Se3& pose_w);
+  void set_fingertip_pose(std::size_t i, const kinematics::Se3& pose_w);
   /// The pose fingertip i must have at the end of the next step(); during the step it moves there
   /// with constant linear and angular velocity, which ODE's contacts see.
-  void set_fingertip_target(std::size_t i, const kin::Se3& pose_w);
+  void set_fingertip_target(std::size_t i, const kinematics::Se3& pose_w);
   /// A disabled fingertip takes no part in collisions (a finger moved out of the way).
   void set_fingertip_enabled(std::size_t i, bool enabled);
-  [[nodiscard]] kin::Se3 fingertip_pose(std::size_t i) const;
+  [[nodiscard]] kinematics::Se3 fingertip_pose(std::size_t i) const;
 
   /// Advances by dt_s [s] in `substeps` ODE steps.
   StepStatus step(double dt_s) noexcept;

@@ -58,12 +58,12 @@ enum class ChannelLayout : std::uint8_t {
 /// The object and the fingers at power-on.
 struct InitialState {
   /// Centre of the sphere in W [m], at rest. Radius and mass are plant.world's.
-  kin::Vec3 object_position_m{0.0, 0.0, 0.56};
+  kinematics::Vec3 object_position_m{0.0, 0.0, 0.56};
   /// Contact site of each finger on the sphere; default the paper's equator grasp (longitudes
   /// equal to the fingers' base angles).
-  std::array<hand::ContactSite, plant::kFingers> sites{
-      hand::ContactSite{2.0 * std::numbers::pi / 3.0, 0.0}, hand::ContactSite{0.0, 0.0},
-      hand::ContactSite{-2.0 * std::numbers::pi / 3.0, 0.0}};
+  std::array<hand_description::ContactSite, plant::kFingers> sites{
+      hand_description::ContactSite{2.0 * std::numbers::pi / 3.0, 0.0}, hand_description::ContactSite{0.0, 0.0},
+      hand_description::ContactSite{-2.0 * std::numbers::pi / 3.0, 0.0}};
   /// How far each fingertip is commanded into the sphere [m] (0.5 mm: 15 N of contact spring).
   double depth_m{0.5e-3};
   /// Use these joint positions [rad] instead of solving the grasp from the sites.

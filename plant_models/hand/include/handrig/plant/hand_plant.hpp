@@ -15,7 +15,7 @@
 
 #include "handrig/plant/contact_world.hpp"
 #include "handrig/plant/ft_sensor.hpp"
-#include "handrig/hand/hand_model.hpp"
+#include "handrig/hand_description/hand_model.hpp"
 #include "handrig/plant/joint_servo.hpp"
 #include "handrig/plant/tactile_array.hpp"
 
@@ -26,13 +26,13 @@
 namespace handrig::plant {
 
 // The hand this plant simulates is the shared description's (common/hand_description).
-using hand::ContactSite;
-using hand::FingerJoints;
-using hand::FingerModel;
-using hand::HandGeometry;
-using hand::HandModel;
-using hand::kFingerJoints;
-using hand::kFingers;
+using hand_description::ContactSite;
+using hand_description::FingerJoints;
+using hand_description::FingerModel;
+using hand_description::HandGeometry;
+using hand_description::HandModel;
+using hand_description::kFingerJoints;
+using hand_description::kFingers;
 
 struct HandPlantConfig {
   double sync_period_s{1e-3};  ///< the SYNC period: the step of step(command)
@@ -64,16 +64,16 @@ struct FingerState {
   FingerJoints velocity_rad_per_s{FingerJoints::Zero()};
   FingerJoints motor_torque_n_m{FingerJoints::Zero()};
   FingerJoints contact_torque_n_m{FingerJoints::Zero()};  ///< J_s^T F_s applied in this step
-  kin::Se3 fingertip_pose_w{};  ///< fingertip frame T in W
-  kin::Se3 sensor_pose_w{};     ///< F/T sensor frame S in W
+  kinematics::Se3 fingertip_pose_w{};  ///< fingertip frame T in W
+  kinematics::Se3 sensor_pose_w{};     ///< F/T sensor frame S in W
   ContactSample contact{};      ///< in W
   /// The fingertip's spatial velocity in W, (v, omega): v the velocity of the fingertip body's
   /// point at W's origin [m/s], omega its angular velocity [rad/s] (J_s q_dot, moved to W).
-  kin::Vec6 fingertip_twist_w{kin::Vec6::Zero()};
+  kinematics::Vec6 fingertip_twist_w{kinematics::Vec6::Zero()};
   /// How fast the object's surface slides on the fingertip's at the contact: the tangential part
   /// of the object's point velocity relative to the fingertip's there [m/s]; 0 without contact.
   double slip_speed_m_per_s{0.0};
-  kin::Vec6 true_wrench_sensor{kin::Vec6::Zero()};  ///< noiseless contact wrench on the fingertip, in S
+  kinematics::Vec6 true_wrench_sensor{kinematics::Vec6::Zero()};  ///< noiseless contact wrench on the fingertip, in S
   FtSample ft{};                ///< the F/T reading, in S
   TactileImage tactile{};       ///< codes, see TactileArray
 };
@@ -87,8 +87,8 @@ struct HandState {
 /// The slip speed at a contact point `point_w` [m] with unit normal `normal_w`: the object's
 /// velocity at the point (v_o + omega_o x (p - c_o)) minus the fingertip's (v + omega x p, from
 /// its spatial twist in W), less its component along the normal [m/s].
-double contact_slip_speed_m_per_s(const RigidBodyState& object, const kin::Vec6& fingertip_twist_w,
-                                  const kin::Vec3& point_w, const kin::Vec3& normal_w) noexcept;
+double contact_slip_speed_m_per_s(const RigidBodyState& object, const kinematics::Vec6& fingertip_twist_w,
+                                  const kinematics::Vec3& point_w, const kinematics::Vec3& normal_w) noexcept;
 
 enum class PlantStatus : std::uint8_t { ok, invalid_argument, servo_failed };
 

@@ -3,7 +3,7 @@
 //
 // Fingertip frame F (the hand description's fingertip frame T): origin at the hemisphere's
 // centre, +z through its pole. The taxel layout (a 16x16 grid projected onto the dome, its
-// indexing and each taxel's skin area) is the hand's description, handrig/hand/tactile_layout.hpp,
+// indexing and each taxel's skin area) is the hand's description, handrig/hand_description/tactile_layout.hpp,
 // shared with the controller's tactile estimator; this model adds the sensor's physics.
 //
 // Footprint: Hertz's pressure between the fingertip (radius r_f) and the object (radius R):
@@ -14,7 +14,7 @@
 // at the full scale and quantized to `bits` (8 or 12). Dead taxels read 0; stuck ones a fixed code.
 // The footprint is a sensor model: the simulated contact itself is ODE's linear point spring.
 
-#include "handrig/hand/tactile_layout.hpp"
+#include "handrig/hand_description/tactile_layout.hpp"
 #include "handrig/kinematics/se3.hpp"
 
 #include <array>
@@ -26,11 +26,11 @@
 namespace handrig::plant {
 
 // The layout's names, as the plant has always spelt them (see tactile_layout.hpp).
-using hand::kTactileCols;
-using hand::kTactileRows;
-using hand::kTaxels;
+using hand_description::kTactileCols;
+using hand_description::kTactileRows;
+using hand_description::kTaxels;
 /// Row-major codes: index = row * kTactileCols + col; row runs along F's y, col along F's x.
-using hand::TactileImage;
+using hand_description::TactileImage;
 
 struct TactileConfig {
   double fingertip_radius_m{0.02};
@@ -49,10 +49,10 @@ class TactileArray {
 
   /// Fills `image` for a normal force [N] (<= 0: no contact) at `contact_point_f_m`, the contact
   /// point in F [m] (projected onto the dome). Does not allocate.
-  void sample(const kin::Vec3& contact_point_f_m, double normal_force_n, TactileImage& image) const noexcept;
+  void sample(const kinematics::Vec3& contact_point_f_m, double normal_force_n, TactileImage& image) const noexcept;
 
   /// Taxel centre on the dome, in F [m].
-  [[nodiscard]] const kin::Vec3& taxel_position_m(std::size_t index) const { return positions_.at(index); }
+  [[nodiscard]] const kinematics::Vec3& taxel_position_m(std::size_t index) const { return positions_.at(index); }
   /// Skin area represented by a taxel [m^2].
   [[nodiscard]] double taxel_area_m2(std::size_t index) const { return areas_.at(index); }
   /// Pressure of one code step [Pa].
@@ -66,7 +66,7 @@ class TactileArray {
   double effective_radius_m_{0.0};
   double pascal_per_count_{0.0};
   std::uint16_t max_code_{0};
-  std::array<kin::Vec3, kTaxels> positions_{};
+  std::array<kinematics::Vec3, kTaxels> positions_{};
   std::array<double, kTaxels> areas_{};
   std::array<bool, kTaxels> dead_{};
   std::array<bool, kTaxels> stuck_{};

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "handrig/controller_node/bus_hand.hpp"
+#include "handrig/bus_hand/bus_hand.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 
 namespace handrig::rig_control {
@@ -18,14 +18,14 @@ namespace handrig::rig_control {
 struct ControlConfig {
   std::string experiment{};
   /// The controller, every field resolved (geometry, object, motion, supervisor), and set for
-  /// the bus (controller_node::controller_config_on_bus: the bus's tactile scale, the period).
+  /// the bus (bus_hand::controller_config_on_bus: the bus's tactile scale, the period).
   grasp_controller::GraspControllerConfig controller{};
   /// The hand on the bus: layout, SYNC period, heartbeat and tactile schedules.
-  controller_node::BusHandConfig hand{};
+  bus_hand::BusHandConfig hand{};
   /// SocketCAN interfaces from manipulation.bus.interfaces; `--iface` overrides.
   std::vector<std::string> interfaces{};
   /// The object's centre at the start, in W [m] (the controller's initial estimate).
-  kin::Vec3 object_position_m{0.0, 0.0, 0.40};
+  kinematics::Vec3 object_position_m{0.0, 0.0, 0.40};
   /// Where finger f touches the object at the start, (u_o, v_o) [rad], each contact of
   /// initial_contacts_deg given to the finger whose base is nearest in longitude (as
   /// rig_loop::paper_initial_grasp): what the emulator must be configured with.

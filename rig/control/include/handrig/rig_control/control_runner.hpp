@@ -1,7 +1,7 @@
 #pragma once
 // `rig control`: the grasp controller as its own process on SocketCAN (docs/controller.md
 // "rig control"). Opens the interfaces, waits for the devices' boot-up, runs the controller
-// against the hand on the bus (controller_node::BusHand) in the rig's one loop
+// against the hand on the bus (bus_hand::BusHand) in the rig's one loop
 // (rig_loop::ControlLoop) in lockstep (the controller's time is cycles x period; each cycle waits on the bus for its
 // TPDOs) or real time (SYNC on the monotonic clock), records signals.csv and events.jsonl through
 // rig/record's RunRecorder and summary.json, and stops at the end of the experiment (releasing or

@@ -1,6 +1,6 @@
 #pragma once
 // The one control loop of the rig, for every hand (grasp_controller::HandInterface): `rig control` (the
-// hand on the bus, controller_node::BusHand), `rig run --in-process` (the plant in process,
+// hand on the bus, bus_hand::BusHand), `rig run --in-process` (the plant in process,
 // PlantHand) and the tests of both. One cycle:
 //
 //   read      hand.read(now, inputs): the cycle's readings (HandRead: ready, complete, sync)
@@ -134,7 +134,7 @@ class ControlLoop {
   std::uint64_t stepped_cycles_{0};
   double compute_us_{0.0};
   bool truth_seen_{false};
-  kin::Vec3 last_object_position_m_{kin::Vec3::Zero()};
+  kinematics::Vec3 last_object_position_m_{kinematics::Vec3::Zero()};
   double object_z_at_fault_m_{0.0};
   bool fault_recorded_{false};
 };

@@ -4,7 +4,7 @@
 // the bus gives them (SYNC k: the plant advances one step with the commands of cycle k-1, then
 // it is sampled, then the controller computes cycle k). It answers "is the control law right"
 // apart from "is the bus right"; the bus version runs the same loop against the emulators
-// (`rig control`, controller_node::BusHand).
+// (`rig control`, bus_hand::BusHand).
 //
 // The configuration is taken as given: the controller's model of the hand and the object (its
 // geometry, the object's radius, mass and start, the fingertip's radius, gravity, the cycle, the
@@ -24,12 +24,12 @@ namespace handrig::rig_loop {
 
 /// Contacts (u_o, v_o) [rad] given in any order, each given to the finger whose base is nearest
 /// in longitude (greedily, in the fingers' order); the other fields keep their defaults.
-InitialGrasp nearest_finger_grasp(const hand::HandGeometry& geometry,
-                                  const std::array<manipulation::Vec2, hand::kFingers>& contacts_rad);
+InitialGrasp nearest_finger_grasp(const hand_description::HandGeometry& geometry,
+                                  const std::array<manipulation::Vec2, hand_description::kFingers>& contacts_rad);
 
 /// The paper's first experiment's contacts, each given to the finger whose base is nearest in
 /// longitude (the paper lists them in its own order).
-InitialGrasp paper_initial_grasp(const hand::HandGeometry& geometry);
+InitialGrasp paper_initial_grasp(const hand_description::HandGeometry& geometry);
 
 struct InProcessConfig {
   plant::HandPlantConfig plant{};

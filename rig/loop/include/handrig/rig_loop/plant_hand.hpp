@@ -24,9 +24,9 @@ namespace handrig::rig_loop {
 struct InitialGrasp {
   /// 0.40 m: at the documented 0.56 m the grasp puts each wrist at a singularity (joints 4 and
   /// 6 coaxial), and a 100 mm lift from 0.40 m stays clear of it (docs/manipulation.md).
-  kin::Vec3 object_center_w_m{0.0, 0.0, 0.40};
+  kinematics::Vec3 object_center_w_m{0.0, 0.0, 0.40};
   /// (u_o, v_o) [rad] per finger (fingers in the hand description's order).
-  std::array<manipulation::Vec2, hand::kFingers> alpha_o{};
+  std::array<manipulation::Vec2, hand_description::kFingers> alpha_o{};
   /// The fingertips start this far inside the sphere [m], so the first grasp holds.
   double squeeze_depth_m{0.5e-3};
 };
@@ -59,8 +59,8 @@ class PlantHand final : public grasp_controller::HandInterface, public TruthSour
   TruthCharts charts_;
   int tactile_period_cycles_{10};
   plant::HandCommand command_{};
-  std::array<bool, hand::kFingers> ft_silent_{};
-  std::array<bool, hand::kFingers> ft_lost_{};
+  std::array<bool, hand_description::kFingers> ft_silent_{};
+  std::array<bool, hand_description::kFingers> ft_lost_{};
   rig_record::PlantTruthSample truth_{};
   std::uint64_t steps_{0};
   std::uint64_t reads_{0};

@@ -102,7 +102,7 @@ void format_fault_event(const grasp_controller::SupervisorDecision& decision, st
 /// runner joins it from plant.csv).
 struct EndTruth {
   bool known{false};
-  kin::Vec3 object_position_m{kin::Vec3::Zero()};  ///< at the last cycle, W [m]
+  kinematics::Vec3 object_position_m{kinematics::Vec3::Zero()};  ///< at the last cycle, W [m]
   double object_z_at_fault_m{0.0};                   ///< at the first cycle in fault, W [m]
 };
 

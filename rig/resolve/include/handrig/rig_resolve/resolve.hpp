@@ -21,19 +21,19 @@ namespace handrig::rig_resolve {
 /// orientation), the command mode, the grasp-loss rule, and the object's radius and mass as the
 /// controller models them. What depends on how it meets the hand is set for each: in process by
 /// in_process_config (the plant's geometry, fingertip, gravity, cycle and tactile scale), on the
-/// bus by controller_node::controller_config_on_bus (the bus's tactile scale and the SYNC period).
+/// bus by bus_hand::controller_config_on_bus (the bus's tactile scale and the SYNC period).
 grasp_controller::GraspControllerConfig controller_config(const rig_experiment::ManipulationExperiment& experiment);
 
 /// The experiment's contacts (u_o, v_o) [rad], each given to the finger whose base is nearest in
 /// longitude (rig_loop::nearest_finger_grasp), in the fingers' order.
-std::array<manipulation::Vec2, hand::kFingers> initial_contacts_rad(const rig_experiment::ManipulationExperiment& experiment,
-                                                             const hand::HandGeometry& geometry);
+std::array<manipulation::Vec2, hand_description::kFingers> initial_contacts_rad(const rig_experiment::ManipulationExperiment& experiment,
+                                                             const hand_description::HandGeometry& geometry);
 
 /// The scale of the tactile codes the bus carries (docs/protocol.md: 8-bit taxel codes of
 /// canopen::kTactilePressureKpaPerCount): the in-process plant produces exactly these codes and
 /// the controller reads them at this scale. On the bus the same constant of drivers/canopen is
 /// used by the layers that speak CAN and may not link rig/: the controller node
-/// (controllers/controller_node: controller_config_on_bus sets pascal_per_count) and the emulator's
+/// (controllers/bus_hand: controller_config_on_bus sets pascal_per_count) and the emulator's
 /// tactile binding (plant_models/emulator encodes the plant's pressure in bus counts).
 struct TactileScale {
   int bits{0};                  ///< code width (bus_tactile_scale(): 8)
@@ -71,11 +71,11 @@ struct EmulatorDescription {
   std::vector<std::string> interfaces{};
   double object_radius_m{0.0};
   double object_mass_kg{0.0};
-  kin::Vec3 object_position_m{kin::Vec3::Zero()};  ///< W [m]
+  kinematics::Vec3 object_position_m{kinematics::Vec3::Zero()};  ///< W [m]
   double squeeze_depth_m{0.0};
   /// Each finger's contact site on the object: the one (u_o, v_o) -> site conversion,
-  /// hand::object_chart_site, of in_process_config's grasp.
-  std::array<hand::ContactSite, hand::kFingers> sites{};
+  /// hand_description::object_chart_site, of in_process_config's grasp.
+  std::array<hand_description::ContactSite, hand_description::kFingers> sites{};
   double friction_coefficient{0.5};
   /// The tactile arrays' scan period in SYNCs: the one the controller's proxies expect.
   int tactile_period_cycles{10};

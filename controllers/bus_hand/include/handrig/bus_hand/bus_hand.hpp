@@ -35,7 +35,7 @@
 #include "handrig/nodes/joint_controller_proxy.hpp"
 #include "handrig/nodes/tactile_proxy.hpp"
 
-namespace handrig::controller_node {
+namespace handrig::bus_hand {
 
 inline constexpr std::size_t kFingers = grasp_controller::kFingers;
 
@@ -143,4 +143,4 @@ class BusHand final : public grasp_controller::HandInterface {
   BusHandCounters counters_{};
 };
 
-}  // namespace handrig::controller_node
+}  // namespace handrig::bus_hand

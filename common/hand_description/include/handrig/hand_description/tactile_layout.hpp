@@ -19,7 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace handrig::hand {
+namespace handrig::hand_description {
 
 inline constexpr std::size_t kTactileRows{16};
 inline constexpr std::size_t kTactileCols{16};
@@ -33,7 +33,7 @@ inline constexpr double kFingertipRadiusM{0.02};
 struct TactileLayout {
   double fingertip_radius_m{kFingertipRadiusM};
   double pitch_m{0.0};  ///< s = 2 r_f / (sqrt(2) 16), the grid pitch in T's x-y plane
-  std::array<kin::Vec3, kTaxels> positions_t_m{};  ///< taxel centres on the dome, in T [m]
+  std::array<kinematics::Vec3, kTaxels> positions_t_m{};  ///< taxel centres on the dome, in T [m]
   std::array<double, kTaxels> areas_m2{};          ///< skin area each taxel represents [m^2]
 };
 
@@ -41,4 +41,4 @@ struct TactileLayout {
 /// if the radius is not > 0.
 TactileLayout make_tactile_layout(double fingertip_radius_m = kFingertipRadiusM);
 
-}  // namespace handrig::hand
+}  // namespace handrig::hand_description

@@ -24,12 +24,12 @@
 #include <cstddef>
 #include <numbers>
 
-namespace handrig::hand {
+namespace handrig::hand_description {
 
 inline constexpr std::size_t kFingers{3};
 inline constexpr int kFingerJoints{6};
-using FingerJoints = kin::JointVector<kFingerJoints>;
-using FingerChain = kin::PoeChain<kFingerJoints>;
+using FingerJoints = kinematics::JointVector<kFingerJoints>;
+using FingerChain = kinematics::PoeChain<kFingerJoints>;
 
 struct FingerLinks {
   double shoulder_height_m{0.30};
@@ -51,8 +51,8 @@ struct HandGeometry {
 
 struct FingerModel {
   FingerChain chain{};      ///< in the finger's base frame B_i
-  kin::Se3 base_pose_w{};   ///< g_W,B_i
-  kin::Se3 tip_to_sensor{}; ///< g_T,S: the sensor frame in the fingertip frame
+  kinematics::Se3 base_pose_w{};   ///< g_W,B_i
+  kinematics::Se3 tip_to_sensor{}; ///< g_T,S: the sensor frame in the fingertip frame
 };
 
 using HandModel = std::array<FingerModel, kFingers>;
@@ -62,7 +62,7 @@ using HandModel = std::array<FingerModel, kFingers>;
 HandModel make_hand_model(const HandGeometry& geometry);
 
 /// g_W,T(q) of finger i: base_pose_w * g_st(q).
-kin::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q);
+kinematics::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q);
 
 /// A contact on the sphere at longitude `longitude_rad` (about W's z) and latitude `latitude_rad`
 /// (above the equator). The paper's object coordinates alpha_o = (u_o, v_o) become a site only
@@ -80,20 +80,20 @@ struct ContactSite {
 ContactSite object_chart_site(double u_o_rad, double v_o_rad) noexcept;
 
 /// The sphere's outward unit normal at `site`, in a frame aligned with W at its centre.
-kin::Vec3 outward_normal(const ContactSite& site) noexcept;
+kinematics::Vec3 outward_normal(const ContactSite& site) noexcept;
 
 /// The fingertip pose that touches a sphere of radius `object_radius_m` centred at
 /// `object_center_w_m` at `site` with the fingertip (radius `fingertip_radius_m`) pressed in by
 /// `depth_m`: centre on the outward normal n at R + r_f - depth, z_T = -n, x_T as close to -z_W
 /// as the normal allows (the finger's home orientation).
-kin::Se3 fingertip_pose_for_contact(const kin::Vec3& object_center_w_m, double object_radius_m,
+kinematics::Se3 fingertip_pose_for_contact(const kinematics::Vec3& object_center_w_m, double object_radius_m,
                                     double fingertip_radius_m, const ContactSite& site, double depth_m);
 
 /// Joint positions putting each finger's tip at the pose for its contact site, by IK from the home
 /// configuration. Throws std::runtime_error if a finger cannot reach its site.
-std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kin::Vec3& object_center_w_m,
+std::array<FingerJoints, kFingers> solve_grasp(const HandModel& hand, const kinematics::Vec3& object_center_w_m,
                                                double object_radius_m, double fingertip_radius_m,
                                                const std::array<ContactSite, kFingers>& sites,
                                                double depth_m);
 
-}  // namespace handrig::hand
+}  // namespace handrig::hand_description

@@ -1,4 +1,4 @@
-#include "handrig/controller_node/bus_hand.hpp"
+#include "handrig/bus_hand/bus_hand.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -7,7 +7,7 @@
 #include "handrig/canopen/ids.hpp"
 #include "handrig/canopen/tactile.hpp"
 
-namespace handrig::controller_node {
+namespace handrig::bus_hand {
 namespace {
 
 using namespace std::chrono_literals;
@@ -239,4 +239,4 @@ void BusHand::stop() noexcept {
   }
 }
 
-}  // namespace handrig::controller_node
+}  // namespace handrig::bus_hand
