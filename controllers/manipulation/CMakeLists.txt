@@ -33,7 +33,7 @@ handrig_add_gtest(manipulation_trajectory_test SOURCES tests/trajectory_test.cpp
 handrig_add_gtest(manipulation_contact_state_test SOURCES tests/contact_state_test.cpp
   LIBS handrig::manipulation handrig::plant_sensors)
 handrig_add_gtest(manipulation_controller_test SOURCES tests/controller_test.cpp LIBS handrig::manipulation)
-# Replaces malloc for its own process to count allocations (as plant_models/hand does); out of the
+# Replaces malloc for its own process to count allocations (as plant_models/hand_plant does); out of the
 # sanitizer build, whose allocator cannot be interposed.
 if(NOT HANDRIG_SANITIZE)
   handrig_add_gtest(manipulation_alloc_test SOURCES tests/controller_alloc_test.cpp LIBS handrig::manipulation handrig::malloc_counter)

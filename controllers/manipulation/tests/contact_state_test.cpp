@@ -1,10 +1,10 @@
-// The tactile estimator against the plant's tactile model (plant_models/sensors: Hertz footprint,
+// The tactile estimator against the plant's tactile model (plant_models/plant_sensors: Hertz footprint,
 // 12-bit codes; an independent source), and the F/T conversion against the plant's wrench of a
 // known point force.
 #include "handrig/manipulation/contact_state.hpp"
 #include "handrig/hand_description/hand_model.hpp"
-#include "handrig/plant/ft_sensor.hpp"
-#include "handrig/plant/tactile_array.hpp"
+#include "handrig/plant_sensors/ft_sensor.hpp"
+#include "handrig/plant_sensors/tactile_array.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,9 +26,9 @@ struct Stats {
 };
 
 // Arc-length error of the estimate over a grid of contact points |u_f|, |v_f| <= limit and forces.
-Stats measure(double limit_rad, const plant::TactileConfig& tc, std::initializer_list<double> forces = {1.0, 3.0, 10.0, 20.0},
+Stats measure(double limit_rad, const plant_sensors::TactileConfig& tc, std::initializer_list<double> forces = {1.0, 3.0, 10.0, 20.0},
               bool refine = false) {
-  const plant::TactileArray array{tc};
+  const plant_sensors::TactileArray array{tc};
   TactileEstimatorConfig ec{};
   ec.paraboloid_refinement = refine;
   const TactileEstimator est{hand_description::make_tactile_layout(kRf), ec};
@@ -57,11 +57,11 @@ Stats measure(double limit_rad, const plant::TactileConfig& tc, std::initializer
 
 TEST(TactileEstimator, InteriorContacts_WithinAThirdOfThePitchOfThePlantsFootprint) {
   // Pitch 1.77 mm; requirement: rms below 0.2 mm, worst case below 0.6 mm (a third of a pitch). Interior: |u_f|, |v_f| <= 0.45 rad (the footprint stays on the pad).
-  const Stats s{measure(0.45, plant::TactileConfig{})};
+  const Stats s{measure(0.45, plant_sensors::TactileConfig{})};
   std::cout << "[tactile accuracy, interior] samples " << s.samples << " rms " << s.rms_m * 1e3 << " mm, max "
             << s.max_m * 1e3 << " mm, max force error " << s.max_force_rel * 100 << " %\n";
   for (double f : {1.0, 3.0, 10.0, 20.0}) {
-    const Stats one{measure(0.45, plant::TactileConfig{}, {f})};
+    const Stats one{measure(0.45, plant_sensors::TactileConfig{}, {f})};
     std::cout << "[tactile accuracy, interior, " << f << " N] rms " << one.rms_m * 1e3 << " mm, max "
               << one.max_m * 1e3 << " mm, max force error " << one.max_force_rel * 100 << " %\n";
   }
@@ -74,20 +74,20 @@ TEST(TactileEstimator, ParaboloidRefinement_NearExactOnTheHertzFootprintFromThre
   // The refinement assumes the footprint's shape (p^2 a paraboloid, Hertz), which is the plant's:
   // against it the error is that of quantization. At 1 N (< 6 taxels) the centroid stands.
   for (double f : {1.0, 3.0, 10.0, 20.0}) {
-    const Stats one{measure(0.45, plant::TactileConfig{}, {f}, true)};
+    const Stats one{measure(0.45, plant_sensors::TactileConfig{}, {f}, true)};
     std::cout << "[tactile accuracy, paraboloid fit, " << f << " N] rms " << one.rms_m * 1e3 << " mm, max "
               << one.max_m * 1e3 << " mm\n";
     if (f >= 3.0) {
       EXPECT_LT(one.max_m, 0.01e-3);
     }
   }
-  const Stats edge{measure(0.62, plant::TactileConfig{}, {1.0, 3.0, 10.0, 20.0}, true)};
+  const Stats edge{measure(0.62, plant_sensors::TactileConfig{}, {1.0, 3.0, 10.0, 20.0}, true)};
   std::cout << "[tactile accuracy, paraboloid fit, to 0.62 rad] rms " << edge.rms_m * 1e3 << " mm, max "
             << edge.max_m * 1e3 << " mm\n";
 }
 
 TEST(TactileEstimator, EightBitArray_StillSubMillimetre) {
-  plant::TactileConfig tc{};
+  plant_sensors::TactileConfig tc{};
   tc.bits = 8;
   const Stats s{measure(0.45, tc)};
   std::cout << "[tactile accuracy, 8 bit] rms " << s.rms_m * 1e3 << " mm, max " << s.max_m * 1e3 << " mm\n";
@@ -95,15 +95,15 @@ TEST(TactileEstimator, EightBitArray_StillSubMillimetre) {
 }
 
 TEST(TactileEstimator, NearThePadsEdge_DegradesButStaysUnderAPitch) {
-  const Stats s{measure(0.62, plant::TactileConfig{})};
+  const Stats s{measure(0.62, plant_sensors::TactileConfig{})};
   std::cout << "[tactile accuracy, to 0.62 rad] rms " << s.rms_m * 1e3 << " mm, max " << s.max_m * 1e3 << " mm\n";
   EXPECT_LT(s.max_m, 1.77e-3);
 }
 
 TEST(TactileEstimator, StuckTaxelFarAway_IgnoredByTheWindow) {
-  plant::TactileConfig tc{};
+  plant_sensors::TactileConfig tc{};
   tc.stuck_taxels = {{0, 2000}};  // corner taxel, 40 deg from the pole
-  const plant::TactileArray array{tc};
+  const plant_sensors::TactileArray array{tc};
   const TactileEstimator est{hand_description::make_tactile_layout(kRf), TactileEstimatorConfig{}};
   hand_description::TactileImage image{};
   const Vec3 truth{SphereChart::fingertip(kRf).point(Vec2{0.1, 0.05})};
@@ -138,7 +138,7 @@ TEST(ContactForce, FromThePlantsWrenchOfAKnownForce_RecoversXInTheContactFrame) 
   const Vec3 x{0.4, -0.3, 6.0};
   const Mat3 r_w_lf{g_wt.rotation * g_t_lf.rotation};
   const Vec3 point_w{g_wt.apply(g_t_lf.translation)};
-  const Vec6 wrench_s{plant::point_force_wrench_in_sensor_frame(g_ws, point_w, -(r_w_lf * x))};
+  const Vec6 wrench_s{plant_sensors::point_force_wrench_in_sensor_frame(g_ws, point_w, -(r_w_lf * x))};
   const Vec4 got{contact_force_from_wrench(wrench_s, hand[1].tip_to_sensor, g_t_lf)};
   EXPECT_TRUE(got.head<3>().isApprox(x, 1e-12));
   EXPECT_NEAR(got(3), 0.0, 1e-12);

@@ -13,7 +13,7 @@ namespace handrig::emulator {
 
 namespace {
 
-constexpr std::size_t kFingers = plant::kFingers;
+constexpr std::size_t kFingers = hand_description::kFingers;
 
 bool is_sync(const can::Frame& frame) noexcept {
   // Classic only: an FD frame at 0x080 is no SYNC to the nodes (wrong format), nor to the plant.
@@ -68,8 +68,8 @@ const EmulatorConfig& validated(const EmulatorConfig& config, std::size_t channe
 
 }  // namespace
 
-plant::HandPlantConfig default_emulated_plant() {
-  plant::HandPlantConfig c{};
+hand_plant::HandPlantConfig default_emulated_plant() {
+  hand_plant::HandPlantConfig c{};
   c.tactile.bits = 8;
   c.tactile.full_scale_pressure_pa = 255.0 * canopen::kTactilePressureKpaPerCount * 1e3;
   return c;
@@ -78,7 +78,7 @@ plant::HandPlantConfig default_emulated_plant() {
 HandEmulator::HandEmulator(const EmulatorConfig& config, std::span<can::Channel* const> channels, EventSink* events)
     : config_{validated(config, channels.size())},
       events_{events},
-      plant_{std::make_unique<plant::HandPlant>(config.plant)},
+      plant_{std::make_unique<hand_plant::HandPlant>(config.plant)},
       channels_{channels.begin(), channels.end()} {
   for (can::Channel* c : channels_) {
     if (c == nullptr) throw std::invalid_argument{"HandEmulator: null channel"};
@@ -95,13 +95,13 @@ HandEmulator::HandEmulator(const EmulatorConfig& config, std::span<can::Channel*
       throw std::runtime_error{std::string{"HandEmulator: initial.sites: "} + e.what()};
     }
   }
-  plant::RigidBodyState object{};
+  contact_world::RigidBodyState object{};
   object.position_m = init.object_position_m;
   plant_->reset(object, initial_joints_);
   snapshot_ = plant_->state();
   published_ = snapshot_;
 
-  const plant::TactileConfig& tactile = config_.plant.tactile;
+  const plant_sensors::TactileConfig& tactile = config_.plant.tactile;
   const double pascal_per_code =
       tactile.full_scale_pressure_pa / static_cast<double>((1U << static_cast<unsigned>(tactile.bits)) - 1U);
 
@@ -230,7 +230,7 @@ void HandEmulator::begin_cycle(std::chrono::microseconds now) noexcept {
   ++counters_.cycles;
   if (counters_.cycles == 1) log(EventKind::started, now, nullptr);
   if (config_.time_mode == TimeMode::lockstep) {
-    if (plant_->step(commands_) != plant::PlantStatus::ok) {
+    if (plant_->step(commands_) != hand_plant::PlantStatus::ok) {
       ++counters_.plant_errors;
       if (counters_.plant_errors == 1) log(EventKind::plant_error, now, nullptr, "HandPlant::step failed");
       for (auto& b : joint_bindings_) b->set_plant_failed(true);
@@ -351,7 +351,7 @@ void HandEmulator::activate(FaultSlot& slot) noexcept {
   slot.captured = ft_bindings_[f]->plant_reading();
   tactile_bindings_[f]->plant_image(slot.captured_image);
   slot.captured_joints = {};
-  const plant::FingerState& finger = snapshot_.fingers[f];
+  const hand_plant::FingerState& finger = snapshot_.fingers[f];
   for (std::size_t j = 0; j < canopen::kJointsPerFinger; ++j) {
     slot.captured_joints[j] = finger.position_rad(static_cast<int>(j));
   }
@@ -486,7 +486,7 @@ void HandEmulator::stop_real_time() noexcept {
 
 void HandEmulator::real_time_loop() noexcept {
   const auto period_ns = static_cast<std::int64_t>(config_.plant.sync_period_s * 1e9 + 0.5);
-  plant::HandCommand command{};
+  hand_plant::HandCommand command{};
   timespec now_ts{};
   clock_gettime(CLOCK_MONOTONIC, &now_ts);
   std::int64_t deadline = to_ns(now_ts);
@@ -500,7 +500,7 @@ void HandEmulator::real_time_loop() noexcept {
       const std::lock_guard lock{shared_mutex_};
       command = shared_commands_;
     }
-    const bool ok = plant_->step(command) == plant::PlantStatus::ok;
+    const bool ok = plant_->step(command) == hand_plant::PlantStatus::ok;
     {
       const std::lock_guard lock{shared_mutex_};
       published_ = plant_->state();

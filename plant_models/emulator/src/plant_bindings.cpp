@@ -26,8 +26,8 @@ std::uint8_t error_register_for(std::uint16_t emcy_code) noexcept {
 
 // ---- joints ------------------------------------------------------------------------------------
 
-PlantJointBinding::PlantJointBinding(std::size_t finger, const plant::HandState& snapshot,
-                                     plant::FingerCommand& command, const plant::FingerJoints& initial_position_rad)
+PlantJointBinding::PlantJointBinding(std::size_t finger, const hand_plant::HandState& snapshot,
+                                     hand_plant::FingerCommand& command, const hand_description::FingerJoints& initial_position_rad)
     : finger_{finger}, snapshot_{&snapshot}, command_{&command} {
   // Before the drive is enabled the brake holds the configured grasp.
   for (std::size_t j = 0; j < kJoints; ++j) demand_rad_[j] = initial_position_rad(static_cast<int>(j));
@@ -36,24 +36,24 @@ PlantJointBinding::PlantJointBinding(std::size_t finger, const plant::HandState&
 
 void PlantJointBinding::update_command() noexcept {
   for (std::size_t j = 0; j < kJoints; ++j) {
-    plant::JointCommand& c = command_->joints[j];
+    joint_servo::JointCommand& c = command_->joints[j];
     if (faults_.frozen[j]) {
-      c = {plant::JointCommandMode::position, faults_.frozen_at_rad[j], 0.0};
+      c = {joint_servo::JointCommandMode::position, faults_.frozen_at_rad[j], 0.0};
     } else if (velocity_mode_) {
-      c = {plant::JointCommandMode::velocity, 0.0, velocity_rad_per_s_[j]};
+      c = {joint_servo::JointCommandMode::velocity, 0.0, velocity_rad_per_s_[j]};
     } else {
-      c = {plant::JointCommandMode::position, demand_rad_[j], 0.0};
+      c = {joint_servo::JointCommandMode::position, demand_rad_[j], 0.0};
     }
   }
 }
 
 void PlantJointBinding::hold_actual() noexcept {
-  const plant::FingerState& f = snapshot_->fingers[finger_];
+  const hand_plant::FingerState& f = snapshot_->fingers[finger_];
   for (std::size_t j = 0; j < kJoints; ++j) demand_rad_[j] = f.position_rad(static_cast<int>(j));
 }
 
 nodes::HardwareFault PlantJointBinding::read(nodes::JointSample& sample) noexcept {
-  const plant::FingerState& f = snapshot_->fingers[finger_];
+  const hand_plant::FingerState& f = snapshot_->fingers[finger_];
   for (std::size_t j = 0; j < kJoints; ++j) {
     const int jj = static_cast<int>(j);
     sample.position_rad[j] = f.position_rad(jj);
@@ -109,18 +109,18 @@ void PlantJointBinding::set_faults(const JointBindingFaults& faults) noexcept {
 
 // ---- force/torque --------------------------------------------------------------------------------
 
-PlantForceTorqueBinding::PlantForceTorqueBinding(std::size_t finger, const plant::HandState& snapshot)
+PlantForceTorqueBinding::PlantForceTorqueBinding(std::size_t finger, const hand_plant::HandState& snapshot)
     : finger_{finger}, snapshot_{&snapshot} {}
 
 std::array<double, 6> PlantForceTorqueBinding::plant_reading() const noexcept {
-  const plant::FtSample& s = snapshot_->fingers[finger_].ft;
+  const plant_sensors::FtSample& s = snapshot_->fingers[finger_].ft;
   std::array<double, 6> out{};
   for (std::size_t i = 0; i < 6; ++i) out[i] = s.wrench(static_cast<int>(i));
   return out;
 }
 
 nodes::HardwareFault PlantForceTorqueBinding::read(nodes::WrenchReading& reading) noexcept {
-  const plant::FtSample& s = snapshot_->fingers[finger_].ft;
+  const plant_sensors::FtSample& s = snapshot_->fingers[finger_].ft;
   for (std::size_t i = 0; i < 6; ++i) {
     double value = s.wrench(static_cast<int>(i)) + faults_.bias[i];
     bool saturated = (s.saturated_mask & (1U << i)) != 0;
@@ -142,12 +142,12 @@ nodes::HardwareFault PlantForceTorqueBinding::read(nodes::WrenchReading& reading
 
 // ---- tactile -------------------------------------------------------------------------------------
 
-PlantTactileBinding::PlantTactileBinding(std::size_t finger, const plant::HandState& snapshot,
+PlantTactileBinding::PlantTactileBinding(std::size_t finger, const hand_plant::HandState& snapshot,
                                          double pascal_per_plant_code)
     : finger_{finger}, snapshot_{&snapshot}, pascal_per_code_{pascal_per_plant_code} {}
 
 void PlantTactileBinding::plant_image(std::array<std::uint8_t, canopen::kTaxelsPerScan>& out) const noexcept {
-  const plant::TactileImage& codes = snapshot_->fingers[finger_].tactile;
+  const hand_description::TactileImage& codes = snapshot_->fingers[finger_].tactile;
   for (std::size_t k = 0; k < out.size(); ++k) {
     const double counts = std::round(static_cast<double>(codes[k]) * pascal_per_code_ / kPascalPerBusCount);
     out[k] = static_cast<std::uint8_t>(std::min(counts, 255.0));

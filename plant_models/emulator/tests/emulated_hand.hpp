@@ -21,7 +21,7 @@
 namespace handrig::emulator::testing {
 
 using namespace std::chrono_literals;
-inline constexpr std::size_t kFingers = plant::kFingers;
+inline constexpr std::size_t kFingers = hand_description::kFingers;
 
 class CountingSink final : public nodes::DiagnosticSink {
  public:

@@ -47,7 +47,7 @@ TEST(EmulatorBus, PositionHold_KeepsTheGraspedObjectWithinATenthOfAMillimetre) {
     hand.cycle_holding();
     worst = std::max(worst, (hand.emulator->state().object.position_m - start).norm());
   }
-  // The plant's own check of this grasp (plant_models/hand): a static equilibrium, G x = -f_g.
+  // The plant's own check of this grasp (plant_models/hand_plant): a static equilibrium, G x = -f_g.
   EXPECT_LT(worst, 1e-4);
   std::printf("worst object displacement over 1000 SYNCs on the bus: %.3e m\n", worst);
   const double weight = 0.6 * 9.81;
@@ -67,7 +67,7 @@ TEST(EmulatorBus, PositionHold_KeepsTheGraspedObjectWithinATenthOfAMillimetre) {
 
 TEST(EmulatorBus, CspStep_JointFollowsTheServoModelsSecondOrderResponse) {
   EmulatorConfig config{};
-  config.plant.integrator.input_hold = plant::InputHold::zero_order;  // a step stays a step
+  config.plant.integrator.input_hold = joint_servo::InputHold::zero_order;  // a step stays a step
   config.initial.object_position_m = kinematics::Vec3{0.0, 0.0, -10.0};       // far away: no contact
   config.initial.use_joint_positions = true;
   for (auto& q : config.initial.joint_positions_rad) q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
@@ -85,7 +85,7 @@ TEST(EmulatorBus, CspStep_JointFollowsTheServoModelsSecondOrderResponse) {
   hand.cycle(command);
   hand.cycle(command);  // SYNC: applied; feedback still at rest
   EXPECT_NEAR(hand.joints[1]->reading().feedback.position_rad[1], 0.2, 1e-6);
-  const plant::JointServoParams p{};
+  const joint_servo::JointServoParams p{};
   const double wn = std::sqrt(p.kp_n_m_per_rad / p.inertia_kg_m2);
   const double zeta = (p.viscous_damping_n_m_s_per_rad + p.kd_n_m_s_per_rad) /
                       (2.0 * std::sqrt(p.kp_n_m_per_rad * p.inertia_kg_m2));
@@ -109,7 +109,7 @@ TEST(EmulatorBus, ForceTorqueOnTheBus_EqualsThePlantsReadingWithinTheQuantizatio
   EmulatedHand hand;
   hand.power_on();
   ASSERT_EQ(hand.bring_up(), 4);
-  plant::HandState sampled{};
+  hand_plant::HandState sampled{};
   int compared = 0;
   for (int c = 0; c < 200; ++c) {
     hand.cycle([&] {
@@ -117,7 +117,7 @@ TEST(EmulatorBus, ForceTorqueOnTheBus_EqualsThePlantsReadingWithinTheQuantizatio
       for (std::size_t f = 0; f < kFingers; ++f) {
         const nodes::ForceTorqueReading& r = hand.ft[f]->reading();
         ASSERT_TRUE(r.stamp.fresh);
-        const plant::FtSample& s = sampled.fingers[f].ft;
+        const plant_sensors::FtSample& s = sampled.fingers[f].ft;
         for (std::size_t a = 0; a < 3; ++a) {
           // 1 mN per count: rounding is within half of it.
           EXPECT_LE(std::fabs(r.sample.force_n[a] - s.wrench(static_cast<int>(a))), 0.5e-3 + 1e-12);
@@ -130,7 +130,7 @@ TEST(EmulatorBus, ForceTorqueOnTheBus_EqualsThePlantsReadingWithinTheQuantizatio
   }
   EXPECT_EQ(compared, 600);
   // And it is the grasp's wrench: in W each fingertip is pushed down by a third of the weight.
-  const plant::FingerState& f0 = hand.emulator->state().fingers[0];
+  const hand_plant::FingerState& f0 = hand.emulator->state().fingers[0];
   EXPECT_NEAR(f0.true_wrench_sensor.head<3>().norm(), f0.contact.force_on_object_w_n.norm(), 1e-9);
   EXPECT_GT(std::fabs(hand.ft[0]->reading().sample.force_n[2]), 5.0);
 }
@@ -148,7 +148,7 @@ std::uint8_t re_encoded_12_bit(std::uint16_t code) {
 void check_scans(const EmulatorConfig& config, std::uint8_t (*expected_bus_count)(std::uint16_t)) {
   EmulatedHand hand{config};
   hand.power_on();
-  std::map<std::uint64_t, plant::HandState> at_cycle;
+  std::map<std::uint64_t, hand_plant::HandState> at_cycle;
   std::array<std::uint64_t, kFingers> completed{};
   int scans_checked = 0;
   hand.master->bring_up_all();
@@ -163,7 +163,7 @@ void check_scans(const EmulatorConfig& config, std::uint8_t (*expected_bus_count
             // The scan is read at SYNC 1, 11, 21, ... and complete 4 cycles later.
             const std::uint64_t read_at = hand.emulator->cycles() - 4;
             ASSERT_EQ(read_at % 10, 1U);
-            const plant::TactileImage& image = at_cycle.at(read_at).fingers[f].tactile;
+            const hand_description::TactileImage& image = at_cycle.at(read_at).fingers[f].tactile;
             const canopen::TactileScan& scan = hand.tactile[f]->reading().scan;
             int nonzero = 0;
             for (std::size_t k = 0; k < canopen::kTaxelsPerScan; ++k) {
@@ -308,7 +308,7 @@ TEST(EmulatorBus, ThreeBuses_EachFingerOnItsOwnBusWithItsOwnMaster) {
     for (std::size_t f = 0; f < kFingers; ++f) masters[f]->begin_cycle(now, *master_channels[f]);
     deliver();
     emulator.step(now);  // three SYNCs k: one plant step
-    const plant::HandState sampled = emulator.state();
+    const hand_plant::HandState sampled = emulator.state();
     deliver();
     bool all = true;
     for (std::size_t f = 0; f < kFingers; ++f) {

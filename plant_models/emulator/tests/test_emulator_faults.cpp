@@ -288,7 +288,7 @@ TEST(EmulatorFaults, Bias_AddsToThePlantsReading) {
   hand.power_on();
   ASSERT_EQ(hand.bring_up(), 4);
   run_to(hand, 9);
-  plant::FtSample sampled{};
+  plant_sensors::FtSample sampled{};
   for (int c = 0; c < 30; ++c) {
     hand.cycle([&] {
       hand.hold_grasp();

@@ -24,7 +24,7 @@ struct LiftMetrics {
   double height_at_fault_m{0.0};
 
   /// One cycle's record against the plant's truth.
-  void add(const grasp_controller::CycleRecord& rec, const plant::HandState& truth, bool stepped) {
+  void add(const grasp_controller::CycleRecord& rec, const hand_plant::HandState& truth, bool stepped) {
     ++cycles;
     if (!stepped) return;
     final_phase = rec.decision.phase;

@@ -35,7 +35,7 @@ TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProces
   // By hand: the file lists the contacts in the fingers' order; contact i's fingertip centre lies
   // on the outward normal at R + r_f - depth, with z = z_c - (R + r_f - depth) sin u_o (u_o > 0
   // south) and the azimuth v_o.
-  const plant::HandPlantConfig plant_defaults{};
+  const hand_plant::HandPlantConfig plant_defaults{};
   const double reach = e.object_radius_m + plant_defaults.world.fingertip_radius_m - e.squeeze_depth_m;
   constexpr double kDeg = std::numbers::pi / 180.0;
   for (std::size_t f = 0; f < grasp_controller::kFingers; ++f) {

@@ -71,7 +71,7 @@ bool same_geometry(const hand_description::HandGeometry& a, const hand_descripti
 // patched here (one place sets them: rig_resolve::in_process_config).
 void check_controller_models_plant(const InProcessConfig& c) {
   const grasp_controller::GraspControllerConfig& k = c.controller;
-  const plant::HandPlantConfig& p = c.plant;
+  const hand_plant::HandPlantConfig& p = c.plant;
   require_same(same_geometry(k.geometry, p.geometry), "geometry", "plant.geometry");
   require_same(k.manipulation.object_radius_m == p.world.object_radius_m, "manipulation.object_radius_m",
                "plant.world.object_radius_m");

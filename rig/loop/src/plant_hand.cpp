@@ -13,8 +13,8 @@ int checked_tactile_period(int cycles) {
 
 }  // namespace
 
-PlantHand::PlantHand(const plant::HandPlantConfig& plant, const InitialGrasp& grasp, int tactile_period_cycles)
-    : plant_{std::make_unique<plant::HandPlant>(plant)},
+PlantHand::PlantHand(const hand_plant::HandPlantConfig& plant, const InitialGrasp& grasp, int tactile_period_cycles)
+    : plant_{std::make_unique<hand_plant::HandPlant>(plant)},
       charts_{TruthCharts::of(plant)},
       tactile_period_cycles_{checked_tactile_period(tactile_period_cycles)} {
   std::array<hand_description::ContactSite, hand_description::kFingers> sites{};
@@ -24,10 +24,10 @@ PlantHand::PlantHand(const plant::HandPlantConfig& plant, const InitialGrasp& gr
   const std::array<hand_description::FingerJoints, hand_description::kFingers> q0{hand_description::solve_grasp(
       plant_->model(), grasp.object_center_w_m, world.object_radius_m, world.fingertip_radius_m, sites,
       grasp.squeeze_depth_m)};
-  plant::RigidBodyState object{};
+  contact_world::RigidBodyState object{};
   object.position_m = grasp.object_center_w_m;
   plant_->reset(object, q0);
-  command_ = plant::hold(q0);
+  command_ = hand_plant::hold(q0);
 }
 
 PlantHand::~PlantHand() = default;
@@ -44,17 +44,17 @@ grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, gr
   grasp_controller::HandRead out{};
   if (reads_ > 0) {
     // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
-    if (plant_->step(command_) != plant::PlantStatus::ok) {
+    if (plant_->step(command_) != hand_plant::PlantStatus::ok) {
       out.failure = "the plant's integration failed";
       return out;
     }
     ++steps_;
   }
-  const plant::HandState& state{plant_->state()};
+  const hand_plant::HandState& state{plant_->state()};
   inputs.time_s = static_cast<double>(steps_) * plant_->config().sync_period_s;
   const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
   for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
-    const plant::FingerState& f{state.fingers[i]};
+    const hand_plant::FingerState& f{state.fingers[i]};
     grasp_controller::FingerReadings& r{inputs.fingers[i]};
     r.q_rad = f.position_rad;
     r.joints_fresh = true;
@@ -82,23 +82,23 @@ void PlantHand::write(std::chrono::microseconds /*now*/, const grasp_controller:
   if (record == nullptr) return;
   for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const grasp_controller::FingerCommandOut& out{record->commands[i]};
-    plant::FingerCommand& cmd{command_.fingers[i]};
+    hand_plant::FingerCommand& cmd{command_.fingers[i]};
     if (!out.send) {
       if (out.mode == manipulation::CommandMode::velocity) {
         for (auto& j : cmd.joints) {
-          j.mode = plant::JointCommandMode::velocity;
+          j.mode = joint_servo::JointCommandMode::velocity;
           j.velocity_rad_per_s = 0.0;
         }
       }
       continue;
     }
     for (int j{0}; j < hand_description::kFingerJoints; ++j) {
-      plant::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
+      joint_servo::JointCommand& jc{cmd.joints[static_cast<std::size_t>(j)]};
       if (out.mode == manipulation::CommandMode::velocity) {
-        jc.mode = plant::JointCommandMode::velocity;
+        jc.mode = joint_servo::JointCommandMode::velocity;
         jc.velocity_rad_per_s = out.velocity_rad_s(j);
       } else {
-        jc.mode = plant::JointCommandMode::position;
+        jc.mode = joint_servo::JointCommandMode::position;
         jc.position_rad = out.position_rad(j);
         jc.velocity_rad_per_s = 0.0;
       }

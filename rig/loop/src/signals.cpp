@@ -48,16 +48,16 @@ void fill_sample(const grasp_controller::CycleRecord& rec, std::uint64_t cycle, 
   s.gfo_status = rec.solve_status;
 }
 
-TruthCharts TruthCharts::of(const plant::HandPlantConfig& plant) {
+TruthCharts TruthCharts::of(const hand_plant::HandPlantConfig& plant) {
   return TruthCharts{manipulation::SphereChart::object(plant.world.object_radius_m),
                      manipulation::SphereChart::fingertip(plant.world.fingertip_radius_m)};
 }
 
-void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
+void fill_plant_truth(const hand_plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
                       rig_record::PlantTruthSample& s) noexcept {
   s.time_s = state.time_s;
   s.sync = sync;
-  const plant::RigidBodyState& object{state.object};
+  const contact_world::RigidBodyState& object{state.object};
   for (std::size_t j{0}; j < 3; ++j) {
     const auto row{static_cast<Eigen::Index>(j)};
     s.object.position_m[j] = object.position_m(row);
@@ -68,11 +68,11 @@ void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, 
   s.object.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
   const kinematics::Mat3 r_wo{q.normalized().toRotationMatrix()};
   for (std::size_t i{0}; i < grasp_controller::kFingers; ++i) {
-    const plant::FingerState& finger{state.fingers[i]};
+    const hand_plant::FingerState& finger{state.fingers[i]};
     rig_record::FingerTruth& f{s.fingers[i]};
     for (std::size_t j{0}; j < f.joint_position_rad.size(); ++j)
       f.joint_position_rad[j] = finger.position_rad(static_cast<Eigen::Index>(j));
-    const plant::ContactSample& c{finger.contact};
+    const contact_world::ContactSample& c{finger.contact};
     f.in_contact = c.active;
     f.depth_m = c.active ? c.depth_m : 0.0;
     f.slip_speed_m_s = c.active ? finger.slip_speed_m_per_s : 0.0;

@@ -1,7 +1,7 @@
 #pragma once
 // The layout of the 16x16 tactile array on a hemispherical fingertip: where each taxel sits and
 // how an image is indexed. The sensor's physics (its footprint model, calibration, faults) is not
-// here: it belongs to the plant's sensor model (plant_models/sensors). The controller's tactile
+// here: it belongs to the plant's sensor model (plant_models/plant_sensors). The controller's tactile
 // estimator and the plant's tactile model both read this one description, so that neither has to
 // know the other.
 //

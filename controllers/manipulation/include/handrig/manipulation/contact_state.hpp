@@ -63,7 +63,7 @@ class TactileEstimator {
 /// x_i: the force (and, for a soft finger, the moment about the normal) the finger exerts on the
 /// object, in the fingertip's contact frame L_f [N, N, N, N m], from an F/T reading.
 ///   `wrench_s`: (f, tau) [N, N m] the fingertip exerts on the sensor, in the sensor frame S, tau
-///               about S's origin (plant_models/sensors' convention); with a massless tip this is
+///               about S's origin (plant_models/plant_sensors' convention); with a massless tip this is
 ///               the wrench of the object's force on the tip, so the finger's force on the object
 ///               is its negative.
 ///   `g_ts`:     the sensor frame S in the fingertip frame T (hand description: tip_to_sensor).

@@ -41,7 +41,7 @@
 #include "handrig/nodes/force_torque_node.hpp"
 #include "handrig/nodes/joint_controller_node.hpp"
 #include "handrig/nodes/tactile_node.hpp"
-#include "handrig/plant/hand_plant.hpp"
+#include "handrig/hand_plant/hand_plant.hpp"
 
 namespace handrig::emulator {
 
@@ -61,14 +61,14 @@ struct InitialState {
   kinematics::Vec3 object_position_m{0.0, 0.0, 0.56};
   /// Contact site of each finger on the sphere; default the paper's equator grasp (longitudes
   /// equal to the fingers' base angles).
-  std::array<hand_description::ContactSite, plant::kFingers> sites{
+  std::array<hand_description::ContactSite, hand_description::kFingers> sites{
       hand_description::ContactSite{2.0 * std::numbers::pi / 3.0, 0.0}, hand_description::ContactSite{0.0, 0.0},
       hand_description::ContactSite{-2.0 * std::numbers::pi / 3.0, 0.0}};
   /// How far each fingertip is commanded into the sphere [m] (0.5 mm: 15 N of contact spring).
   double depth_m{0.5e-3};
   /// Use these joint positions [rad] instead of solving the grasp from the sites.
   bool use_joint_positions{false};
-  std::array<plant::FingerJoints, plant::kFingers> joint_positions_rad{};
+  std::array<hand_description::FingerJoints, hand_description::kFingers> joint_positions_rad{};
 };
 
 /// Bus-side settings of the 9 nodes (docs/protocol.md gives their meaning).
@@ -85,12 +85,12 @@ struct EmulatorNodeSettings {
 /// bus's (8-bit codes of canopen::kTactilePressureKpaPerCount), so a taxel's code goes on the bus
 /// as it is, the same code the in-process run's plant gives (rig_resolve::bus_tactile_scale()):
 /// one pressure scale, no second rounding.
-plant::HandPlantConfig default_emulated_plant();
+hand_plant::HandPlantConfig default_emulated_plant();
 
 struct EmulatorConfig {
   /// The plant; its sync_period_s is the SYNC period of both time modes. A tactile converter
   /// other than the bus's is re-encoded to bus counts (plant_bindings.hpp).
-  plant::HandPlantConfig plant{default_emulated_plant()};
+  hand_plant::HandPlantConfig plant{default_emulated_plant()};
   InitialState initial{};
   EmulatorNodeSettings nodes{};
   ChannelLayout layout{ChannelLayout::one_bus};
@@ -154,15 +154,15 @@ class HandEmulator {
   void stop_real_time() noexcept;
 
   /// The plant's state the nodes sampled at the last SYNC (lockstep: after that SYNC's step).
-  [[nodiscard]] const plant::HandState& state() const noexcept { return snapshot_; }
-  [[nodiscard]] const std::array<plant::FingerJoints, plant::kFingers>& initial_joints() const noexcept {
+  [[nodiscard]] const hand_plant::HandState& state() const noexcept { return snapshot_; }
+  [[nodiscard]] const std::array<hand_description::FingerJoints, hand_description::kFingers>& initial_joints() const noexcept {
     return initial_joints_;
   }
   [[nodiscard]] EmulatorCounters counters() const noexcept;
   [[nodiscard]] std::uint64_t cycles() const noexcept { return counters_.cycles; }
   [[nodiscard]] const EmulatorConfig& config() const noexcept { return config_; }
   /// The plant itself: in real time only while its thread is stopped (it steps the plant).
-  [[nodiscard]] const plant::HandPlant& plant() const noexcept { return *plant_; }
+  [[nodiscard]] const hand_plant::HandPlant& plant() const noexcept { return *plant_; }
 
   [[nodiscard]] const nodes::JointControllerNode& joint_node(std::size_t finger) const { return *joint_nodes_.at(finger); }
   [[nodiscard]] const nodes::ForceTorqueNode& ft_node(std::size_t finger) const { return *ft_nodes_.at(finger); }
@@ -198,17 +198,17 @@ class HandEmulator {
 
   EmulatorConfig config_{};
   EventSink* events_{nullptr};
-  std::unique_ptr<plant::HandPlant> plant_{};
-  std::array<plant::FingerJoints, plant::kFingers> initial_joints_{};
-  plant::HandState snapshot_{};
-  plant::HandCommand commands_{};
+  std::unique_ptr<hand_plant::HandPlant> plant_{};
+  std::array<hand_description::FingerJoints, hand_description::kFingers> initial_joints_{};
+  hand_plant::HandState snapshot_{};
+  hand_plant::HandCommand commands_{};
 
-  std::array<std::unique_ptr<PlantJointBinding>, plant::kFingers> joint_bindings_{};
-  std::array<std::unique_ptr<PlantForceTorqueBinding>, plant::kFingers> ft_bindings_{};
-  std::array<std::unique_ptr<PlantTactileBinding>, plant::kFingers> tactile_bindings_{};
-  std::array<std::unique_ptr<nodes::JointControllerNode>, plant::kFingers> joint_nodes_{};
-  std::array<std::unique_ptr<nodes::ForceTorqueNode>, plant::kFingers> ft_nodes_{};
-  std::array<std::unique_ptr<nodes::TactileNode>, plant::kFingers> tactile_nodes_{};
+  std::array<std::unique_ptr<PlantJointBinding>, hand_description::kFingers> joint_bindings_{};
+  std::array<std::unique_ptr<PlantForceTorqueBinding>, hand_description::kFingers> ft_bindings_{};
+  std::array<std::unique_ptr<PlantTactileBinding>, hand_description::kFingers> tactile_bindings_{};
+  std::array<std::unique_ptr<nodes::JointControllerNode>, hand_description::kFingers> joint_nodes_{};
+  std::array<std::unique_ptr<nodes::ForceTorqueNode>, hand_description::kFingers> ft_nodes_{};
+  std::array<std::unique_ptr<nodes::TactileNode>, hand_description::kFingers> tactile_nodes_{};
 
   std::vector<can::Channel*> channels_{};
   std::vector<std::unique_ptr<FaultChannel>> fault_channels_{};
@@ -224,8 +224,8 @@ class HandEmulator {
   std::thread plant_thread_{};
   std::atomic<bool> running_{false};
   mutable std::mutex shared_mutex_{};
-  plant::HandCommand shared_commands_{};  ///< guarded by shared_mutex_
-  plant::HandState published_{};          ///< guarded by shared_mutex_
+  hand_plant::HandCommand shared_commands_{};  ///< guarded by shared_mutex_
+  hand_plant::HandState published_{};          ///< guarded by shared_mutex_
   std::atomic<std::uint64_t> rt_steps_{0};
   std::atomic<std::uint64_t> rt_overruns_{0};
   std::atomic<std::uint64_t> rt_plant_errors_{0};

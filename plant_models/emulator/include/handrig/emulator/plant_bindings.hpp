@@ -21,7 +21,7 @@
 #include <cstdint>
 
 #include "handrig/nodes/hardware.hpp"
-#include "handrig/plant/hand_plant.hpp"
+#include "handrig/hand_plant/hand_plant.hpp"
 
 namespace handrig::emulator {
 
@@ -35,8 +35,8 @@ struct JointBindingFaults {
 class PlantJointBinding final : public nodes::JointHardware {
  public:
   /// `snapshot` and `command` (the finger's part of the emulator's HandCommand) must outlive this.
-  PlantJointBinding(std::size_t finger, const plant::HandState& snapshot, plant::FingerCommand& command,
-                    const plant::FingerJoints& initial_position_rad);
+  PlantJointBinding(std::size_t finger, const hand_plant::HandState& snapshot, hand_plant::FingerCommand& command,
+                    const hand_description::FingerJoints& initial_position_rad);
 
   nodes::HardwareFault read(nodes::JointSample& sample) noexcept override;
   void command_position(const nodes::JointArray& position_rad) noexcept override;
@@ -56,8 +56,8 @@ class PlantJointBinding final : public nodes::JointHardware {
   void update_command() noexcept;
 
   std::size_t finger_{0};
-  const plant::HandState* snapshot_{nullptr};
-  plant::FingerCommand* command_{nullptr};
+  const hand_plant::HandState* snapshot_{nullptr};
+  hand_plant::FingerCommand* command_{nullptr};
   nodes::JointArray demand_rad_{};
   nodes::JointArray velocity_rad_per_s_{};
   bool velocity_mode_{false};
@@ -77,7 +77,7 @@ struct ForceTorqueBindingFaults {
 
 class PlantForceTorqueBinding final : public nodes::ForceTorqueHardware {
  public:
-  PlantForceTorqueBinding(std::size_t finger, const plant::HandState& snapshot);
+  PlantForceTorqueBinding(std::size_t finger, const hand_plant::HandState& snapshot);
   nodes::HardwareFault read(nodes::WrenchReading& reading) noexcept override;
   void set_faults(const ForceTorqueBindingFaults& faults) noexcept { faults_ = faults; }
   /// The plant's reading now, before faults: Fx..Tz [N, N*m] (what a stuck fault freezes).
@@ -85,7 +85,7 @@ class PlantForceTorqueBinding final : public nodes::ForceTorqueHardware {
 
  private:
   std::size_t finger_{0};
-  const plant::HandState* snapshot_{nullptr};
+  const hand_plant::HandState* snapshot_{nullptr};
   ForceTorqueBindingFaults faults_{};
 };
 
@@ -101,7 +101,7 @@ struct TactileBindingFaults {
 class PlantTactileBinding final : public nodes::TactileHardware {
  public:
   /// `pascal_per_plant_code`: the plant's tactile scaling, full scale / (2^bits - 1) [Pa].
-  PlantTactileBinding(std::size_t finger, const plant::HandState& snapshot, double pascal_per_plant_code);
+  PlantTactileBinding(std::size_t finger, const hand_plant::HandState& snapshot, double pascal_per_plant_code);
   nodes::HardwareFault read(nodes::TactileImage& image) noexcept override;
   void set_faults(const TactileBindingFaults& faults) noexcept { faults_ = faults; }
   /// The plant's image now in bus counts, before faults.
@@ -109,7 +109,7 @@ class PlantTactileBinding final : public nodes::TactileHardware {
 
  private:
   std::size_t finger_{0};
-  const plant::HandState* snapshot_{nullptr};
+  const hand_plant::HandState* snapshot_{nullptr};
   double pascal_per_code_{0.0};
   TactileBindingFaults faults_{};
 };

@@ -1,6 +1,6 @@
 #pragma once
 // An experiment without the bus: the controller of controllers/grasp_controller against the plant
-// of plant_models/hand (PlantHand) in the rig's one control loop (ControlLoop), with the timing
+// of plant_models/hand_plant (PlantHand) in the rig's one control loop (ControlLoop), with the timing
 // the bus gives them (SYNC k: the plant advances one step with the commands of cycle k-1, then
 // it is sampled, then the controller computes cycle k). It answers "is the control law right"
 // apart from "is the bus right"; the bus version runs the same loop against the emulators
@@ -12,7 +12,7 @@
 // the field; rig_resolve::in_process_config is the one place that sets both from an experiment.
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
-#include "handrig/plant/hand_plant.hpp"
+#include "handrig/hand_plant/hand_plant.hpp"
 #include "handrig/rig_loop/control_loop.hpp"
 #include "handrig/rig_loop/plant_hand.hpp"
 #include "handrig/rig_loop/run_end.hpp"
@@ -32,7 +32,7 @@ InitialGrasp nearest_finger_grasp(const hand_description::HandGeometry& geometry
 InitialGrasp paper_initial_grasp(const hand_description::HandGeometry& geometry);
 
 struct InProcessConfig {
-  plant::HandPlantConfig plant{};
+  hand_plant::HandPlantConfig plant{};
   grasp_controller::GraspControllerConfig controller{};
   InitialGrasp grasp{};
   int tactile_period_cycles{10};
@@ -45,7 +45,7 @@ struct InProcessConfig {
 /// One cycle's view for a recorder: the controller's record and the plant's truth.
 struct InProcessSample {
   const grasp_controller::CycleRecord* controller{nullptr};
-  const plant::HandState* plant{nullptr};
+  const hand_plant::HandState* plant{nullptr};
 };
 
 class InProcessRun {
@@ -64,7 +64,7 @@ class InProcessRun {
   [[nodiscard]] const EndRule& end_rule() const noexcept { return loop_->end_rule(); }
   [[nodiscard]] InProcessSample sample() const noexcept;
   [[nodiscard]] const grasp_controller::GraspController& controller() const noexcept { return *controller_; }
-  [[nodiscard]] const plant::HandPlant& plant() const noexcept { return hand_->plant(); }
+  [[nodiscard]] const hand_plant::HandPlant& plant() const noexcept { return hand_->plant(); }
   [[nodiscard]] PlantHand& hand() noexcept { return *hand_; }
   [[nodiscard]] ControlLoop& loop() noexcept { return *loop_; }
   [[nodiscard]] const ControlLoop& loop() const noexcept { return *loop_; }

@@ -10,7 +10,7 @@
 // cycle allocates nothing and throws nothing.
 
 #include "handrig/grasp_controller/hand_interface.hpp"
-#include "handrig/plant/hand_plant.hpp"
+#include "handrig/hand_plant/hand_plant.hpp"
 #include "handrig/rig_loop/control_loop.hpp"
 #include "handrig/rig_loop/signals.hpp"
 
@@ -35,7 +35,7 @@ class PlantHand final : public grasp_controller::HandInterface, public TruthSour
  public:
   /// Builds the plant and places the grasp. Throws std::invalid_argument / std::runtime_error (an
   /// unreachable grasp) with a message naming what is wrong.
-  PlantHand(const plant::HandPlantConfig& plant, const InitialGrasp& grasp, int tactile_period_cycles);
+  PlantHand(const hand_plant::HandPlantConfig& plant, const InitialGrasp& grasp, int tactile_period_cycles);
   ~PlantHand() override;
 
   void start(std::chrono::microseconds now) noexcept override;
@@ -50,15 +50,15 @@ class PlantHand final : public grasp_controller::HandInterface, public TruthSour
   /// Fault injection for the in-process checks: the finger's F/T sensor stops answering (its
   /// readings arrive stale) and, if `lost`, its devices are reported lost.
   void set_force_sensor_silent(std::size_t finger, bool silent, bool lost) noexcept;
-  [[nodiscard]] const plant::HandPlant& plant() const noexcept { return *plant_; }
+  [[nodiscard]] const hand_plant::HandPlant& plant() const noexcept { return *plant_; }
   /// Plant steps so far.
   [[nodiscard]] std::uint64_t steps() const noexcept { return steps_; }
 
  private:
-  std::unique_ptr<plant::HandPlant> plant_;
+  std::unique_ptr<hand_plant::HandPlant> plant_;
   TruthCharts charts_;
   int tactile_period_cycles_{10};
-  plant::HandCommand command_{};
+  hand_plant::HandCommand command_{};
   std::array<bool, hand_description::kFingers> ft_silent_{};
   std::array<bool, hand_description::kFingers> ft_lost_{};
   rig_record::PlantTruthSample truth_{};

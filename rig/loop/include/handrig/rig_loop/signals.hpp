@@ -5,7 +5,7 @@
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/manipulation/contact_kinematics.hpp"
-#include "handrig/plant/hand_plant.hpp"
+#include "handrig/hand_plant/hand_plant.hpp"
 #include "handrig/rig_record/manipulation_signals.hpp"
 #include "handrig/rig_record/plant_truth.hpp"
 
@@ -23,14 +23,14 @@ void fill_sample(const grasp_controller::CycleRecord& record, std::uint64_t cycl
 struct TruthCharts {
   manipulation::SphereChart object;
   manipulation::SphereChart fingertip;
-  static TruthCharts of(const plant::HandPlantConfig& plant);
+  static TruthCharts of(const hand_plant::HandPlantConfig& plant);
 };
 
 /// The plant's state after `sync` steps as a plant.csv row: the object's pose and twist, per
 /// finger the contact point, the finger's force on the object in W and in the fingertip's contact
 /// frame at the true contact, the depth, the true contact coordinates and the joints. Does not
 /// allocate.
-void fill_plant_truth(const plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
+void fill_plant_truth(const hand_plant::HandState& state, const TruthCharts& charts, std::uint64_t sync,
                       rig_record::PlantTruthSample& sample) noexcept;
 
 }  // namespace handrig::rig_loop
