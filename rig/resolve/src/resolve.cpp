@@ -97,10 +97,11 @@ EmulatorDescription emulator_description(const ManipulationExperiment& e, const 
     d.sites[i] = hand_description::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
   d.friction_coefficient = start.plant.world.surface.friction_coefficient;
   d.tactile_period_cycles = start.tactile_period_cycles;
-  for (const rig_experiment::ScheduledFault& f : e.faults) {
+  for (std::size_t i = 0; i < e.faults.size(); ++i) {
+    const rig_experiment::ScheduledFault& f = e.faults[i];
     const std::string finger = std::to_string(f.finger);
     if (f.type == "ft_lost") {
-      d.faults.push_back({.device = "ft" + finger, .kind = "silent", .start_s = f.at_s});
+      d.faults.push_back({.device = "ft" + finger, .kind = "silent", .start_s = f.at_s, .experiment_fault = i});
       continue;
     }
     for (const char* device : {"joint", "ft", "tactile"}) {
@@ -108,7 +109,8 @@ EmulatorDescription emulator_description(const ManipulationExperiment& e, const 
                           .kind = "drop",
                           .start_s = f.at_s,
                           .fraction = f.fraction,
-                          .duration_s = f.duration_s});
+                          .duration_s = f.duration_s,
+                          .experiment_fault = i});
     }
   }
   return d;

@@ -45,10 +45,10 @@ constexpr int kExitStopped = 3;
 /// delayed past it by a loaded machine is counted late and the cycle goes on with the previous
 /// reading, which makes the lockstep result depend on the load: at 100 ms that happened with
 /// two builds beside a bus run (9 of 127,692 frames late, the lift's errors up 10-fold). 500 ms
-/// is five times that margin for a few seconds more in the fault experiments.
+/// is five times that margin, at a price in the frame-loss experiment: each lost frame the
+/// controller waited for costs the whole wait, 133 of them 66 s of its 84 s (2026-12-22, 53 s
+/// more than at 100 ms). The lift loses none and is unchanged (62 s).
 constexpr const char* kLockstepWaitMs = "500";
-
-std::string device_name(const char* kind, std::size_t finger) { return kind + std::to_string(finger); }
 
 // ---------------------------------------------------------------------------------------------
 // The interfaces' kernel counters, read from sysfs (vcan counts every frame it carries).
@@ -96,18 +96,26 @@ std::string tail_of(const std::filesystem::path& path, std::size_t lines) {
   return out;
 }
 
-json faults_json(const ManipulationExperiment& e) {
+// The experiment's faults as the emulator injects them: each entry with the emulator faults the
+// resolver made of it (rig_resolve::emulator_description, the one translation).
+json faults_json(const ManipulationExperiment& e, const rig_resolve::EmulatorDescription& emulator) {
   json out = json::array();
-  for (const ScheduledFault& f : e.faults) {
+  for (std::size_t i = 0; i < e.faults.size(); ++i) {
+    const ScheduledFault& f = e.faults[i];
     json j{{"type", f.type}, {"finger", f.finger}, {"at_s", f.at_s}};
-    if (f.type == "ft_lost") {
-      j["emulator"] = "silent on " + device_name("ft", f.finger) + " (its frames, heartbeat included, stop)";
-    } else {
+    if (f.type != "ft_lost") {
       j["fraction"] = f.fraction;
       j["duration_s"] = f.duration_s;
-      j["emulator"] = "drop on joint" + std::to_string(f.finger) + ", ft" + std::to_string(f.finger) + ", tactile" +
-                      std::to_string(f.finger);
     }
+    std::string kind;
+    std::string devices;
+    for (const rig_resolve::EmulatorFault& ef : emulator.faults) {
+      if (ef.experiment_fault != i) continue;
+      kind = ef.kind;
+      devices += (devices.empty() ? "" : ", ") + ef.device;
+    }
+    j["emulator"] = kind + " on " + devices +
+                    (kind == "silent" ? " (its frames, heartbeat included, stop)" : "");
     out.push_back(j);
   }
   return out;
@@ -171,8 +179,8 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rig
   const auto wall_start = std::chrono::steady_clock::now();
   const std::vector<std::string>& ifaces = o.interfaces;
   rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
-  rig_record::write_new_file(run.file("emulator.yaml"),
-                         rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, ifaces, o.lockstep)));
+  const rig_resolve::EmulatorDescription emulator = rig_resolve::emulator_description(e, ifaces, o.lockstep);
+  rig_record::write_new_file(run.file("emulator.yaml"), rig_resolve::emulator_yaml(emulator));
 
   const rig_support::StopSignals signals;
   const bool progress = progress_wanted(o.progress);
@@ -337,7 +345,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rig
   summary["bus"] = bus;
   summary["bus_note"] = "frames, errors, drops: the kernel's counters of each interface over the run (sysfs); "
                         "logged_frames: lines of bus.log; controller: the controller's receive counters";
-  summary["faults_injected"] = faults_json(e);
+  summary["faults_injected"] = faults_json(e, emulator);
   json emulator_events = json::object();
   {
     std::ifstream in{run.file("emulator-events.jsonl")};

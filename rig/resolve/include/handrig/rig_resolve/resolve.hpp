@@ -57,6 +57,7 @@ struct EmulatorFault {
   double start_s{0.0};      ///< [s]
   double fraction{0.0};     ///< drop: the probability a frame is lost
   double duration_s{0.0};   ///< drop: how long [s]; 0 = to the end (the key is then left out)
+  std::size_t experiment_fault{0};  ///< the experiment's faults[] entry it comes from
 };
 
 /// `rig emulate`'s configuration as the experiment resolves it: the plant and grasp of
