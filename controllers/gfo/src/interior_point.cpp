@@ -13,6 +13,10 @@ namespace {
 
 // Newton steps per centring at most.
 constexpr int kMaxNewtonSteps = 100;
+/// The largest t a centring may start at when the Hessian of Psi cannot be factored at the
+/// configured one (a start next to a limit): the t at which the solve stops, 1e11 at the
+/// default tolerance, and one step of growth beyond.
+constexpr double kLargestStartT = 1e12;
 
 // Whether x is inside the domain of Psi: P(x) > 0 and every slack b - a^T x > 0. Evaluates x
 // (without the Hessian) into w.
@@ -159,7 +163,18 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
       step = -w.y_grad.head(q);
       Eigen::Ref<Eigen::MatrixXd> factored(w.y_hessian.topLeftCorner(q, q));  // in place
       const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(factored);
-      if (llt.info() != Eigen::Success) return fail(SolveReason::singular_system, outer);
+      if (llt.info() != Eigen::Success) {
+        // A start next to a limit (a warm start from an optimum on it: slack 1e-11 N) makes the
+        // barrier's curvature 1 / slack^2 (1e22) swamp t Phi's at a small t, and the Hessian
+        // of Psi is singular to working precision. A larger t is the centre path's own remedy:
+        // the start is as near the optimum as that t's centre, so the path is entered there.
+        if (outer == 0 && inner == 0 && t < kLargestStartT) {
+          t *= s.barrier_growth;
+          --inner;
+          continue;
+        }
+        return fail(SolveReason::singular_system, outer);
+      }
       llt.solveInPlace(step);
       w.newton_dir.noalias() = w.q_full.rightCols(q) * step;  // the step in x
       // Newton decrement of Psi = t phi is sqrt(t) times that of phi: centre to d2 < tolerance.

@@ -124,6 +124,28 @@ TEST(NoAllocationWithLimits, InteriorPointWithActiveLimits_ColdSolveAllocatesNot
   }
 }
 
+// The warm start from an optimum on two limits (slack 1e-11 N), after the grasp moved 1 mm: the
+// path that enters the centre path at a larger t (interior_point.cpp) allocates nothing either.
+TEST(NoAllocationWithLimits, InteriorPointWarmFromAnOptimumOnTheLimits_AllocatesNothing) {
+  for (const Representation representation : {Representation::hhm, Representation::bhm}) {
+    SCOPED_TRACE(representation == Representation::hhm ? "hhm" : "bhm");
+    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+    Formulation f(models, representation);
+    SolverSettings settings;
+    settings.algorithm = Algorithm::interior_point;
+    const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
+    Workspace ws(f, 0, 2);
+    ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(), handrig::gfo::test_grasps::paper_wrench()));
+    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
+    ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(0.111), handrig::gfo::test_grasps::paper_wrench()));
+    SolveResult warm;
+    const long count = allocations_during([&] { warm = solve_warm(f, settings, ws, limits); });
+    EXPECT_EQ(warm.status, SolveStatus::optimal);
+    EXPECT_TRUE(warm.warm_started);
+    EXPECT_EQ(count, 0);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     AllAlgorithms, NoAllocation,
     ::testing::Combine(::testing::ValuesIn(kAllAlgorithms),

@@ -26,7 +26,7 @@ TEST_P(WarmStart, AfterOneMillimetreMove_MatchesColdSolveWithNoMoreIterations) {
   ASSERT_EQ(solve(f, settings, ws).status, SolveStatus::optimal);
   // Each contact slides 1 mm along the equator: R dv = 1e-3 m. (At v = 0 this also turns the
   // contact frame by 90 degrees: the tangent rule switches from y to z.)
-  ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.110, 1e-3 / 0.110), test_grasps::paper_wrench()));
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
   Workspace cold_ws(f);
   const SolveResult cold = solve(f, settings, cold_ws);
   ASSERT_EQ(cold.status, SolveStatus::optimal);
@@ -57,12 +57,13 @@ TEST_P(WarmStart, InadmissiblePreviousForces_FallBackToAColdStart) {
   EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * std::abs(cold.objective));
 }
 
-// The cycle's warm start keeps the interior point's force limits. The limit is 99 % of contact
-// 0's unconstrained normal force, so it is active: Phi is strictly convex, its constrained
-// optimum lies on the limit. (At 90 % the interior point ends uncertified, gap 3.3e-8 against
-// 1e-9, from every initial point: an open defect, docs/gfo.md.) After a 1 mm move the warm solve starts from the last forces (still
-// strictly inside the limit) and ends at the limited cold optimum.
-TEST(WarmStartWithLimits, InteriorPoint_KeepsTheLimitAndMatchesTheColdSolve) {
+// The cycle's warm start keeps the interior point's force limits. The limit is a share of
+// contact 0's unconstrained normal force, so it is active: Phi is strictly convex, its
+// constrained optimum lies on the limit. After a 1 mm move the warm solve starts from the last
+// forces (strictly inside the limit, by 1e-11 N at 90 %) and ends at the limited cold optimum.
+class WarmStartWithLimits : public ::testing::TestWithParam<double> {};
+
+TEST_P(WarmStartWithLimits, InteriorPoint_KeepsTheLimitAndMatchesTheColdSolve) {
   const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
   Formulation f(models, Representation::hhm);
   ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
@@ -70,13 +71,13 @@ TEST(WarmStartWithLimits, InteriorPoint_KeepsTheLimitAndMatchesTheColdSolve) {
   settings.algorithm = Algorithm::interior_point;
   Workspace free_ws(f);
   ASSERT_EQ(solve(f, settings, free_ws).status, SolveStatus::optimal);
-  const double limit_n = 0.99 * free_ws.forces()(2);
+  const double limit_n = GetParam() * free_ws.forces()(2);
   const ForceInequality limit = normal_force_limit(0, limit_n);
   const std::span<const ForceInequality> limits(&limit, 1);
   Workspace ws(f, 0, 1);
   ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
   EXPECT_NEAR(ws.forces()(2), limit_n, 1e-7 * limit_n);
-  ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.110, 1e-3 / 0.110), test_grasps::paper_wrench()));
+  ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
   Workspace cold_ws(f, 0, 1);
   const SolveResult cold = solve(f, settings, cold_ws, limits);
   ASSERT_EQ(cold.status, SolveStatus::optimal);
@@ -88,6 +89,34 @@ TEST(WarmStartWithLimits, InteriorPoint_KeepsTheLimitAndMatchesTheColdSolve) {
   // Another algorithm cannot take the limits, warm or cold: refused, not ignored.
   settings.algorithm = Algorithm::newton_recursive;
   EXPECT_EQ(solve_warm(f, settings, ws, limits).status, SolveStatus::invalid_input);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shares, WarmStartWithLimits, ::testing::Values(0.99, 0.90));
+
+// Two contacts on their limits (4.5 N each, the paper's grasp's unconstrained 5.05 N), the grasp
+// moved 1 mm: the warm solve starts 1e-11 N inside both limits, where the barrier's curvature
+// made the first Newton system singular at t = 1 (docs/gfo.md); it ends at the cold optimum.
+TEST(WarmStartWithTwoLimits, InteriorPoint_FromAnOptimumOnBothLimits_MatchesTheColdSolve) {
+  for (const Representation representation : {Representation::hhm, Representation::bhm}) {
+    SCOPED_TRACE(representation == Representation::hhm ? "hhm" : "bhm");
+    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
+    Formulation f(models, representation);
+    SolverSettings settings;
+    settings.algorithm = Algorithm::interior_point;
+    const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
+    Workspace ws(f, 0, 2);
+    ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
+    ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
+    Workspace cold_ws(f, 0, 2);
+    const SolveResult cold = solve(f, settings, cold_ws, limits);
+    ASSERT_EQ(cold.status, SolveStatus::optimal);
+    const SolveResult warm = solve_warm(f, settings, ws, limits);
+    ASSERT_EQ(warm.status, SolveStatus::optimal);
+    EXPECT_TRUE(warm.warm_started);
+    for (const int normal : {2, 5}) EXPECT_NEAR(ws.forces()(normal), 4.5, 1e-7 * 4.5) << normal;
+    EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * std::abs(cold.objective));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
