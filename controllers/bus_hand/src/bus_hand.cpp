@@ -187,10 +187,7 @@ grasp_controller::HandRead BusHand::read(std::chrono::microseconds now, grasp_co
   out.complete = receive(now);
   fill_inputs(now, inputs);
   out.ready = true;
-  for (std::size_t f{0}; f < kFingers; ++f) {
-    joints_fresh_[f] = inputs.fingers[f].joints_fresh;
-    out.ready = out.ready && fingers_[f].joint->reading().stamp.sync_counter != 0;
-  }
+  for (const FingerProxies& p : fingers_) out.ready = out.ready && p.joint->reading().stamp.sync_counter != 0;
   // SYNC k brought these readings: the emulator's plant had stepped k times.
   out.sync = masters_[0]->counters().cycles;
   return out;
@@ -208,7 +205,7 @@ void BusHand::write(std::chrono::microseconds now, const grasp_controller::Cycle
       } else {
         joint.command_velocities(to_array(cmd.velocity_rad_s));
       }
-    } else if (record->decision.command_finger[f] && !joints_fresh_[f] && have_setpoint_[f] &&
+    } else if (record->decision.command_finger[f] && !joint.reading().stamp.fresh && have_setpoint_[f] &&
                cmd.mode == manipulation::CommandMode::position) {
       // Feedback not fresh: the law skips the finger; the drive holds its set-point, which is
       // sent again so that its RPDO watchdog does not take a missed feedback frame for a stall.

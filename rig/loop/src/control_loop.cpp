@@ -45,6 +45,8 @@ void ControlLoop::push(rig_record::RunRecorder* recorder, const Entry& entry) no
   while (!recorder->push(entry) && record_sinks_.wait_when_full) std::this_thread::sleep_for(std::chrono::microseconds{200});
 }
 
+void ControlLoop::record_event(const rig_record::Event& event) noexcept { push(record_sinks_.signals, event); }
+
 void ControlLoop::start(std::chrono::microseconds now) noexcept { hand_.start(now); }
 
 const grasp_controller::CycleRecord& ControlLoop::record() const noexcept { return last_ != nullptr ? *last_ : idle_record_; }

@@ -42,16 +42,15 @@ void PlantHand::set_force_sensor_silent(std::size_t finger, bool silent, bool lo
 
 grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, grasp_controller::ControllerInputs& inputs) noexcept {
   grasp_controller::HandRead out{};
-  if (reads_ > 0) {
-    // SYNC k: the plant advances under the commands of cycle k-1 and is sampled.
-    if (plant_->step(command_) != hand_plant::PlantStatus::ok) {
-      out.failure = "the plant's integration failed";
-      return out;
-    }
-    ++steps_;
+  // Read k (from 0) sees the plant after k steps: SYNC k advances it under the commands of
+  // cycle k - 1, then it is sampled.
+  const std::uint64_t steps{reads_};
+  if (steps > 0 && plant_->step(command_) != hand_plant::PlantStatus::ok) {
+    out.failure = "the plant's integration failed";
+    return out;
   }
   const hand_plant::HandState& state{plant_->state()};
-  inputs.time_s = static_cast<double>(steps_) * plant_->config().sync_period_s;
+  inputs.time_s = static_cast<double>(steps) * plant_->config().sync_period_s;
   const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
   for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const hand_plant::FingerState& f{state.fingers[i]};
@@ -74,7 +73,7 @@ grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, gr
   }
   ++reads_;
   out.ready = true;
-  out.sync = steps_;
+  out.sync = steps;
   return out;
 }
 

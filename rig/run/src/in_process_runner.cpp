@@ -14,7 +14,6 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <thread>
 
 namespace handrig::rig_run {
 namespace {
@@ -50,11 +49,8 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
   // no deadline at stake).
   rig_loop::ControlLoop& loop = run_loop.loop();
   loop.set_record(rig_loop::LoopRecord{.signals = &recorder, .truth = &truth_recorder, .wait_when_full = true});
-  const auto push_waiting = [&recorder](const rig_record::Event& event) {
-    while (!recorder.push(event)) std::this_thread::sleep_for(std::chrono::microseconds(200));
-  };
-  push_waiting(rig_record::make_event(0.0, rig_record::EventKind::info, "rig",
-                                  "run started in process (controller and plant, no bus)"));
+  loop.record_event(rig_record::make_event(0.0, rig_record::EventKind::info, "rig",
+                                           "run started in process (controller and plant, no bus)"));
 
   // The loop: nothing below allocates until it ends.
   std::size_t next_fault = 0;
@@ -68,7 +64,8 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
       // The device as the bus names it (the emulator's ft<finger>, 0-based like faults[].finger).
       std::array<char, 24> source{};
       std::snprintf(source.data(), source.size(), "ft%zu", f.finger);
-      push_waiting(rig_record::make_event(t_next, rig_record::EventKind::fault_injected, source.data(), text.data()));
+      loop.record_event(
+          rig_record::make_event(t_next, rig_record::EventKind::fault_injected, source.data(), text.data()));
       ++next_fault;
     }
     if (!run_loop.step()) break;

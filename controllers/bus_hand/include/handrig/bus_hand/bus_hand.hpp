@@ -136,8 +136,6 @@ class BusHand final : public grasp_controller::HandInterface {
   std::vector<std::vector<nodes::DeviceProxy*>> channel_proxies_{};
   std::vector<std::unique_ptr<nodes::BusMaster>> masters_{};
   std::chrono::microseconds started_at_{0};
-  /// The last inputs read: whether a finger's feedback was fresh decides what write() holds.
-  std::array<bool, kFingers> joints_fresh_{};
   std::array<nodes::JointArray, kFingers> last_setpoint_{};
   std::array<bool, kFingers> have_setpoint_{};
   BusHandCounters counters_{};

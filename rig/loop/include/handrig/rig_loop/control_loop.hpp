@@ -83,6 +83,9 @@ class ControlLoop {
   /// end rule, the cycle limit, the time limit in cycles the controller did not step, or the
   /// hand's failure (then the cycle has no new record).
   bool cycle(std::chrono::microseconds now) noexcept;
+  /// An event of the runner's own (the start, a fault it injects) into events.jsonl, by the
+  /// record's rule for a full ring (LoopRecord::wait_when_full). Nothing without a recorder.
+  void record_event(const rig_record::Event& event) noexcept;
   /// Ends the run from outside (a signal): EndRule::stop.
   void stop(const char* reason) noexcept { end_.stop(reason); }
 

@@ -51,8 +51,8 @@ class PlantHand final : public grasp_controller::HandInterface, public TruthSour
   /// readings arrive stale) and, if `lost`, its devices are reported lost.
   void set_force_sensor_silent(std::size_t finger, bool silent, bool lost) noexcept;
   [[nodiscard]] const hand_plant::HandPlant& plant() const noexcept { return *plant_; }
-  /// Plant steps so far.
-  [[nodiscard]] std::uint64_t steps() const noexcept { return steps_; }
+  /// Plant steps so far: one per read after the first.
+  [[nodiscard]] std::uint64_t steps() const noexcept { return reads_ > 0 ? reads_ - 1 : 0; }
 
  private:
   std::unique_ptr<hand_plant::HandPlant> plant_;
@@ -62,7 +62,6 @@ class PlantHand final : public grasp_controller::HandInterface, public TruthSour
   std::array<bool, hand_description::kFingers> ft_silent_{};
   std::array<bool, hand_description::kFingers> ft_lost_{};
   rig_record::PlantTruthSample truth_{};
-  std::uint64_t steps_{0};
   std::uint64_t reads_{0};
 };
 
