@@ -104,21 +104,15 @@ TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {
 }
 
 // Algorithm 5 with strongly active normal-force limits (its closed-form line search and the
-// certificate from the centre's Newton step), cold. (A warm start from such an optimum does not
-// solve yet: docs/gfo.md, "Force limits and the certificate".)
+// certificate from the centre's Newton step), cold.
 TEST(NoAllocationWithLimits, InteriorPointWithActiveLimits_ColdSolveAllocatesNothing) {
   for (const Representation representation : {Representation::hhm, Representation::bhm}) {
     SCOPED_TRACE(representation == Representation::hhm ? "hhm" : "bhm");
-    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
-    Formulation f(models, representation);
-    SolverSettings settings;
-    settings.algorithm = Algorithm::interior_point;
-    const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
-    Workspace ws(f, 0, 2);
-    ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(), handrig::gfo::test_grasps::paper_wrench()));
-    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
+    test_grasps::TwoLimitedPaperGrasp g{representation};
+    ASSERT_TRUE(g.f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+    ASSERT_EQ(solve(g.f, g.settings, g.ws, g.limits).status, SolveStatus::optimal);
     SolveResult cold;
-    const long count = allocations_during([&] { cold = solve(f, settings, ws, limits); });
+    const long count = allocations_during([&] { cold = solve(g.f, g.settings, g.ws, g.limits); });
     EXPECT_EQ(cold.status, SolveStatus::optimal);
     EXPECT_EQ(count, 0);
   }
@@ -129,17 +123,12 @@ TEST(NoAllocationWithLimits, InteriorPointWithActiveLimits_ColdSolveAllocatesNot
 TEST(NoAllocationWithLimits, InteriorPointWarmFromAnOptimumOnTheLimits_AllocatesNothing) {
   for (const Representation representation : {Representation::hhm, Representation::bhm}) {
     SCOPED_TRACE(representation == Representation::hhm ? "hhm" : "bhm");
-    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
-    Formulation f(models, representation);
-    SolverSettings settings;
-    settings.algorithm = Algorithm::interior_point;
-    const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
-    Workspace ws(f, 0, 2);
-    ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(), handrig::gfo::test_grasps::paper_wrench()));
-    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
-    ASSERT_TRUE(f.update(handrig::gfo::test_grasps::paper_contacts(0.111), handrig::gfo::test_grasps::paper_wrench()));
+    test_grasps::TwoLimitedPaperGrasp g{representation};
+    ASSERT_TRUE(g.f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+    ASSERT_EQ(solve(g.f, g.settings, g.ws, g.limits).status, SolveStatus::optimal);
+    ASSERT_TRUE(g.f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
     SolveResult warm;
-    const long count = allocations_during([&] { warm = solve_warm(f, settings, ws, limits); });
+    const long count = allocations_during([&] { warm = solve_warm(g.f, g.settings, g.ws, g.limits); });
     EXPECT_EQ(warm.status, SolveStatus::optimal);
     EXPECT_TRUE(warm.warm_started);
     EXPECT_EQ(count, 0);

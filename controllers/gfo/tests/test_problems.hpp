@@ -1,8 +1,11 @@
 #pragma once
 // Grasps used by several tests, built from their geometric description (not from the code under
 // test): the paper's simulation problem (Section VIII-A) and small variations of it.
+#include "handrig/gfo/formulation.hpp"
 #include "handrig/gfo/grasp.hpp"
+#include "handrig/gfo/solver.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -38,5 +41,19 @@ inline Wrench paper_wrench() {
   w(2) = -5.88;
   return w;
 }
+
+/// Algorithm 5 on the paper's grasp (point contacts) with contacts 0 and 1 limited to 4.5 N,
+/// below their unconstrained 5.05 N, so both limits are active at the optimum. The formulation
+/// is sized, not yet updated.
+struct TwoLimitedPaperGrasp {
+  explicit TwoLimitedPaperGrasp(Representation representation)
+      : f(std::vector<ContactModel>(3, ContactModel::point_with_friction), representation), ws(f, 0, 2) {
+    settings.algorithm = Algorithm::interior_point;
+  }
+  Formulation f;
+  Workspace ws;
+  SolverSettings settings{};
+  std::array<ForceInequality, 2> limits{normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
+};
 
 }  // namespace handrig::gfo::test_grasps

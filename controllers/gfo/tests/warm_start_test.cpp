@@ -99,22 +99,18 @@ INSTANTIATE_TEST_SUITE_P(Shares, WarmStartWithLimits, ::testing::Values(0.99, 0.
 TEST(WarmStartWithTwoLimits, InteriorPoint_FromAnOptimumOnBothLimits_MatchesTheColdSolve) {
   for (const Representation representation : {Representation::hhm, Representation::bhm}) {
     SCOPED_TRACE(representation == Representation::hhm ? "hhm" : "bhm");
-    const std::vector<ContactModel> models(3, ContactModel::point_with_friction);
-    Formulation f(models, representation);
-    SolverSettings settings;
-    settings.algorithm = Algorithm::interior_point;
-    const ForceInequality limits[] = {normal_force_limit(0, 4.5), normal_force_limit(1, 4.5)};
-    Workspace ws(f, 0, 2);
-    ASSERT_TRUE(f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
-    ASSERT_EQ(solve(f, settings, ws, limits).status, SolveStatus::optimal);
-    ASSERT_TRUE(f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
-    Workspace cold_ws(f, 0, 2);
-    const SolveResult cold = solve(f, settings, cold_ws, limits);
+    test_grasps::TwoLimitedPaperGrasp warm_g{representation};
+    ASSERT_TRUE(warm_g.f.update(test_grasps::paper_contacts(), test_grasps::paper_wrench()));
+    ASSERT_EQ(solve(warm_g.f, warm_g.settings, warm_g.ws, warm_g.limits).status, SolveStatus::optimal);
+    ASSERT_TRUE(warm_g.f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
+    test_grasps::TwoLimitedPaperGrasp cold_g{representation};
+    ASSERT_TRUE(cold_g.f.update(test_grasps::paper_contacts(0.111), test_grasps::paper_wrench()));
+    const SolveResult cold = solve(cold_g.f, cold_g.settings, cold_g.ws, cold_g.limits);
     ASSERT_EQ(cold.status, SolveStatus::optimal);
-    const SolveResult warm = solve_warm(f, settings, ws, limits);
+    const SolveResult warm = solve_warm(warm_g.f, warm_g.settings, warm_g.ws, warm_g.limits);
     ASSERT_EQ(warm.status, SolveStatus::optimal);
     EXPECT_TRUE(warm.warm_started);
-    for (const int normal : {2, 5}) EXPECT_NEAR(ws.forces()(normal), 4.5, 1e-7 * 4.5) << normal;
+    for (const int normal : {2, 5}) EXPECT_NEAR(warm_g.ws.forces()(normal), 4.5, 1e-7 * 4.5) << normal;
     EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * std::abs(cold.objective));
   }
 }

@@ -30,6 +30,15 @@ Grasp equator_grasp(const HandPlant& plant, double depth_m) {
   return g;
 }
 
+// The fingers at the equator grasp's joints, the object far below at the origin and contact
+// simulation off: the fingers move free.
+Grasp free_fingers(HandPlant& plant) {
+  const Grasp g{equator_grasp(plant, 0.0)};
+  plant.reset(RigidBodyState{}, g.q);
+  for (std::size_t i{0}; i < kFingers; ++i) plant.set_finger_in_contact_simulation(i, false);
+  return g;
+}
+
 // 15 N of contact spring: after the fingers' compliance (J Kp^-1 J^T) gives way, ~10 N remain,
 // above the 3.92 N each finger needs for mu = 0.5 to carry a third of 5.89 N.
 constexpr double kSqueezeDepth{15.0 / 3.0e4};  // [m]
@@ -96,9 +105,7 @@ TEST(HandPlant, FreeFingerJointStep_FollowsTheLinearServoResponse) {
   HandPlantConfig config{};
   config.integrator.input_hold = InputHold::zero_order;  // a step stays a step
   HandPlant plant{config};
-  const Grasp g{equator_grasp(plant, 0.0)};
-  plant.reset(RigidBodyState{}, g.q);  // object far below at the origin: no contact
-  for (std::size_t i{0}; i < kFingers; ++i) plant.set_finger_in_contact_simulation(i, false);
+  const Grasp g{free_fingers(plant)};
   std::array<FingerJoints, kFingers> target{g.q};
   target[1](1) += 0.005;  // shoulder of finger 1
   const HandCommand cmd{hold(target)};
@@ -213,9 +220,7 @@ TEST(ContactSlip, ClosedFormCases) {
 TEST(HandPlant, FingertipTwist_MatchesTheFingertipsMotion) {
   HandPlantConfig config{};
   HandPlant plant{config};
-  const Grasp g{equator_grasp(plant, 0.0)};
-  plant.reset(RigidBodyState{}, g.q);  // object far below: no contact
-  for (std::size_t i{0}; i < kFingers; ++i) plant.set_finger_in_contact_simulation(i, false);
+  const Grasp g{free_fingers(plant)};
   HandCommand cmd{hold(g.q)};
   for (auto& j : cmd.fingers[2].joints) {
     j.mode = JointCommandMode::velocity;

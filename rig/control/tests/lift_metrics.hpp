@@ -8,7 +8,6 @@
 #include <cstdio>
 
 #include "virtual_bus_rig.hpp"
-#include "handrig/rig_loop/run_end.hpp"
 
 namespace handrig::rig_control::testing {
 
@@ -54,26 +53,19 @@ struct LiftMetrics {
   }
 };
 
-/// Runs until the rig's end rule (rig_loop::EndRule, as `rig control` applies it) ends the run:
-/// the controller releases or is done, the fault has been shown for `run_on_after_fault_s`, or
-/// `max_s` of controller time; `each` sees every cycle.
+/// Runs until the loop's end rule ends the run (rig_loop::EndRule, configured from the
+/// experiment as `rig control` configures it): the controller releases or is done, the fault has
+/// been shown for run.run_on_after_fault_s, or run.max_duration_s of controller time; or the
+/// controller has not stepped after 100 cycles. `each` sees every cycle.
 template <typename Each>
-LiftMetrics run(VirtualBusRig& hand, double max_s, double run_on_after_fault_s, Each&& each) {
+LiftMetrics run(VirtualBusRig& hand, Each&& each) {
   LiftMetrics m{};
-  rig_loop::EndRule end{rig_loop::EndRuleConfig{.period_s = static_cast<double>(hand.period.count()) * 1e-6,
-                                                .max_duration_s = max_s,
-                                                .run_on_after_fault_s = run_on_after_fault_s}};
-  for (std::uint64_t sync = 1;; ++sync) {
+  for (;;) {
     const bool more = hand.cycle();
-    const grasp_controller::CycleRecord& rec = hand.record();
     const bool stepped = hand.stepped();
-    m.add(rec, hand.emulator->state(), stepped);
-    each(rec, stepped);
-    if (!stepped) {
-      if (m.cycles > 100) break;
-      continue;
-    }
-    if (end.observe(rec.time_s, sync, rec.decision) || !more) break;
+    m.add(hand.record(), hand.emulator->state(), stepped);
+    each(hand.record(), stepped);
+    if (!more || (!stepped && m.cycles > 100)) break;
   }
   return m;
 }

@@ -29,7 +29,7 @@ TEST(ControllerNodeFaults, ForceSensorSilentMidLift_LostThenFaultMotionStopsOthe
   bool injected = false;
   double trajectory_at_fault = -1.0;
   bool used_stale = false;
-  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
+  const LiftMetrics m = run(hand,
                             [&](const grasp_controller::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
                               if (!injected && rec.time_s >= 5.0) {
@@ -82,7 +82,7 @@ TEST(ControllerNodeFaults, FivePercentFrameLossOnOneFinger_CountedNeverStale_Los
   bool used_stale_force = false;
   bool commanded_on_stale_joints = false;
   long cycles_with_loss = 0;
-  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
+  const LiftMetrics m = run(hand,
                             [&](const grasp_controller::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
                               const grasp_controller::FingerReadings& r = hand.inputs().fingers[1];
@@ -121,7 +121,7 @@ TEST(ControllerNodeFaults, JointControllerEmcyFault_DeviceFaultMotionStopsOtherF
   VirtualBusRig hand{config, x.emulator};
   bool injected = false;
   double trajectory_at_fault = -1.0;
-  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s,
+  const LiftMetrics m = run(hand,
                             [&](const grasp_controller::CycleRecord& rec, bool stepped) {
                               if (!stepped) return;
                               if (!injected && rec.time_s >= 5.0) {

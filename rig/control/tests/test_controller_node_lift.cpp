@@ -18,7 +18,7 @@ TEST(ControllerNodeOnBus, PaperLift_TracksForcesWithin1NAndTheObjectWithin1mm) {
   const ResolvedExperiment x = paper_lift();
   const ControlConfig& config = x.control;
   VirtualBusRig hand{config, x.emulator};
-  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
+  const LiftMetrics m = run(hand, [](const auto&, bool) {});
   m.print("paper-lift on the bus");
   // Bring-up: NMT start with SYNC 1, the CiA 402 sequence one step a cycle: operational at the
   // 4th SYNC (docs/protocol.md "Bring-up"); the supervisor leaves bring_up in that cycle.
@@ -60,7 +60,7 @@ TEST(ControllerNodeOnBus, PaperLiftBusPerFinger_ThreeMastersSameLimits) {
   const ControlConfig& config = x.control;
   VirtualBusRig hand{config, x.emulator};
   ASSERT_EQ(hand.bus->channel_count(), 3U);
-  const LiftMetrics m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
+  const LiftMetrics m = run(hand, [](const auto&, bool) {});
   m.print("paper-lift, one bus per finger");
   EXPECT_EQ(m.bring_up_cycles, 4);
   EXPECT_EQ(m.final_phase, grasp_controller::Phase::releasing);

@@ -61,11 +61,11 @@ struct Outcome {
 /// The paper's lift with `spec` injected at kInjectAtS on finger f's device; `each` sees the cycles
 /// of the fault's window (spec.duration_cycles, or the rest of the run if 0).
 template <typename Each>
-Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec, Each&& each) {
+Outcome lift_with(VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec, Each&& each) {
   Outcome o{};
   bool injected = false;
   long window_left = -1;
-  o.m = run(hand, config.max_duration_s, config.run_on_after_fault_s, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
+  o.m = run(hand, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
     if (!stepped) return;
     if (!injected && rec.time_s >= kInjectAtS) {
       o.unused_before = hand.controller.counters().unused_force_readings;
@@ -106,8 +106,8 @@ Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t 
   return o;
 }
 
-Outcome lift_with(const ControlConfig& config, VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec) {
-  return lift_with(config, hand, f, spec, [](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings&) {});
+Outcome lift_with(VirtualBusRig& hand, std::size_t f, const emulator::FaultSpec& spec) {
+  return lift_with(hand, f, spec, [](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings&) {});
 }
 
 void print(const char* what, const Outcome& o, const VirtualBusRig& hand) {
@@ -158,7 +158,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorLateTwoCycles_LateCountedNeverFreshFor
   VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 1, emulator::FaultKind::late, 200);
   spec.late_cycles = 2;
-  const Outcome o = lift_with(config, hand, 1, spec);
+  const Outcome o = lift_with(hand, 1, spec);
   print("ft1 late by 2 cycles for 200 cycles at 5 s", o, hand);
   const nodes::ForceTorqueProxy& ft = *hand.bus->finger(1).force_torque;
   EXPECT_GE(ft.counters().late_frames, 200U - 2U);
@@ -175,7 +175,7 @@ TEST(ControllerNodeMoreFaults, JointControllerLateTwoCycles_FingerNotCommandedOn
   VirtualBusRig hand{config, x.emulator};
   emulator::FaultSpec spec = fault(emulator::DeviceKind::joint_controller, 1, emulator::FaultKind::late, 100);
   spec.late_cycles = 2;
-  const Outcome o = lift_with(config, hand, 1, spec);
+  const Outcome o = lift_with(hand, 1, spec);
   print("joint1 late by 2 cycles for 100 cycles at 5 s", o, hand);
   const nodes::JointControllerProxy& joint = *hand.bus->finger(1).joint;
   EXPECT_GE(joint.counters().late_frames, 100U - 2U);
@@ -208,7 +208,7 @@ TEST(ControllerNodeMoreFaults, DuplicateFramesOfOneFinger_CountedNoEffect) {
   emulator::FaultSpec joint = ft;
   joint.device.kind = emulator::DeviceKind::joint_controller;
   bool second = false;
-  const Outcome o = lift_with(config, hand, 0, ft, [&](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings&) {
+  const Outcome o = lift_with(hand, 0, ft, [&](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings&) {
     if (!second) {
       second = hand.emulator->inject(joint, hand.now);
       ASSERT_TRUE(second);
@@ -231,7 +231,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorCorruptLength_MalformedNeverUsed) {
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 2, emulator::FaultKind::corrupt, 50);
   spec.fraction = 1.0;
   spec.corrupt_mode = emulator::CorruptMode::length;
-  const Outcome o = lift_with(config, hand, 2, spec);
+  const Outcome o = lift_with(hand, 2, spec);
   print("ft2 corrupt (length) for 50 cycles at 5 s", o, hand);
   const nodes::ForceTorqueProxy& ft = *hand.bus->finger(2).force_torque;
   EXPECT_GE(ft.counters().malformed_frames, 50U - 1U);
@@ -247,12 +247,12 @@ TEST(ControllerNodeMoreFaults, ForceSensorCorruptLength_MalformedNeverUsed) {
 /// a sample counter and status bits that are random.
 /// `garbage_used` counts the window's cycles answered by garbage (the first 50: a frame fault
 /// acts from the SYNC after the injection) whose reading the controller used.
-Outcome corrupt_payload(VirtualBusRig& hand, const ControlConfig& config, long* garbage_used = nullptr) {
+Outcome corrupt_payload(VirtualBusRig& hand, long* garbage_used = nullptr) {
   emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 2, emulator::FaultKind::corrupt, 50);
   spec.fraction = 1.0;
   spec.corrupt_mode = emulator::CorruptMode::payload;
   long seen = 0;
-  return lift_with(config, hand, 2, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings&) {
+  return lift_with(hand, 2, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings&) {
     if (++seen <= static_cast<long>(spec.duration_cycles) && rec.force_reading_used[2] && garbage_used != nullptr)
       ++*garbage_used;
   });
@@ -263,7 +263,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorCorruptPayload_GarbageNeverUsedLimitsH
   const ControlConfig& config = x.control;
   VirtualBusRig hand{config, x.emulator};
   long garbage_used = 0;
-  const Outcome o = corrupt_payload(hand, config, &garbage_used);
+  const Outcome o = corrupt_payload(hand, &garbage_used);
   print("ft2 corrupt (payload) for 50 cycles at 5 s", o, hand);
   const nodes::ProxyCounters& k = hand.bus->finger(2).force_torque->counters();
   // Each garbage frame is refused somewhere: wrong SYNC echo (late), bad value (malformed), a
@@ -283,7 +283,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorCorruptPayload_FreshAgainAfterTheFault
   const ResolvedExperiment x = paper_lift();
   const ControlConfig& config = x.control;
   VirtualBusRig hand{config, x.emulator};
-  const Outcome o = corrupt_payload(hand, config);
+  const Outcome o = corrupt_payload(hand);
   EXPECT_LE(hand.controller.counters().unused_force_readings - o.unused_before, 50U + 10U);
   EXPECT_LE(hand.bus->finger(2).force_torque->counters().stale_frames, 10U);
 }
@@ -295,7 +295,7 @@ TEST(ControllerNodeMoreFaults, BabblingIdiotAtLowerId_ControllerKeepsRunning) {
   emulator::FaultSpec spec = fault(emulator::DeviceKind::tactile, 0, emulator::FaultKind::babble, 1000);
   spec.babble_id = 0x050;
   spec.babble_frames_per_cycle = 8;
-  const Outcome o = lift_with(config, hand, 0, spec);
+  const Outcome o = lift_with(hand, 0, spec);
   print("babble 8 frames/SYNC at 0x050 for 1 s at 5 s", o, hand);
   EXPECT_GE(hand.bus->master(0).counters().frames_unclaimed, 1000U * 8U);
   EXPECT_EQ(o.w.wrench_not_fresh, 0);
@@ -309,7 +309,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorSaturated_ReadingsNotUsed) {
   const ControlConfig& config = x.control;
   VirtualBusRig hand{config, x.emulator};
   const emulator::FaultSpec spec = fault(emulator::DeviceKind::force_torque, 1, emulator::FaultKind::saturate, 100);
-  const Outcome o = lift_with(config, hand, 1, spec);
+  const Outcome o = lift_with(hand, 1, spec);
   print("ft1 saturated (all axes) for 100 cycles at 5 s", o, hand);
   EXPECT_GE(o.w.saturated, 100);
   EXPECT_EQ(o.w.used_saturated, 0);
@@ -329,7 +329,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorStuck_ReadingUsedTheControllerCannotKn
   grasp_controller::Vec6 stuck_value = grasp_controller::Vec6::Zero();
   double max_change = 0.0;
   double max_truth_dev = 0.0;
-  const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings& r) {
+  const Outcome o = lift_with(hand, 0, spec, [&](const grasp_controller::CycleRecord&, const grasp_controller::FingerReadings& r) {
     if (++seen < 2) return;
     if (seen == 2) stuck_value = r.wrench_s;
     if (seen >= static_cast<long>(spec.duration_cycles)) return;  // the end: the live reading again
@@ -359,7 +359,7 @@ TEST(ControllerNodeMoreFaults, ForceSensorBiased_UsedMeasuredErrorSmallTruthOffB
   double offset_dev_max = 0.0;
   double measured_max = 0.0;
   long late_window = 0;
-  const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings& r) {
+  const Outcome o = lift_with(hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings& r) {
     if (++late_window < 2 || late_window >= static_cast<long>(spec.duration_cycles)) return;  // the fault's own cycles
     const kinematics::Vec3 truth{hand.emulator->state().fingers[0].true_wrench_sensor.head<3>()};
     const kinematics::Vec3 read{r.wrench_s.head<3>()};
@@ -397,7 +397,7 @@ TEST(ControllerNodeMoreFaults, JointStopsFollowing_FollowingErrorEmcyFaultOtherF
   emulator::FaultSpec spec = fault(emulator::DeviceKind::joint_controller, 0, emulator::FaultKind::stop_following, 0);
   spec.joint = 1;
   double emcy_at_s = -1.0;
-  const Outcome o = lift_with(config, hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings&) {
+  const Outcome o = lift_with(hand, 0, spec, [&](const grasp_controller::CycleRecord& rec, const grasp_controller::FingerReadings&) {
     if (emcy_at_s < 0.0 && hand.bus->finger(0).joint->counters().emergencies > 0) emcy_at_s = rec.time_s;
   });
   print("joint0 joint 1 stops following at 5 s", o, hand);

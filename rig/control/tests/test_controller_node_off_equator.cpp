@@ -48,7 +48,7 @@ TEST(OffEquatorLift, TheBusPlantGraspsWhereTheExperimentSays_AndTracksAsInProces
                                              << expected.transpose();
   }
 
-  const LiftMetrics bus = run(hand, config.max_duration_s, config.run_on_after_fault_s, [](const auto&, bool) {});
+  const LiftMetrics bus = run(hand, [](const auto&, bool) {});
   bus.print("off-equator lift on the bus");
 
   rig_loop::InProcessRun in_process{rig_resolve::in_process_config(e)};
@@ -86,12 +86,14 @@ TEST(VelocityMode, LosesTheGraspOnTheBusAsInProcess) {
   e.command_mode = "velocity";
   e.motion_duration_s = 1.0;
   e.max_duration_s = 3.0;
-  const ResolvedExperiment x = resolve_experiment(e);
+  rig_experiment::ManipulationExperiment on_bus = e;
+  on_bus.run_on_after_fault_s = 0.0;  // the bus run ends at the fault
+  const ResolvedExperiment x = resolve_experiment(on_bus);
   const ControlConfig& config = x.control;
   ASSERT_EQ(config.controller.manipulation.command_mode, manipulation::CommandMode::velocity);
   VirtualBusRig hand{config, x.emulator};
   grasp_controller::FaultCause bus_cause{grasp_controller::FaultCause::none};
-  const LiftMetrics bus = run(hand, config.max_duration_s, 0.0, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
+  const LiftMetrics bus = run(hand, [&](const grasp_controller::CycleRecord& rec, bool stepped) {
     if (stepped && rec.decision.phase == grasp_controller::Phase::fault && bus_cause == grasp_controller::FaultCause::none)
       bus_cause = rec.decision.cause;
   });
