@@ -11,13 +11,14 @@
 #              with wire timing (`rig run --virtual-bus`)
 #   record/    the run directory: CSV signals, events, summary.json, written so a kill leaves a record
 #   report/    `rig report` / `rig compare`: the paper's figures from a run (matplotlib)
+#   sweep/     `rig sweep`: a campaign of runs as tasks on Dask distributed
 #   experiments/  the shipped experiments (YAML)
 # rig/ links everything else and nothing links rig/.
 if(NOT (HANDRIG_WITH_CONTROLLERS AND HANDRIG_WITH_DRIVERS AND HANDRIG_WITH_PLANT_MODELS))
   message(STATUS "rig/ needs controllers, drivers and plant models: not built")
   return()
 endif()
-foreach(part support experiment loop resolve run emulate control virtual_bus record report)
+foreach(part support experiment loop resolve run emulate control virtual_bus record report sweep)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -6,12 +6,17 @@ add_executable(rig
   emulate_command.cpp
   control_command.cpp
   run_command.cpp
-  report_command.cpp)
+  report_command.cpp
+  sweep_command.cpp
+  python_script.cpp)
 target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::rig_record yaml-cpp handrig::build_options)
-# `rig report` / `rig compare` run the scripts of rig/report with Debian's Python (matplotlib).
+# `rig report` / `rig compare` run the scripts of rig/report with Debian's Python (matplotlib),
+# `rig sweep` rig/sweep's (Dask).
 target_compile_definitions(rig PRIVATE
   HANDRIG_PYTHON="${HANDRIG_PYTHON}"
   HANDRIG_REPORT_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../report"
+  # `rig sweep` runs rig/sweep/sweep.py (Dask distributed).
+  HANDRIG_SWEEP_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}/../sweep"
   # `rig run` on the bus where no interface is named: the script that provides one.
   HANDRIG_BUS_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/../bus/with_can_bus.sh")
 # `rig emulate` (rig/emulate/).

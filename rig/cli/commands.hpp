@@ -13,5 +13,7 @@ void add_control_command(CLI::App& app, int& exit_status);
 void add_run_command(CLI::App& app, int& exit_status);
 /// `rig report` and `rig compare`.
 void add_report_commands(CLI::App& app, int& exit_status);
+/// `rig sweep`.
+void add_sweep_command(CLI::App& app, int& exit_status);
 
 }  // namespace handrig::rig_cli

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   handrig::rig_cli::add_control_command(app, exit_status);
   handrig::rig_cli::add_run_command(app, exit_status);
   handrig::rig_cli::add_report_commands(app, exit_status);
+  handrig::rig_cli::add_sweep_command(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -3,22 +3,13 @@
 // are found at $HANDRIG_REPORT_SCRIPTS if set, else at the source path compiled in by CMake,
 // else at ../share/handrig/report next to the executable (an installed layout).
 #include "commands.hpp"
+#include "python_script.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#ifndef HANDRIG_PYTHON
-#error "HANDRIG_PYTHON must name the Python interpreter"
-#endif
 #ifndef HANDRIG_REPORT_SCRIPTS
 #error "HANDRIG_REPORT_SCRIPTS must name rig/report"
 #endif
@@ -27,45 +18,13 @@ namespace handrig::rig_cli {
 
 namespace {
 
-std::filesystem::path scripts_directory(const std::string& script) {
-  std::vector<std::filesystem::path> tried;
-  if (const char* env = std::getenv("HANDRIG_REPORT_SCRIPTS"); env != nullptr && *env != '\0') {
-    tried.emplace_back(env);
-  }
-  tried.emplace_back(HANDRIG_REPORT_SCRIPTS);
-  std::error_code error;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-  if (!error) tried.push_back(self.parent_path() / ".." / "share" / "handrig" / "report");
-  std::string list;
-  for (const std::filesystem::path& dir : tried) {
-    if (std::filesystem::is_regular_file(dir / script)) return dir;
-    list += (list.empty() ? "" : ", ") + dir.string();
-  }
-  throw std::runtime_error("cannot find " + script + " (looked in " + list + "; set HANDRIG_REPORT_SCRIPTS)");
-}
-
-// Runs the interpreter on the script with the arguments (no shell), returns its exit status.
+// The scripts answer 0 or 1; a signal that ended one is a failure of the command.
 int run_script(const std::string& script, const std::vector<std::string>& arguments) {
-  const std::filesystem::path path = scripts_directory(script) / script;
-  std::vector<std::string> words{HANDRIG_PYTHON, path.string()};
-  words.insert(words.end(), arguments.begin(), arguments.end());
-  std::vector<char*> argv;
-  for (std::string& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  if (pid == 0) {
-    ::execv(HANDRIG_PYTHON, argv.data());
-    std::fprintf(stderr, "rig: cannot run %s: %s\n", HANDRIG_PYTHON, std::strerror(errno));
-    ::_exit(127);
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
-  }
-  if (WIFEXITED(status)) return WEXITSTATUS(status) == 0 ? 0 : 1;
-  return 1;
+  const int status = run_python_script(
+      PythonScript{.folder = "report", .source_path = HANDRIG_REPORT_SCRIPTS, .environment = "HANDRIG_REPORT_SCRIPTS",
+                   .script = script},
+      arguments);
+  return status == 0 ? 0 : 1;
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "handrig/rig_record/summary.hpp"
 #include "handrig/rig_support/yaml_reader.hpp"
 #include "handrig/rig_run/bus_runner.hpp"
+#include "handrig/rig_run/check.hpp"
 #include "handrig/rig_run/in_process_runner.hpp"
 #include "handrig/rig_run/virtual_bus_runner.hpp"
 #include "handrig/rig_run/manipulation_experiment.hpp"
@@ -28,7 +29,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -523,9 +526,13 @@ enum class Where : std::uint8_t { bus, in_process, virtual_bus };
   throw error;
 }
 
-int run_experiment(const std::string& path, const std::string& out, Where where, rig_run::BusRunOptions bus,
-                   const rig_run::VirtualBusOptions& virtual_bus, const std::vector<std::string>& sets) try {
-  YAML::Node root = rig_support::load_yaml_file(path);
+/// An experiment file read with its --set applied: one of the two kinds.
+struct ParsedExperiment {
+  std::optional<ExperimentSpec> optimizer{};
+  std::optional<rig_run::ManipulationExperiment> manipulation{};
+};
+
+ParsedExperiment parse_experiment(YAML::Node root, const std::string& path, const std::vector<std::string>& sets) try {
   rig_experiment::apply_overrides(root, sets);
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "must be a mapping with experiment and kind");
@@ -534,9 +541,48 @@ int run_experiment(const std::string& path, const std::string& out, Where where,
   e.name = r.text(root["experiment"], "experiment");
   if (!root["kind"]) r.fail(root, "kind", "missing (optimizer or manipulation)");
   e.kind = r.choice(root["kind"], "kind", {"optimizer", "manipulation"});
+  ParsedExperiment parsed;
   if (e.kind == "manipulation") {
-    rig_run::ManipulationExperiment experiment = rig_run::parse_manipulation(root, path);
-    experiment.overrides = sets;
+    parsed.manipulation = rig_run::parse_manipulation(root, path);
+    parsed.manipulation->overrides = sets;
+    return parsed;
+  }
+  r.only_keys(root, "", {"experiment", "kind", "description", "grasp", "optimizer"});
+  if (root["description"]) e.description = r.text(root["description"], "description");
+  if (!root["grasp"]) r.fail(root, "grasp", "missing (the object, the contacts and the wrench)");
+  e.grasp = parse_grasp(r, root["grasp"]);
+  e.optimizer = parse_optimizer(r, root["optimizer"]);
+  e.overrides = sets;
+  parsed.optimizer = std::move(e);
+  return parsed;
+} catch (const rig_support::ConfigError& error) {
+  rethrow_with_overrides(error, sets);
+}
+
+/// The mode as config.yaml names it.
+const char* mode_name(rig_run::RunMode mode) {
+  switch (mode) {
+    case rig_run::RunMode::in_process: return "in-process";
+    case rig_run::RunMode::virtual_bus: return "virtual-bus";
+    case rig_run::RunMode::virtual_bus_realtime: return "virtual-bus-realtime";
+    case rig_run::RunMode::bus: break;
+  }
+  return "bus";
+}
+
+void refuse_optimizer_elsewhere(Where where) {
+  if (where != Where::bus) {
+    throw std::invalid_argument(std::string{where == Where::in_process ? "--in-process" : "--virtual-bus"} +
+                                " is for manipulation experiments; an optimizer experiment always runs in process");
+  }
+}
+
+int run_experiment(const std::string& path, const std::string& out, Where where, rig_run::BusRunOptions bus,
+                   const rig_run::VirtualBusOptions& virtual_bus, const std::vector<std::string>& sets) {
+  YAML::Node root = rig_support::load_yaml_file(path);
+  ParsedExperiment parsed = parse_experiment(root, path, sets);
+  if (parsed.manipulation) {
+    const rig_run::ManipulationExperiment& experiment = *parsed.manipulation;
     if (where == Where::in_process) return rig_run::run_in_process(experiment, out).exit_status;
     if (where == Where::virtual_bus) return rig_run::run_on_virtual_bus(experiment, out, virtual_bus).exit_status;
     bus.experiment_file = path;
@@ -545,19 +591,66 @@ int run_experiment(const std::string& path, const std::string& out, Where where,
     bus.out = out;
     return rig_run::run_on_bus(experiment, bus);
   }
-  if (where != Where::bus) {
-    throw std::invalid_argument(std::string{where == Where::in_process ? "--in-process" : "--virtual-bus"} +
-                                " is for manipulation experiments; an optimizer experiment always runs in process");
+  refuse_optimizer_elsewhere(where);
+  return run_optimizer(*parsed.optimizer, path, out);
+}
+
+/// `rig run --check`: the experiment read, checked and resolved as the run would be, no run made.
+/// Returns the resolved configuration (config.yaml's text). Throws what the run would throw
+/// before its run directory exists.
+std::string check_experiment(const YAML::Node& file_root, const std::string& path, rig_run::RunMode mode,
+                             const std::vector<std::string>& sets) {
+  const Where where = mode == rig_run::RunMode::in_process ? Where::in_process
+                      : mode == rig_run::RunMode::bus      ? Where::bus
+                                                           : Where::virtual_bus;
+  ParsedExperiment parsed = parse_experiment(YAML::Clone(file_root), path, sets);
+  if (parsed.manipulation) {
+    const rig_run::ManipulationExperiment& e = *parsed.manipulation;
+    rig_run::check_run(e, mode);
+    return rig_run::resolved_yaml(e, mode_name(mode));
   }
-  r.only_keys(root, "", {"experiment", "kind", "description", "grasp", "optimizer"});
-  if (root["description"]) e.description = r.text(root["description"], "description");
-  if (!root["grasp"]) r.fail(root, "grasp", "missing (the object, the contacts and the wrench)");
-  e.grasp = parse_grasp(r, root["grasp"]);
-  e.optimizer = parse_optimizer(r, root["optimizer"]);
-  e.overrides = sets;
-  return run_optimizer(e, path, out);
-} catch (const rig_support::ConfigError& error) {
-  rethrow_with_overrides(error, sets);
+  refuse_optimizer_elsewhere(where);
+  return resolved_yaml(*parsed.optimizer, path);
+}
+
+/// `--check --variants FILE`: FILE is a JSON array of variants, each an array of KEY=VALUE
+/// applied after the command line's --set. Prints one JSON line per variant, in order:
+/// {"variant": i, "ok": true, "resolved": TEXT} or {"variant": i, "ok": false, "error": TEXT}.
+/// Returns 0 when every variant is good. The file is read once: a campaign checks all its runs
+/// in one process (rig sweep).
+int check_variants(const std::string& path, rig_run::RunMode mode, const std::vector<std::string>& sets,
+                   const std::string& variants_file) {
+  std::ifstream in(variants_file);
+  if (!in) throw std::runtime_error("--variants: cannot read " + variants_file);
+  json variants;
+  try {
+    variants = json::parse(in);
+  } catch (const json::exception& error) {
+    throw std::invalid_argument("--variants: " + variants_file + " is not JSON: " + error.what());
+  }
+  if (!variants.is_array()) throw std::invalid_argument("--variants: " + variants_file + " must hold a JSON array");
+  const YAML::Node root = rig_support::load_yaml_file(path);
+  int status = 0;
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    json line{{"variant", i}};
+    try {
+      if (!variants[i].is_array()) throw std::invalid_argument("variant " + std::to_string(i) + " is not an array");
+      std::vector<std::string> all = sets;
+      for (const json& set : variants[i]) {
+        if (!set.is_string()) throw std::invalid_argument("variant " + std::to_string(i) + ": not a KEY=VALUE string");
+        all.push_back(set.get<std::string>());
+      }
+      line["resolved"] = check_experiment(root, path, mode, all);
+      line["ok"] = true;
+    } catch (const std::exception& error) {
+      line["ok"] = false;
+      line["error"] = error.what();
+      status = 1;
+    }
+    std::printf("%s\n", line.dump().c_str());
+  }
+  std::fflush(stdout);
+  return status;
 }
 
 }  // namespace
@@ -577,6 +670,8 @@ void add_run_command(CLI::App& app, int& exit_status) {
     std::string run_directory{};
     bool no_progress{false};
     bool no_emulator{false};
+    bool check{false};
+    std::string variants{};
   };
   static Options options;
   CLI::App* command{app.add_subcommand("run", "run an experiment (YAML) into a new run directory")};
@@ -612,10 +707,19 @@ void add_run_command(CLI::App& app, int& exit_status) {
   command->add_flag("--no-emulator", options.no_emulator,
                     "on the bus: start no emulator (a real hand, or `rig emulate` run by hand): only the controller "
                     "and the bus log");
+  CLI::Option* check = command->add_flag(
+      "--check", options.check,
+      "read, check and resolve the experiment (with its --set) as the run would, print the resolved configuration "
+      "(config.yaml) and exit: no run is made");
+  command
+      ->add_option("--variants", options.variants,
+                   "with --check: a JSON array of variants (each an array of KEY=VALUE, applied after the --set); "
+                   "prints one JSON line per variant (rig sweep checks a campaign so)")
+      ->needs(check);
   // The providing `rig run` starts this command again on the bus it made, into the run directory
   // it made: not for users.
   command->add_option("--run-dir", options.run_directory)->group("");
-  command->callback([&exit_status] {
+  command->callback([&exit_status, command] {
     try {
       // A flag that would do nothing is refused, naming it: a run in one process has no
       // interfaces and no processes; `--in-process` has no bus to be real-time over (that is
@@ -639,6 +743,26 @@ void add_run_command(CLI::App& app, int& exit_status) {
       if (options.fifo_priority != 0 && !(options.virtual_bus && options.realtime)) {
         throw std::invalid_argument("--fifo-priority applies to --virtual-bus --realtime only (rig control and rig "
                                     "emulate on a bus take their own)");
+      }
+      if (options.check) {
+        // What would only matter to a run is refused, naming it.
+        for (const char* name : {"--out", "--iface", "--no-emulator", "--fifo-priority", "--no-progress", "--run-dir"}) {
+          if (command->count(name) > 0) throw std::invalid_argument(std::string{name} + " does not apply with --check: no run is made");
+        }
+        const rig_run::RunMode mode = options.in_process    ? rig_run::RunMode::in_process
+                                      : !options.virtual_bus ? rig_run::RunMode::bus
+                                      : options.realtime     ? rig_run::RunMode::virtual_bus_realtime
+                                                             : rig_run::RunMode::virtual_bus;
+        if (!options.variants.empty()) {
+          exit_status = check_variants(options.experiment, mode, options.sets, options.variants);
+        } else {
+          const std::string text =
+              check_experiment(rig_support::load_yaml_file(options.experiment), options.experiment, mode, options.sets);
+          std::fwrite(text.data(), 1, text.size(), stdout);
+          std::printf("\n");
+          exit_status = 0;
+        }
+        return;
       }
       rig_run::BusRunOptions bus;
       bus.run_directory = options.run_directory;

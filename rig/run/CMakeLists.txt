@@ -3,7 +3,7 @@
 # rig/bus/with_can_bus.sh where none is named), in process (rig_loop::InProcessRun recorded
 # through rig/record), or on the in-process bus (rig_virtual_bus::VirtualBusRun, --virtual-bus).
 find_package(yaml-cpp REQUIRED)
-add_library(handrig_rig_run src/in_process_runner.cpp src/bus_runner.cpp src/virtual_bus_runner.cpp
+add_library(handrig_rig_run src/check.cpp src/in_process_runner.cpp src/bus_runner.cpp src/virtual_bus_runner.cpp
   src/single_process_record.cpp src/emulated_faults.cpp
   src/child_process.cpp src/run_progress.cpp src/run_watchdog.cpp)
 add_library(handrig::rig_run ALIAS handrig_rig_run)

@@ -1,4 +1,5 @@
 #include "handrig/rig_run/in_process_runner.hpp"
+#include "handrig/rig_run/check.hpp"
 
 #include "single_process_record.hpp"
 
@@ -83,12 +84,7 @@ InProcessResult record_in_process(const ManipulationExperiment& e, rig_loop::InP
 InProcessResult run_in_process(const ManipulationExperiment& e, const std::filesystem::path& out) {
   // Set-up before the run directory exists: a grasp or a controller that cannot be built
   // leaves nothing.
-  for (std::size_t i = 0; i < e.faults.size(); ++i) {
-    if (e.faults[i].type != "ft_lost") {
-      throw ExperimentError(e.source + ": faults[" + std::to_string(i) + "]: " + e.faults[i].type +
-                            " needs the bus: run it without --in-process");
-    }
-  }
+  refuse_bus_only_faults(e);
   const rig_loop::InProcessConfig config = rig_resolve::in_process_config(e);
   std::unique_ptr<rig_loop::InProcessRun> loop;
   try {

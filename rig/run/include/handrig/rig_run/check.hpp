@@ -1,0 +1,27 @@
+#pragma once
+// `rig run --check`: what a run makes sure of before its run directory exists, without making
+// the run. A campaign (rig sweep) checks every run it plans this way before any task starts.
+
+#include "handrig/rig_run/manipulation_experiment.hpp"
+
+#include <cstdint>
+
+namespace handrig::rig_run {
+
+enum class RunMode : std::uint8_t {
+  bus,                   ///< rig emulate and rig control as processes on SocketCAN
+  in_process,            ///< --in-process
+  virtual_bus,           ///< --virtual-bus (lockstep)
+  virtual_bus_realtime,  ///< --virtual-bus --realtime
+};
+
+/// Throws ExperimentError (naming the file and what is wrong) where a run of `experiment` in
+/// `mode` would refuse to start: the faults the mode cannot inject, the controller's, the
+/// plant's and (on the in-process bus) the buses' configurations. The bus runner's interfaces are
+/// not looked at: they are named or provided when it starts.
+void check_run(const ManipulationExperiment& experiment, RunMode mode);
+
+/// The in-process run injects only `ft_lost`: any other fault needs the bus (ExperimentError).
+void refuse_bus_only_faults(const ManipulationExperiment& experiment);
+
+}  // namespace handrig::rig_run

@@ -1,0 +1,36 @@
+#include "handrig/rig_run/check.hpp"
+
+#include "handrig/rig_resolve/resolve.hpp"
+#include "handrig/rig_virtual_bus/virtual_bus_run.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace handrig::rig_run {
+
+void refuse_bus_only_faults(const ManipulationExperiment& e) {
+  for (std::size_t i = 0; i < e.faults.size(); ++i) {
+    if (e.faults[i].type != "ft_lost") {
+      throw ExperimentError(e.source + ": faults[" + std::to_string(i) + "]: " + e.faults[i].type +
+                            " needs the bus: run it without --in-process");
+    }
+  }
+}
+
+void check_run(const ManipulationExperiment& e, RunMode mode) {
+  if (mode == RunMode::in_process) refuse_bus_only_faults(e);
+  try {
+    // Every mode builds the controller's and the plant's configurations from these.
+    (void)rig_resolve::in_process_config(e);
+    if (mode == RunMode::virtual_bus_realtime && !e.bus_wire)
+      throw std::invalid_argument("bus.wire is none: real time on the in-process bus needs bit rates");
+    if (mode == RunMode::virtual_bus || mode == RunMode::virtual_bus_realtime)
+      (void)rig_virtual_bus::virtual_bus_config(e);
+  } catch (const ExperimentError&) {
+    throw;
+  } catch (const std::exception& error) {
+    throw ExperimentError(e.source + ": " + error.what());
+  }
+}
+
+}  // namespace handrig::rig_run

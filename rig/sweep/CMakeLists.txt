@@ -1,0 +1,14 @@
+# rig/sweep: the Python behind `rig sweep` (run in place by the rig command, which has this
+# directory's path compiled in): campaign.py reads and expands a campaign, sweep.py runs it on
+# Dask distributed, sweep_task.py is the task a worker runs (`rig run` as a child).
+#
+# sweep_campaign_test: the campaign file's expansion against hand-written values, and every
+# refusal before a task starts. sweep_dask_test: a real local cluster, a scheduler and two workers
+# as processes on 127.0.0.1, a worker killed mid-campaign, Ctrl-C and --resume (about 20 s).
+add_test(NAME sweep_campaign_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_campaign_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/rig/experiments)
+add_test(NAME sweep_dask_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_dask_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_CURRENT_SOURCE_DIR}/tests/small-campaign.yaml)
+set_tests_properties(sweep_campaign_test sweep_dask_test PROPERTIES TIMEOUT 900)
