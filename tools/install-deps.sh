@@ -11,7 +11,7 @@ packages=(
   clang libclang-rt-14-dev
   can-utils user-mode-linux kmod iproute2
   python3-numpy python3-scipy python3-cvxopt python3-matplotlib python3-can
-  python3-distributed python3-dask
+  python3-distributed python3-dask python3-yaml
   pybind11-dev python3-dev
 )
 missing=()

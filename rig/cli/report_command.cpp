@@ -1,4 +1,4 @@
-// `rig report RUN_DIR [--out DIR]` and `rig compare RUN_A RUN_B [--out FILE]`: thin C++ front
+// `rig report RUN_DIR|CAMPAIGN_DIR [--out DIR]` and `rig compare RUN... [--out FILE]`: thin C++ front
 // ends to the scripts in rig/report (matplotlib lives in Debian's /usr/bin/python3). The scripts
 // are found at $HANDRIG_REPORT_SCRIPTS if set, else at the source path compiled in by CMake,
 // else at ../share/handrig/report next to the executable (an installed layout).
@@ -34,15 +34,14 @@ void add_report_commands(CLI::App& app, int& exit_status) {
   struct Options {
     std::string run{};
     std::string out{};
-    std::string run_a{};
-    std::string run_b{};
+    std::vector<std::string> runs{};
     std::string compare_out{};
   };
   static Options options;
 
   CLI::App* report{
-      app.add_subcommand("report", "the paper's figures (PNG) and report.md from a run directory")};
-  report->add_option("run", options.run, "the run directory")->required();
+      app.add_subcommand("report", "the paper's figures (PNG) and report.md from a run directory, or a campaign's maps")};
+  report->add_option("run", options.run, "the run directory, or a campaign directory (rig sweep)")->required();
   report->add_option("--out", options.out, "where to write them (default RUN/report)");
   report->callback([&exit_status] {
     try {
@@ -57,13 +56,14 @@ void add_report_commands(CLI::App& app, int& exit_status) {
     }
   });
 
-  CLI::App* compare{app.add_subcommand("compare", "two runs' metrics side by side (Markdown on stdout)")};
-  compare->add_option("run_a", options.run_a, "the first run directory")->required();
-  compare->add_option("run_b", options.run_b, "the second run directory")->required();
+  CLI::App* compare{app.add_subcommand(
+      "compare", "runs' metrics side by side (Markdown on stdout): two runs with their difference, or more, or a campaign")};
+  compare->add_option("runs", options.runs, "run directories (two or more), or a campaign directory (rig sweep)")
+      ->required();
   compare->add_option("--out", options.compare_out, "also write the table to this file");
   compare->callback([&exit_status] {
     try {
-      std::vector<std::string> arguments{options.run_a, options.run_b};
+      std::vector<std::string> arguments = options.runs;
       if (!options.compare_out.empty()) arguments.insert(arguments.end(), {"--out", options.compare_out});
       exit_status = run_script("compare.py", arguments);
     } catch (const std::exception& error) {

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """rig report RUN_DIR: the paper's figures from a run, one PNG per figure, and report.md.
+(rig report CAMPAIGN_DIR: a campaign's maps, campaign_report.py.)
 
 Optimizer runs (paper-simulation): for every algorithm, representation and stopping rule, the
 cost, best step size and Tr((P(k+1) - P(k))^2) per iteration (the paper's Figs. 4, 6, 8, 10, 13)
@@ -529,6 +530,16 @@ def main():
     args = parser.parse_args()
     run_dir = args.run_dir
     out_dir = args.out or os.path.join(run_dir, "report")
+    if os.path.isfile(os.path.join(run_dir, "campaign.csv")):  # a campaign directory (rig sweep)
+        import campaign_report
+
+        meta, rows = campaign_report.load_campaign(run_dir)
+        os.makedirs(out_dir, exist_ok=True)
+        written = campaign_report.plot_campaign(meta, rows, out_dir, plt, matplotlib)
+        with open(os.path.join(out_dir, "report.md"), "w", encoding="utf-8") as f:
+            f.write("\n".join(campaign_report.campaign_markdown(meta, rows, written, run_dir)) + "\n")
+        print(f"rig report: {len(written)} figures and report.md in {out_dir}")
+        return 0
     summary = runlib.load_summary(run_dir)
     kind = summary["kind"]
     os.makedirs(out_dir, exist_ok=True)

@@ -317,6 +317,10 @@ def resolved_text(c, runs):
         "set": {k: v for k, v in c["set"]},
         "axes": {k: v for k, v in c["axes"]},
         "runs": len(runs),
+        # campaign.csv's parameter columns, and which of them repeats the runs over seeds (the
+        # report draws the spread over it).
+        "parameters": parameter_keys(c),
+        "repeat_key": c["repeat_key"],
     }
     if c["samples"]:
         doc["samples"] = [{k: v for k, v in s} for s in c["samples"]]

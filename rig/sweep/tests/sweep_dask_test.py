@@ -132,6 +132,26 @@ try:
     check(sorted(finished_dirs(local)) == sorted(r["id"] for r in rows) and
           all(len(v) == 1 for v in finished_dirs(local).values()), "one finished run directory per run")
 
+    # rig report on the campaign: the pass count from the runs' own summaries and the paper's
+    # limits (force error max < 1 N, object position error max < 1 mm, the run completed).
+    done = subprocess.run([rig, "report", local], capture_output=True, text=True, timeout=300)
+    check(done.returncode == 0, f"rig report on the campaign: {done.stderr}")
+    passing = 0
+    for r in csv.DictReader(open(os.path.join(local, "campaign-runs.csv"))):
+        s = json.loads(read(os.path.join(local, r["run_dir"], "summary.json")))
+        passing += (s["status"] == "completed" and s["force_tracking_error_n"]["max"] < 1.0
+                    and s["object_position_error_mm"]["max"] < 1.0)
+    md = read(os.path.join(local, "report", "report.md"))
+    check(f"{passing} of 4" in md, f"report.md counts {passing} of 4 within the paper's limits")
+    for name in ("axis-controller.mu.png", "axis-controller.compliance_m_per_n_s.png",
+                 "map-controller.mu-controller.compliance_m_per_n_s.png"):
+        check(os.path.getsize(os.path.join(local, "report", name)) > 10000, f"the report drew {name}")
+    done = subprocess.run([rig, "compare", local], capture_output=True, text=True, timeout=120)
+    check(done.returncode == 0 and all(f"- {i + 1}: run {i} (controller.mu=" in done.stdout for i in range(4)),
+          f"rig compare on the campaign lists its 4 runs: {done.stdout[:400]!r}")
+    row = [l for l in done.stdout.splitlines() if l.startswith("| object_position_error_mm max [mm] |")]
+    check(len(row) == 1 and len(row[0].split("|")) == 7, f"rig compare: one column per run: {row}")
+
     # 2. The same campaign on a cluster started as processes: the same campaign.csv.
     address, workers = external_cluster("remote")
     remote = os.path.join(tmp, "remote")
