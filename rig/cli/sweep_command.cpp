@@ -1,4 +1,4 @@
-// `rig sweep CAMPAIGN.yaml [--scheduler ADDRESS] [--workers N] [--out DIR] [--resume] [--yes]`:
+// `rig sweep CAMPAIGN.yaml [--scheduler ADDRESS] [--workers N] [--out DIR] [--resume] [--yes] [--check]`:
 // a campaign's runs as tasks on Dask distributed (docs/campaigns.md). A thin front end to
 // rig/sweep/sweep.py (Dask lives in Debian's /usr/bin/python3), which runs this executable's
 // `rig run` for every task.
@@ -27,6 +27,7 @@ void add_sweep_command(CLI::App& app, int& exit_status) {
     bool resume{false};
     bool yes{false};
     bool no_progress{false};
+    bool check{false};
   };
   static Options options;
   CLI::App* sweep{app.add_subcommand("sweep", "a campaign of runs (YAML: a base experiment and its axes) on Dask")};
@@ -42,6 +43,9 @@ void add_sweep_command(CLI::App& app, int& exit_status) {
                   "finish the campaign in --out: runs already finished there (same resolved configuration) are kept");
   sweep->add_flag("--yes", options.yes, "run a campaign of more than 1000 runs");
   sweep->add_flag("--no-progress", options.no_progress, "no progress line on stderr");
+  sweep->add_flag("--check", options.check,
+                  "read and expand the campaign, check and resolve every run (rig run --check), and exit: no cluster, "
+                  "no campaign directory");
   sweep->callback([&exit_status] {
     try {
       std::vector<std::string> arguments{options.campaign};
@@ -51,6 +55,7 @@ void add_sweep_command(CLI::App& app, int& exit_status) {
       if (options.resume) arguments.emplace_back("--resume");
       if (options.yes) arguments.emplace_back("--yes");
       if (options.no_progress) arguments.emplace_back("--no-progress");
+      if (options.check) arguments.emplace_back("--check");
       arguments.insert(arguments.end(), {"--rig", std::filesystem::read_symlink("/proc/self/exe").string()});
       exit_status = run_python_script(PythonScript{.folder = "sweep", .source_path = HANDRIG_SWEEP_SCRIPTS,
                                                    .environment = "HANDRIG_SWEEP_SCRIPTS", .script = "sweep.py"},

@@ -12,3 +12,12 @@ add_test(NAME sweep_dask_test
          COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_dask_test.py
                  $<TARGET_FILE:rig> ${CMAKE_CURRENT_SOURCE_DIR}/tests/small-campaign.yaml)
 set_tests_properties(sweep_campaign_test sweep_dask_test PROPERTIES TIMEOUT 900)
+
+# The shipped campaigns stay runnable as the experiment files change: every run of each is checked
+# and resolved (rig sweep --check: no cluster, nothing written).
+file(GLOB shipped_campaigns CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/rig/campaigns/*.yaml)
+foreach(campaign ${shipped_campaigns})
+  get_filename_component(name ${campaign} NAME_WE)
+  add_test(NAME sweep_check_${name} COMMAND $<TARGET_FILE:rig> sweep ${campaign} --check)
+  set_tests_properties(sweep_check_${name} PROPERTIES PASS_REGULAR_EXPRESSION "every one checked and resolved")
+endforeach()

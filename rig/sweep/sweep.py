@@ -87,7 +87,8 @@ def flatten(value, prefix, out, wall):
 def summary_metrics(summary):
     """(deterministic metrics, wall-clock figures) of a run's summary.json, flat, dotted keys."""
     metrics, wall = {}, {}
-    top = {k: v for k, v in summary.items() if k not in ("experiment", "kind", "mode")}
+    # status and reason are the row's own columns (an aborted run's reason is the summary's).
+    top = {k: v for k, v in summary.items() if k not in ("experiment", "kind", "mode", "status", "reason")}
     flatten(top, "", metrics, wall)
     return metrics, wall
 
@@ -170,6 +171,15 @@ class Progress:
             self.stream.write("\n")
 
 
+def reason_of(result):
+    """Why a run failed (the sweep's words) or aborted (its summary's)."""
+    if not result:
+        return ""
+    if result.get("reason"):
+        return result["reason"]
+    return str((result.get("summary") or {}).get("reason", ""))
+
+
 def write_tables(out, c, runs, ids, results):
     keys = campaign_file.parameter_keys(c)
     metric_names, wall_names = set(), set()
@@ -181,7 +191,7 @@ def write_tables(out, c, runs, ids, results):
         wall_names.update(wall)
         values = dict(params)
         row = {"run": i, "id": ids[i][:12], **{k: cell(values.get(k)) for k in keys},
-               "status": r["status"] if r else "not run", "reason": (r or {}).get("reason", "")}
+               "status": r["status"] if r else "not run", "reason": " ".join(reason_of(r).split())}
         row.update({k: cell(v) for k, v in metrics.items()})
         rows.append(row)
         wall_row = {"run": i, "id": ids[i][:12], "status": row["status"]}
@@ -239,8 +249,14 @@ def main():
     parser.add_argument("--resume", action="store_true")
     parser.add_argument("--yes", action="store_true")
     parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--check", action="store_true")
     parser.add_argument("--rig", required=True)
     args = parser.parse_args()
+    if args.check:
+        for flag, given in (("--scheduler", args.scheduler), ("--workers", args.workers is not None),
+                            ("--out", args.out), ("--resume", args.resume)):
+            if given:
+                raise SweepError(f"{flag} does not apply with --check: no run is made")
     if args.scheduler and args.workers is not None:
         raise SweepError("--workers is for the embedded local cluster: a cluster at --scheduler has its own workers")
     if args.workers is not None and args.workers < 1:
@@ -258,16 +274,16 @@ def main():
     variants = [fixed + [f"{k}={campaign_file.set_value(v)}" for k, v in params] for params in runs]
 
     out = args.out or os.path.join("campaigns", c["name"])
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise SweepError(f"--out {out}: not a directory")
-    if args.resume:
-        if not os.path.isfile(os.path.join(out, "campaign.yaml")):
-            raise SweepError(f"--resume: {out} holds no campaign (no campaign.yaml)")
-        base = os.path.join(out, "experiment.yaml")
-    else:
-        if os.path.isdir(out) and os.listdir(out):
+    base = c["experiment"]
+    if not args.check:
+        if os.path.exists(out) and not os.path.isdir(out):
+            raise SweepError(f"--out {out}: not a directory")
+        if args.resume:
+            if not os.path.isfile(os.path.join(out, "campaign.yaml")):
+                raise SweepError(f"--resume: {out} holds no campaign (no campaign.yaml)")
+            base = os.path.join(out, "experiment.yaml")
+        elif os.path.isdir(out) and os.listdir(out):
             raise SweepError(f"--out {out}: not empty; --resume finishes the campaign there, or give another --out")
-        base = c["experiment"]
     # The runs are checked against the file they will run: on --resume, the campaign's copy.
     checks = check_runs(args.rig, base, c["mode"], variants)
     bad = [(i, line["error"]) for i, line in enumerate(checks) if not line["ok"]]
@@ -282,6 +298,9 @@ def main():
             raise SweepError(f"{args.campaign}: runs {seen[fp]} and {i} resolve to the same configuration "
                              f"({', '.join(variants[i][len(fixed):])}): each run must differ")
         seen[fp] = i
+    if args.check:
+        print(f"rig sweep: {args.campaign}: {len(runs)} runs, every one checked and resolved ({c['mode']})")
+        return 0
 
     os.makedirs(os.path.join(out, "runs"), exist_ok=True)
     if not args.resume:
@@ -309,7 +328,9 @@ def main():
         write_tables(out, c, runs, ids, results)
         print(f"rig sweep: {c['name']}: all {len(runs)} runs already done in {out}")
         return 0
+    t_cluster = time.monotonic()
     client, cluster, dashboard = start_cluster(args)
+    t_first = t_last = time.monotonic()
     from distributed import as_completed
     interrupted = False
     try:
@@ -319,6 +340,7 @@ def main():
               f"({args.scheduler or 'local cluster'}) -> {out}", flush=True)
         progress = Progress(len(runs), len(results), progress_stream, dashboard)
         futures = {}
+        t_first = t_last = time.monotonic()  # the cluster is up and has the task's code
         for i in todo:
             f = client.submit(sweep_task.run_task, specs[i], key=f"rig-run-{i}-{ids[i][:12]}-{sweep_id[:8]}",
                               pure=False)
@@ -342,6 +364,7 @@ def main():
                 pending.add(g)
                 continue
             results[i] = r
+            t_last = time.monotonic()
             progress.update(min(pending.count(), len(workers)), r)
             if time.monotonic() - last_write > 5.0:
                 write_tables(out, c, runs, ids, results)
@@ -375,7 +398,11 @@ def main():
         print(f"\nrig sweep: interrupted: {done} of {len(runs)} runs done; `rig sweep {args.campaign} --out {out} "
               f"--resume` runs the rest", file=sys.stderr)
         return 130
+    in_runs = sum(r["wall_s"] or 0.0 for i, r in results.items() if i in specs and r.get("wall_s"))
     print(f"rig sweep: {c['name']}: {done} of {len(runs)} runs done, {failed} failed -> {out}/campaign.csv")
+    # What the sweep's own time was spent on (sweep_bench reads this line).
+    print(f"rig sweep: timing: cluster up in {t_first - t_cluster:.3f} s; {len(todo)} runs in {t_last - t_first:.3f} s "
+          f"from the first task given to the last result; {in_runs:.3f} s inside rig run, summed over the runs")
     return 1 if failed else 0
 
 

@@ -119,6 +119,47 @@ TEST(ControlConfig, GraspLostAndTactileKeys_ReachTheControllerOnTheBusAndInProce
   EXPECT_NE(error_of(head + "{after: 0.1}}\n").find("after"), std::string::npos);
 }
 
+// The model-mismatch keys a campaign sweeps (docs/experiments.md): the F/T sensors' error reaches
+// the in-process plant and the emulator alike, and the controller's assumed mass its wrench
+// while the plant keeps the true one.
+TEST(ControlConfig, FtErrorAndAssumedMass_ReachThePlantTheEmulatorAndTheController) {
+  const std::string text =
+      "experiment: a\nkind: manipulation\nplant:\n  object: {mass_kg: 0.6}\n"
+      "  ft: {force_noise_n: 0.1, torque_noise_n_m: 0.002, force_bias_n: [0.5, -0.25, 1.0],\n"
+      "       torque_bias_n_m: [0.01, 0.02, -0.03], seed: 77}\ncontroller:\n  object_mass_kg: 0.84\n";
+  const rig_experiment::ManipulationExperiment e = rig_experiment::parse_manipulation(YAML::Load(text), "x.yaml");
+  const rig_loop::InProcessConfig local = rig_resolve::in_process_config(e);
+  const rig_emulate::EmulateConfig emulator = rig_emulate::parse_emulate_config(
+      rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, {"vcan0", "vcan1", "vcan2"}, true)),
+      "emulator.yaml");
+  const double bias[6] = {0.5, -0.25, 1.0, 0.01, 0.02, -0.03};
+  for (const plant_sensors::FtSensorConfig* ft : {&local.plant.ft, &emulator.emulator.plant.ft}) {
+    EXPECT_DOUBLE_EQ(ft->force_noise_stddev_n, 0.1);
+    EXPECT_DOUBLE_EQ(ft->torque_noise_stddev_n_m, 0.002);
+    for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(ft->bias(i), bias[i]) << "channel " << i;
+    EXPECT_EQ(ft->seed, 77U);
+  }
+  EXPECT_DOUBLE_EQ(local.plant.world.object_mass_kg, 0.6);
+  EXPECT_DOUBLE_EQ(emulator.emulator.plant.world.object_mass_kg, 0.6);
+  EXPECT_DOUBLE_EQ(local.controller.object_mass_kg, 0.84);
+  EXPECT_DOUBLE_EQ(parse_control_config(text, "x.yaml").controller.object_mass_kg, 0.84);
+  // Unset: the sensor model's defaults, and a controller that knows the mass.
+  const rig_loop::InProcessConfig plain = rig_resolve::in_process_config(
+      rig_experiment::parse_manipulation(YAML::Load("experiment: a\nkind: manipulation\n"), "x.yaml"));
+  const plant_sensors::FtSensorConfig sensor_defaults{};
+  EXPECT_DOUBLE_EQ(plain.plant.ft.force_noise_stddev_n, sensor_defaults.force_noise_stddev_n);
+  EXPECT_EQ(plain.plant.ft.seed, sensor_defaults.seed);
+  EXPECT_DOUBLE_EQ(plain.controller.object_mass_kg, plain.plant.world.object_mass_kg);
+  const std::string head = "experiment: a\nkind: manipulation\nplant: {ft: ";
+  EXPECT_NE(error_of(head + "{seed: 1.5}}\n").find("plant.ft.seed"), std::string::npos);
+  EXPECT_NE(error_of(head + "{force_noise_n: -1}}\n").find("plant.ft.force_noise_n"), std::string::npos);
+  EXPECT_NE(error_of(head + "{force_bias_n: [1, 2]}}\n").find("plant.ft.force_bias_n"), std::string::npos);
+  EXPECT_NE(error_of(head + "{bias: 1}}\n").find("bias"), std::string::npos);
+  EXPECT_NE(error_of("experiment: a\nkind: manipulation\ncontroller: {object_mass_kg: 0}\n")
+                .find("controller.object_mass_kg"),
+            std::string::npos);
+}
+
 // The heartbeat consumer and the staleness budget (docs/controller.md "Riding through frame
 // loss"): one default, the key reaches the bus hand and config.yaml, a bad value names the key.
 TEST(ControlConfig, HeartbeatAndStalenessKeys_DefaultsReachTheBusHandAndBadValuesNameTheKey) {

@@ -190,7 +190,7 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
     if (top.has("plant")) {
       const Map m{top.get("plant"), "plant",
                   {"substeps", "friction_coefficient", "contact_stiffness_n_per_m", "contact_damping_n_s_per_m",
-                   "tactile", "ft_seed", "ft_force_noise_n", "ft_torque_noise_n_m", "contact_loads_joints"}};
+                   "tactile", "ft_seed", "ft_force_noise_n", "ft_torque_noise_n_m", "ft_bias", "contact_loads_joints"}};
       c.plant.world.substeps = m.read<int>("substeps", c.plant.world.substeps);
       if (c.plant.world.substeps < 1) fail(m.path("substeps"), "must be at least 1");
       c.plant.world.surface.friction_coefficient =
@@ -203,6 +203,10 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
       c.plant.ft.seed = m.read<std::uint64_t>("ft_seed", c.plant.ft.seed);
       c.plant.ft.force_noise_stddev_n = m.non_negative("ft_force_noise_n", c.plant.ft.force_noise_stddev_n);
       c.plant.ft.torque_noise_stddev_n_m = m.non_negative("ft_torque_noise_n_m", c.plant.ft.torque_noise_stddev_n_m);
+      if (m.has("ft_bias")) {
+        const std::vector<double> bias = m.vector("ft_bias", 6);  // (f [N], tau [N m]), sensor frame
+        for (int i = 0; i < 6; ++i) c.plant.ft.bias(i) = bias[static_cast<std::size_t>(i)];
+      }
       c.plant.contact_loads_joints = m.read<bool>("contact_loads_joints", c.plant.contact_loads_joints);
     }
 

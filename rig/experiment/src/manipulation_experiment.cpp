@@ -26,7 +26,7 @@ std::string seconds_text(double seconds) {
 }
 
 void parse_plant(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
-  r.only_keys(node, "plant", {"object", "mu"});
+  r.only_keys(node, "plant", {"object", "mu", "ft"});
   if (const YAML::Node object = node["object"]) {
     r.only_keys(object, "plant.object", {"shape", "radius_m", "mass_kg"});
     if (object["shape"]) (void)r.choice(object["shape"], "plant.object.shape", {"sphere"});  // checked: the only shape
@@ -34,6 +34,19 @@ void parse_plant(const Reader& r, const YAML::Node& node, ManipulationExperiment
     if (object["mass_kg"]) e.object_mass_kg = r.positive(object["mass_kg"], "plant.object.mass_kg");
   }
   if (node["mu"]) e.plant_mu = r.positive(node["mu"], "plant.mu");
+  if (const YAML::Node ft = node["ft"]) {
+    r.only_keys(ft, "plant.ft", {"force_noise_n", "torque_noise_n_m", "force_bias_n", "torque_bias_n_m", "seed"});
+    ManipulationExperiment::FtError& f = e.plant_ft;
+    if (ft["force_noise_n"]) f.force_noise_n = r.non_negative(ft["force_noise_n"], "plant.ft.force_noise_n");
+    if (ft["torque_noise_n_m"]) f.torque_noise_n_m = r.non_negative(ft["torque_noise_n_m"], "plant.ft.torque_noise_n_m");
+    if (ft["force_bias_n"])
+      f.force_bias_n = r.numbers<3>(ft["force_bias_n"], "plant.ft.force_bias_n", "3 numbers (x, y, z) [N], sensor frame");
+    if (ft["torque_bias_n_m"]) {
+      f.torque_bias_n_m =
+          r.numbers<3>(ft["torque_bias_n_m"], "plant.ft.torque_bias_n_m", "3 numbers (x, y, z) [N m], sensor frame");
+    }
+    if (ft["seed"]) f.seed = r.seed(ft["seed"], "plant.ft.seed");
+  }
 }
 
 void parse_grasp(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
@@ -57,13 +70,15 @@ void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExper
   r.only_keys(node, "controller",
               {"algorithm", "representation", "compliance_m_per_n_s", "mu", "control_period_s", "phases", "motion",
                "command_mode", "heartbeat_timeout_s", "staleness_budget_cycles", "tactile_period_cycles",
-               "grasp_lost"});
+               "grasp_lost", "object_mass_kg"});
   if (node["algorithm"]) e.algorithm = r.choice(node["algorithm"], "controller.algorithm", algorithm_names());
   if (node["representation"])
     e.representation = r.choice(node["representation"], "controller.representation", {"hhm", "bhm"});
   if (node["compliance_m_per_n_s"])
     e.compliance_m_per_n_s = r.positive(node["compliance_m_per_n_s"], "controller.compliance_m_per_n_s");
   if (node["mu"]) e.controller_mu = r.positive(node["mu"], "controller.mu");
+  if (node["object_mass_kg"])
+    e.controller_object_mass_kg = r.positive(node["object_mass_kg"], "controller.object_mass_kg");
   if (node["control_period_s"]) e.control_period_s = r.positive(node["control_period_s"], "controller.control_period_s");
   if (const YAML::Node phases = node["phases"]) {
     r.only_keys(phases, "controller.phases",
@@ -263,7 +278,15 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   out << YAML::Key << "object" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "shape" << YAML::Value
       << "sphere" << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg"
       << YAML::Value << e.object_mass_kg << YAML::EndMap;
-  out << YAML::Key << "mu" << YAML::Value << e.plant_mu << YAML::EndMap;
+  out << YAML::Key << "mu" << YAML::Value << e.plant_mu;
+  out << YAML::Key << "ft" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "force_noise_n" << YAML::Value << e.plant_ft.force_noise_n;
+  out << YAML::Key << "torque_noise_n_m" << YAML::Value << e.plant_ft.torque_noise_n_m;
+  out << YAML::Key << "force_bias_n" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const double v : e.plant_ft.force_bias_n) out << v;
+  out << YAML::EndSeq << YAML::Key << "torque_bias_n_m" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const double v : e.plant_ft.torque_bias_n_m) out << v;
+  out << YAML::EndSeq << YAML::Key << "seed" << YAML::Value << e.plant_ft.seed << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "object_center_m" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (const double v : e.object_center_m) out << v;
@@ -277,6 +300,7 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   out << YAML::Key << "representation" << YAML::Value << e.representation;
   out << YAML::Key << "compliance_m_per_n_s" << YAML::Value << e.compliance_m_per_n_s;
   out << YAML::Key << "mu" << YAML::Value << e.controller_mu;
+  out << YAML::Key << "object_mass_kg" << YAML::Value << e.controller_object_mass_kg.value_or(e.object_mass_kg);
   out << YAML::Key << "control_period_s" << YAML::Value << e.control_period_s;
   out << YAML::Key << "command_mode" << YAML::Value << e.command_mode;
   out << YAML::Key << "heartbeat_timeout_s" << YAML::Value << e.heartbeat_timeout_s;

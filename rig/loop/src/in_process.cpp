@@ -77,7 +77,8 @@ void check_controller_models_plant(const InProcessConfig& c) {
                "plant.world.object_radius_m");
   require_same(k.manipulation.fingertip_radius_m == p.world.fingertip_radius_m, "manipulation.fingertip_radius_m",
                "plant.world.fingertip_radius_m");
-  require_same(k.object_mass_kg == p.world.object_mass_kg, "object_mass_kg", "plant.world.object_mass_kg");
+  // Not the object's mass, nor the friction coefficient: what the controller believes of them is
+  // the experiment's to set apart from the truth (controller.object_mass_kg, controller.mu).
   require_same(k.gravity_m_s2 == p.world.gravity_m_per_s2, "gravity_m_s2", "plant.world.gravity_m_per_s2");
   require_same(k.manipulation.joints.cycle_s == p.sync_period_s, "manipulation.joints.cycle_s", "plant.sync_period_s");
   require_same(k.motion.object_start_w.translation == c.grasp.object_center_w_m &&

@@ -134,8 +134,13 @@ std::string refusal(const InProcessConfig& c) {
 TEST(InProcess, ControllerModelDiffersFromThePlant_IsRefusedNamingTheField) {
   EXPECT_EQ(refusal(paper_lift_config()), "");
   InProcessConfig c{paper_lift_config()};
-  c.controller.object_mass_kg = c.plant.world.object_mass_kg + 0.1;
-  EXPECT_NE(refusal(c).find("InProcessConfig.controller.object_mass_kg"), std::string::npos) << refusal(c);
+  c.controller.manipulation.object_radius_m = c.plant.world.object_radius_m + 0.01;
+  EXPECT_NE(refusal(c).find("InProcessConfig.controller.manipulation.object_radius_m"), std::string::npos)
+      << refusal(c);
+  // A misjudged mass is a belief the experiment sets (controller.object_mass_kg), not a bad model.
+  InProcessConfig m{paper_lift_config()};
+  m.controller.object_mass_kg = m.plant.world.object_mass_kg * 1.4;
+  EXPECT_EQ(refusal(m), "");
   InProcessConfig t{paper_lift_config()};
   t.controller.manipulation.tactile.pascal_per_count = 4.0e5 / 4095.0;  // 12-bit codes, the plant's are 8-bit
   EXPECT_NE(refusal(t).find("manipulation.tactile.pascal_per_count"), std::string::npos) << refusal(t);

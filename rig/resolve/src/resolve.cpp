@@ -20,7 +20,7 @@ grasp_controller::GraspControllerConfig controller_config(const ManipulationExpe
   compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kinematics::Mat3::Identity();
   k.manipulation.compliance = {compliance, compliance, compliance};
   k.manipulation.object_radius_m = e.object_radius_m;
-  k.object_mass_kg = e.object_mass_kg;
+  k.object_mass_kg = e.controller_object_mass_kg.value_or(e.object_mass_kg);
   k.supervisor.bring_up_timeout_s = e.bring_up_timeout_s;
   k.supervisor.grasp_settle_s = e.grasp_settle_s;
   k.supervisor.motion_duration_s = e.motion_duration_s;
@@ -58,6 +58,13 @@ rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   c.plant.world.object_radius_m = e.object_radius_m;
   c.plant.world.object_mass_kg = e.object_mass_kg;
   c.plant.world.surface.friction_coefficient = e.plant_mu;
+  c.plant.ft.force_noise_stddev_n = e.plant_ft.force_noise_n;
+  c.plant.ft.torque_noise_stddev_n_m = e.plant_ft.torque_noise_n_m;
+  for (int i = 0; i < 3; ++i) {
+    c.plant.ft.bias(i) = e.plant_ft.force_bias_n[static_cast<std::size_t>(i)];
+    c.plant.ft.bias(3 + i) = e.plant_ft.torque_bias_n_m[static_cast<std::size_t>(i)];
+  }
+  c.plant.ft.seed = e.plant_ft.seed;
   // The plant's tactile array produces the bus's codes.
   const TactileScale tactile = bus_tactile_scale();
   c.plant.tactile.bits = tactile.bits;
@@ -96,6 +103,7 @@ EmulatorDescription emulator_description(const ManipulationExperiment& e, const 
   for (std::size_t i = 0; i < hand_description::kFingers; ++i)
     d.sites[i] = hand_description::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
   d.friction_coefficient = start.plant.world.surface.friction_coefficient;
+  d.ft = start.plant.ft;
   d.tactile_period_cycles = start.tactile_period_cycles;
   for (std::size_t i = 0; i < e.faults.size(); ++i) {
     const rig_experiment::ScheduledFault& f = e.faults[i];
@@ -140,7 +148,12 @@ std::string emulator_yaml(const EmulatorDescription& d) {
   }
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
-      << YAML::Value << d.friction_coefficient << YAML::EndMap;
+      << YAML::Value << d.friction_coefficient;
+  out << YAML::Key << "ft_seed" << YAML::Value << d.ft.seed << YAML::Key << "ft_force_noise_n" << YAML::Value
+      << d.ft.force_noise_stddev_n << YAML::Key << "ft_torque_noise_n_m" << YAML::Value << d.ft.torque_noise_stddev_n_m;
+  out << YAML::Key << "ft_bias" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 6; ++i) out << d.ft.bias(i);
+  out << YAML::EndSeq << YAML::EndMap;
   // The scan schedule the controller's proxies expect (ControlConfig's tactile period).
   out << YAML::Key << "nodes" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "tactile_period_cycles"
       << YAML::Value << d.tactile_period_cycles << YAML::EndMap;

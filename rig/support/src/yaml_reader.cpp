@@ -67,6 +67,13 @@ int YamlReader::positive_int(const YAML::Node& node, const std::string& key) con
   return static_cast<int>(value);
 }
 
+std::uint64_t YamlReader::seed(const YAML::Node& node, const std::string& key) const {
+  const double value = number(node, key);
+  if (value < 0.0 || value > 4294967295.0 || value != std::floor(value))
+    fail(node, key, "must be a whole number from 0 to 4294967295");
+  return static_cast<std::uint64_t>(value);
+}
+
 bool YamlReader::boolean(const YAML::Node& node, const std::string& key) const {
   if (!node.IsScalar()) fail(node, key, "must be true or false");
   try {

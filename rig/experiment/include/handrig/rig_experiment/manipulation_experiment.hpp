@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <optional>
 #include <string>
@@ -58,6 +59,15 @@ struct ManipulationExperiment {
   double object_radius_m{0.122};  ///< R [m] (paper's experiments: 122 mm)
   double object_mass_kg{0.6};     ///< [kg] (paper: 600 g)
   double plant_mu{0.5};           ///< Coulomb friction of the fingertip skin on the object
+  /// plant.ft: the fingertip F/T sensors' error (plant_sensors::FtSensorConfig), the same for the
+  /// three; finger i's noise is seeded with seed + i. Defaults are the sensor model's.
+  struct FtError {
+    double force_noise_n{0.02};          ///< white noise per force channel, standard deviation [N]
+    double torque_noise_n_m{0.0005};     ///< per torque channel [N m]
+    std::array<double, 3> force_bias_n{0.0, 0.0, 0.0};     ///< added to every reading, sensor frame [N]
+    std::array<double, 3> torque_bias_n_m{0.0, 0.0, 0.0};  ///< [N m]
+    std::uint64_t seed{1};
+  } plant_ft{};
 
   // grasp: where the fingers start.
   std::array<double, 3> object_center_m{0.0, 0.0, 0.40};  ///< object centre in W [m]
@@ -70,6 +80,9 @@ struct ManipulationExperiment {
   std::string representation{"hhm"};
   double compliance_m_per_n_s{0.001};  ///< C_i = c [I_3x3 0]^T [m/(N s)] (paper: 0.001)
   double controller_mu{0.5};           ///< the mu the optimizer assumes
+  /// The object's mass the controller assumes [kg] (its weight in the wrench to resist); nullopt
+  /// in the file: the plant's (plant.object.mass_kg), a controller that knows the object.
+  std::optional<double> controller_object_mass_kg{};
   double bring_up_timeout_s{5.0};
   double grasp_settle_s{0.5};
   double motion_duration_s{10.0};

@@ -7,9 +7,11 @@
 // (`rig control`, bus_hand::BusHand).
 //
 // The configuration is taken as given: the controller's model of the hand and the object (its
-// geometry, the object's radius, mass and start, the fingertip's radius, gravity, the cycle, the
+// geometry, the object's radius and start, the fingertip's radius, gravity, the cycle, the
 // tactile codes' scale) must be the plant's, and the constructor refuses one that is not, naming
 // the field; rig_resolve::in_process_config is the one place that sets both from an experiment.
+// What the controller believes of the object's mass and friction may differ from the truth: an
+// experiment sets them apart (controller.object_mass_kg, controller.mu) to test a misjudgement.
 
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/hand_plant/hand_plant.hpp"

@@ -9,6 +9,7 @@
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/rig_experiment/manipulation_experiment.hpp"
 #include "handrig/rig_loop/in_process.hpp"
+#include "handrig/plant_sensors/ft_sensor.hpp"
 
 #include <array>
 #include <string>
@@ -78,6 +79,8 @@ struct EmulatorDescription {
   /// hand_description::object_chart_site, of in_process_config's grasp.
   std::array<hand_description::ContactSite, hand_description::kFingers> sites{};
   double friction_coefficient{0.5};
+  /// The F/T sensors' noise, bias and seed (experiment plant.ft), as the in-process plant has them.
+  plant_sensors::FtSensorConfig ft{};
   /// The tactile arrays' scan period in SYNCs: the one the controller's proxies expect.
   int tactile_period_cycles{10};
   std::vector<EmulatorFault> faults{};

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,8 @@ class YamlReader {
   [[nodiscard]] double non_negative(const YAML::Node& node, const std::string& key) const;
   /// A whole number from 1 to 10,000,000.
   [[nodiscard]] int positive_int(const YAML::Node& node, const std::string& key) const;
+  /// A random generator's seed: a whole number from 0 to 4294967295.
+  [[nodiscard]] std::uint64_t seed(const YAML::Node& node, const std::string& key) const;
   [[nodiscard]] bool boolean(const YAML::Node& node, const std::string& key) const;
   [[nodiscard]] std::string text(const YAML::Node& node, const std::string& key) const;
   /// One of `allowed`.
