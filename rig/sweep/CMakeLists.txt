@@ -21,3 +21,10 @@ foreach(campaign ${shipped_campaigns})
   add_test(NAME sweep_check_${name} COMMAND $<TARGET_FILE:rig> sweep ${campaign} --check)
   set_tests_properties(sweep_check_${name} PROPERTIES PASS_REGULAR_EXPRESSION "every one checked and resolved")
 endforeach()
+
+# sweep_bus_test: `mode: bus`, two short lifts each on a bus of its own (User-Mode Linux here),
+# at once on two workers (label vcan: it boots kernels).
+add_test(NAME sweep_bus_test
+         COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_bus_test.py
+                 $<TARGET_FILE:rig> ${CMAKE_CURRENT_SOURCE_DIR}/tests/bus-campaign.yaml)
+set_tests_properties(sweep_bus_test PROPERTIES LABELS vcan TIMEOUT 1500 RESOURCE_LOCK handrig_vcan_bus)

@@ -232,8 +232,13 @@ def start_cluster(args):
             dashboard = ":0"
         except ImportError:
             dashboard = None
+        # The workers' scratch space is the sweep's own, not the shared /tmp/dask-worker-space
+        # whose stale locks another sweep would find (and log about).
+        scratch = tempfile.mkdtemp(prefix="rig-sweep-dask-")
         cluster = LocalCluster(n_workers=args.workers or os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, dashboard_address=dashboard, silence_logs=logging.ERROR)
+                               processes=True, dashboard_address=dashboard, silence_logs=logging.ERROR,
+                               local_directory=scratch)
+        cluster.rig_scratch = scratch
         client = Client(cluster)
     services = client.scheduler_info().get("services", {})
     link = client.dashboard_link if "dashboard" in services else None
@@ -380,6 +385,7 @@ def main():
             client.close()
             if cluster is not None:
                 cluster.close()
+                shutil.rmtree(cluster.rig_scratch, ignore_errors=True)
         except Exception:
             pass
         if interrupted:
