@@ -102,6 +102,8 @@ struct ContactWorld::Impl {
     if (!(c.surface.stiffness_n_per_m > 0.0) || !(c.surface.damping_n_s_per_m >= 0.0) ||
         !(c.surface.friction_coefficient >= 0.0))
       throw std::invalid_argument{"ContactSurfaceParams: k > 0, c >= 0, mu >= 0 required"};
+    if (!(c.surface.torsion_friction_m >= 0.0) || !std::isfinite(c.surface.torsion_friction_m))
+      throw std::invalid_argument{"ContactSurfaceParams: torsion_friction_m must be finite and >= 0"};
   }
 
   // The friction direction for the next solve (see FrictionModel::aligned_pyramid): the previous
@@ -145,6 +147,17 @@ struct ContactWorld::Impl {
         contact.fdir1[1] = d.y();
         contact.fdir1[2] = d.z();
       }
+    }
+    if (s.torsion_friction_m > 0.0) {
+      // ODE's spinning friction needs its axis-dependent rows (dContactAxisDep, alias Mu2): the
+      // two sliding rows keep one mu, the rolling rows get none (rho = rho2 = 0: a fingertip
+      // rolls freely, as the paper's contacts do) and the spinning row rhoN, a bound on the
+      // moment about the normal of rhoN times the normal force.
+      contact.surface.mode |= dContactRolling | dContactAxisDep;
+      contact.surface.mu2 = contact.surface.mu;
+      contact.surface.rho = 0.0;
+      contact.surface.rho2 = 0.0;
+      contact.surface.rhoN = s.torsion_friction_m;
     }
     dJointID joint{dJointCreateContact(world.get(), contacts.get(), &contact)};
     dJointAttach(joint, object_body, tip.body);

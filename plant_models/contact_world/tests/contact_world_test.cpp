@@ -116,6 +116,49 @@ TEST(ContactWorld, SqueezeWithFrictionMargin_HoldsJustAboveTheConeAndSlidesJustB
   EXPECT_GT(drop_after_half_second(0.95), 0.05);  // [m]: slides (to the fingertips' edge and off)
 }
 
+// Torsional friction against its bound worked by hand. Two fingertips squeeze the object along x
+// (no gravity) with normal force N each and spin about x at omega; the contact points lie on the
+// axis, so nothing slides and only the spinning rows act. While the object turns slower than the
+// tips, each contact's moment is at its bound mu_t N, so the object's spin accelerates at
+// alpha = 2 mu_t N / I with I = 2/5 m R^2 (a solid sphere); once it has caught up it turns with
+// them. Without torsional friction (a point contact) it does not turn at all.
+double spin_after(double torsion_friction_m, double t_end_s, double omega_tips) {
+  ContactWorldConfig config{};
+  config.gravity_m_per_s2 = 0.0;
+  config.surface.torsion_friction_m = torsion_friction_m;
+  ContactWorld world{config};
+  world.set_fingertip_enabled(2, false);
+  constexpr double kNormalForce{10.0};  // [N]
+  const double depth{kNormalForce / config.surface.stiffness_n_per_m};
+  const double offset{config.object_radius_m + config.fingertip_radius_m - depth};
+  world.set_fingertip_pose(0, at(Eigen::Vector3d{-offset, 0.0, 0.0}));
+  world.set_fingertip_pose(1, at(Eigen::Vector3d{offset, 0.0, 0.0}));
+  world.set_object_state(RigidBodyState{});
+  const int steps{static_cast<int>(std::lround(t_end_s / kDt))};
+  for (int k{1}; k <= steps; ++k) {
+    const kinematics::Mat3 turn{kinematics::exp_so3(Eigen::Vector3d{omega_tips * k * kDt, 0.0, 0.0})};
+    world.set_fingertip_target(0, {turn, Eigen::Vector3d{-offset, 0.0, 0.0}});
+    world.set_fingertip_target(1, {turn, Eigen::Vector3d{offset, 0.0, 0.0}});
+    EXPECT_EQ(world.step(kDt), StepStatus::ok);
+  }
+  return world.object_state().angular_velocity_rad_per_s.x();
+}
+
+TEST(ContactWorld, TorsionalFriction_SpinsTheObjectAtItsBoundUntilItTurnsWithTheTips) {
+  const ContactWorldConfig config{};
+  const double inertia{0.4 * config.object_mass_kg * config.object_radius_m * config.object_radius_m};
+  constexpr double kMuT{0.005};  // [m]
+  const double alpha{2.0 * kMuT * 10.0 / inertia};  // [rad/s^2]: 11.2 for the 0.6 kg, 122 mm ball
+  // Slipping for 0.2 s (omega 20 rad/s is not reached): the spin is alpha t, to 2 %.
+  EXPECT_NEAR(spin_after(kMuT, 0.2, 20.0), alpha * 0.2, 0.02 * alpha * 0.2);
+  // Twice the coefficient, twice the spin: the bound is linear in mu_t.
+  EXPECT_NEAR(spin_after(2.0 * kMuT, 0.2, 20.0), 2.0 * alpha * 0.2, 0.04 * alpha * 0.2);
+  // Caught up (1 rad/s is reached after 1 / alpha = 0.09 s): it turns with the tips.
+  EXPECT_NEAR(spin_after(kMuT, 0.5, 1.0), 1.0, 0.02);
+  // A point contact holds no moment about its normal.
+  EXPECT_NEAR(spin_after(0.0, 0.2, 20.0), 0.0, 1e-6);
+}
+
 TEST(ContactWorld, SameInputs_SameTrajectoryBitForBit) {
   auto run = [](RigidBodyState& out) {
     ContactWorldConfig config{};
@@ -149,6 +192,9 @@ TEST(ContactWorld, BadConfiguration_Throws) {
   ContactWorldConfig bad{};
   bad.substeps = 0;
   EXPECT_THROW(ContactWorld{bad}, std::invalid_argument);
+  ContactWorldConfig negative_torsion{};
+  negative_torsion.surface.torsion_friction_m = -0.001;
+  EXPECT_THROW(ContactWorld{negative_torsion}, std::invalid_argument);
 }
 
 }  // namespace

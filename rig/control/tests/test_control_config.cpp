@@ -160,6 +160,38 @@ TEST(ControlConfig, FtErrorAndAssumedMass_ReachThePlantTheEmulatorAndTheControll
             std::string::npos);
 }
 
+// Soft-finger contacts: the plant's torsional friction reaches the in-process world and the
+// emulator's, the controller's model its optimizer and law; point contacts stay the default.
+TEST(ControlConfig, SoftContacts_ThePlantsTorsionAndTheControllersModelReachBothSides) {
+  const std::string text =
+      "experiment: a\nkind: manipulation\nplant: {mu_torsion_m: 0.004}\n"
+      "controller: {contact_model: soft, mu_torsion_m: 0.003}\n";
+  const rig_experiment::ManipulationExperiment e = rig_experiment::parse_manipulation(YAML::Load(text), "x.yaml");
+  const rig_loop::InProcessConfig local = rig_resolve::in_process_config(e);
+  const rig_emulate::EmulateConfig emulator = rig_emulate::parse_emulate_config(
+      rig_resolve::emulator_yaml(rig_resolve::emulator_description(e, {"vcan0", "vcan1", "vcan2"}, true)),
+      "emulator.yaml");
+  EXPECT_DOUBLE_EQ(local.plant.world.surface.torsion_friction_m, 0.004);
+  EXPECT_DOUBLE_EQ(emulator.emulator.plant.world.surface.torsion_friction_m, 0.004);
+  const ControlConfig bus = parse_control_config(text, "x.yaml");
+  for (const grasp_controller::GraspControllerConfig* k : {&local.controller, &bus.controller}) {
+    EXPECT_DOUBLE_EQ(k->torsion_mu_m, 0.003);
+    for (const manipulation::ContactKind kind : k->manipulation.contact_kinds)
+      EXPECT_EQ(kind, manipulation::ContactKind::soft_finger);
+  }
+  const rig_loop::InProcessConfig plain = rig_resolve::in_process_config(
+      rig_experiment::parse_manipulation(YAML::Load("experiment: a\nkind: manipulation\n"), "x.yaml"));
+  EXPECT_DOUBLE_EQ(plain.plant.world.surface.torsion_friction_m, 0.0);
+  for (const manipulation::ContactKind kind : plain.controller.manipulation.contact_kinds)
+    EXPECT_EQ(kind, manipulation::ContactKind::point_with_friction);
+  const std::string head = "experiment: a\nkind: manipulation\n";
+  EXPECT_NE(error_of(head + "controller: {contact_model: soft}\n").find("controller.mu_torsion_m"), std::string::npos);
+  EXPECT_NE(error_of(head + "controller: {mu_torsion_m: 0.003}\n").find("only the soft contact model"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "controller: {contact_model: hard}\n").find("controller.contact_model"), std::string::npos);
+  EXPECT_NE(error_of(head + "plant: {mu_torsion_m: -1}\n").find("plant.mu_torsion_m"), std::string::npos);
+}
+
 // The heartbeat consumer and the staleness budget (docs/controller.md "Riding through frame
 // loss"): one default, the key reaches the bus hand and config.yaml, a bad value names the key.
 TEST(ControlConfig, HeartbeatAndStalenessKeys_DefaultsReachTheBusHandAndBadValuesNameTheKey) {

@@ -190,7 +190,8 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
     if (top.has("plant")) {
       const Map m{top.get("plant"), "plant",
                   {"substeps", "friction_coefficient", "contact_stiffness_n_per_m", "contact_damping_n_s_per_m",
-                   "tactile", "ft_seed", "ft_force_noise_n", "ft_torque_noise_n_m", "ft_bias", "contact_loads_joints"}};
+                   "tactile", "ft_seed", "ft_force_noise_n", "ft_torque_noise_n_m", "ft_bias", "contact_loads_joints",
+                   "torsion_friction_m"}};
       c.plant.world.substeps = m.read<int>("substeps", c.plant.world.substeps);
       if (c.plant.world.substeps < 1) fail(m.path("substeps"), "must be at least 1");
       c.plant.world.surface.friction_coefficient =
@@ -199,6 +200,8 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
           m.positive("contact_stiffness_n_per_m", c.plant.world.surface.stiffness_n_per_m);
       c.plant.world.surface.damping_n_s_per_m =
           m.non_negative("contact_damping_n_s_per_m", c.plant.world.surface.damping_n_s_per_m);
+      c.plant.world.surface.torsion_friction_m =
+          m.non_negative("torsion_friction_m", c.plant.world.surface.torsion_friction_m);
       c.plant.sample_tactile = m.read<bool>("tactile", c.plant.sample_tactile);
       c.plant.ft.seed = m.read<std::uint64_t>("ft_seed", c.plant.ft.seed);
       c.plant.ft.force_noise_stddev_n = m.non_negative("ft_force_noise_n", c.plant.ft.force_noise_stddev_n);

@@ -26,7 +26,7 @@ std::string seconds_text(double seconds) {
 }
 
 void parse_plant(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
-  r.only_keys(node, "plant", {"object", "mu", "ft"});
+  r.only_keys(node, "plant", {"object", "mu", "mu_torsion_m", "ft"});
   if (const YAML::Node object = node["object"]) {
     r.only_keys(object, "plant.object", {"shape", "radius_m", "mass_kg"});
     if (object["shape"]) (void)r.choice(object["shape"], "plant.object.shape", {"sphere"});  // checked: the only shape
@@ -34,6 +34,7 @@ void parse_plant(const Reader& r, const YAML::Node& node, ManipulationExperiment
     if (object["mass_kg"]) e.object_mass_kg = r.positive(object["mass_kg"], "plant.object.mass_kg");
   }
   if (node["mu"]) e.plant_mu = r.positive(node["mu"], "plant.mu");
+  if (node["mu_torsion_m"]) e.plant_mu_torsion_m = r.non_negative(node["mu_torsion_m"], "plant.mu_torsion_m");
   if (const YAML::Node ft = node["ft"]) {
     r.only_keys(ft, "plant.ft", {"force_noise_n", "torque_noise_n_m", "force_bias_n", "torque_bias_n_m", "seed"});
     ManipulationExperiment::FtError& f = e.plant_ft;
@@ -70,7 +71,7 @@ void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExper
   r.only_keys(node, "controller",
               {"algorithm", "representation", "compliance_m_per_n_s", "mu", "control_period_s", "phases", "motion",
                "command_mode", "heartbeat_timeout_s", "staleness_budget_cycles", "tactile_period_cycles",
-               "grasp_lost", "object_mass_kg"});
+               "grasp_lost", "object_mass_kg", "contact_model", "mu_torsion_m"});
   if (node["algorithm"]) e.algorithm = r.choice(node["algorithm"], "controller.algorithm", algorithm_names());
   if (node["representation"])
     e.representation = r.choice(node["representation"], "controller.representation", {"hhm", "bhm"});
@@ -79,6 +80,13 @@ void parse_controller(const Reader& r, const YAML::Node& node, ManipulationExper
   if (node["mu"]) e.controller_mu = r.positive(node["mu"], "controller.mu");
   if (node["object_mass_kg"])
     e.controller_object_mass_kg = r.positive(node["object_mass_kg"], "controller.object_mass_kg");
+  if (node["contact_model"]) e.contact_model = r.choice(node["contact_model"], "controller.contact_model", {"pcwf", "soft"});
+  if (e.contact_model == "soft") {
+    if (!node["mu_torsion_m"]) r.fail(node, "controller.mu_torsion_m", "a soft contact model needs it");
+    e.controller_mu_torsion_m = r.positive(node["mu_torsion_m"], "controller.mu_torsion_m");
+  } else if (node["mu_torsion_m"]) {
+    r.fail(node["mu_torsion_m"], "controller.mu_torsion_m", "only the soft contact model has one");
+  }
   if (node["control_period_s"]) e.control_period_s = r.positive(node["control_period_s"], "controller.control_period_s");
   if (const YAML::Node phases = node["phases"]) {
     r.only_keys(phases, "controller.phases",
@@ -279,6 +287,7 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
       << "sphere" << YAML::Key << "radius_m" << YAML::Value << e.object_radius_m << YAML::Key << "mass_kg"
       << YAML::Value << e.object_mass_kg << YAML::EndMap;
   out << YAML::Key << "mu" << YAML::Value << e.plant_mu;
+  out << YAML::Key << "mu_torsion_m" << YAML::Value << e.plant_mu_torsion_m;
   out << YAML::Key << "ft" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "force_noise_n" << YAML::Value << e.plant_ft.force_noise_n;
   out << YAML::Key << "torque_noise_n_m" << YAML::Value << e.plant_ft.torque_noise_n_m;
@@ -301,6 +310,8 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   out << YAML::Key << "compliance_m_per_n_s" << YAML::Value << e.compliance_m_per_n_s;
   out << YAML::Key << "mu" << YAML::Value << e.controller_mu;
   out << YAML::Key << "object_mass_kg" << YAML::Value << e.controller_object_mass_kg.value_or(e.object_mass_kg);
+  out << YAML::Key << "contact_model" << YAML::Value << e.contact_model;
+  if (e.contact_model == "soft") out << YAML::Key << "mu_torsion_m" << YAML::Value << e.controller_mu_torsion_m;
   out << YAML::Key << "control_period_s" << YAML::Value << e.control_period_s;
   out << YAML::Key << "command_mode" << YAML::Value << e.command_mode;
   out << YAML::Key << "heartbeat_timeout_s" << YAML::Value << e.heartbeat_timeout_s;

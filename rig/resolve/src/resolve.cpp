@@ -16,6 +16,10 @@ grasp_controller::GraspControllerConfig controller_config(const ManipulationExpe
   k.solver.algorithm = *gfo::algorithm_from_string(e.algorithm);  // a name the reader checked
   k.representation = e.representation == "bhm" ? gfo::Representation::bhm : gfo::Representation::hhm;
   k.friction_mu = e.controller_mu;
+  if (e.contact_model == "soft") {
+    k.manipulation.contact_kinds.fill(manipulation::ContactKind::soft_finger);
+    k.torsion_mu_m = e.controller_mu_torsion_m;
+  }
   manipulation::ComplianceMatrix compliance{manipulation::ComplianceMatrix::Zero()};
   compliance.topLeftCorner<3, 3>() = e.compliance_m_per_n_s * kinematics::Mat3::Identity();
   k.manipulation.compliance = {compliance, compliance, compliance};
@@ -58,6 +62,7 @@ rig_loop::InProcessConfig in_process_config(const ManipulationExperiment& e) {
   c.plant.world.object_radius_m = e.object_radius_m;
   c.plant.world.object_mass_kg = e.object_mass_kg;
   c.plant.world.surface.friction_coefficient = e.plant_mu;
+  c.plant.world.surface.torsion_friction_m = e.plant_mu_torsion_m;
   c.plant.ft.force_noise_stddev_n = e.plant_ft.force_noise_n;
   c.plant.ft.torque_noise_stddev_n_m = e.plant_ft.torque_noise_n_m;
   for (int i = 0; i < 3; ++i) {
@@ -104,6 +109,7 @@ EmulatorDescription emulator_description(const ManipulationExperiment& e, const 
     d.sites[i] = hand_description::object_chart_site(start.grasp.alpha_o[i](0), start.grasp.alpha_o[i](1));
   d.friction_coefficient = start.plant.world.surface.friction_coefficient;
   d.ft = start.plant.ft;
+  d.torsion_friction_m = start.plant.world.surface.torsion_friction_m;
   d.tactile_period_cycles = start.tactile_period_cycles;
   for (std::size_t i = 0; i < e.faults.size(); ++i) {
     const rig_experiment::ScheduledFault& f = e.faults[i];
@@ -149,6 +155,7 @@ std::string emulator_yaml(const EmulatorDescription& d) {
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "plant" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "friction_coefficient"
       << YAML::Value << d.friction_coefficient;
+  out << YAML::Key << "torsion_friction_m" << YAML::Value << d.torsion_friction_m;
   out << YAML::Key << "ft_seed" << YAML::Value << d.ft.seed << YAML::Key << "ft_force_noise_n" << YAML::Value
       << d.ft.force_noise_stddev_n << YAML::Key << "ft_torque_noise_n_m" << YAML::Value << d.ft.torque_noise_stddev_n_m;
   out << YAML::Key << "ft_bias" << YAML::Value << YAML::Flow << YAML::BeginSeq;

@@ -45,6 +45,10 @@ struct ContactSurfaceParams {
   double stiffness_n_per_m{3.0e4};   ///< k: normal spring of the fingertip skin
   double damping_n_s_per_m{150.0};   ///< c: normal damper (critical for 0.6 kg is 268)
   FrictionModel friction_model{FrictionModel::aligned_pyramid};
+  /// Torsional (spinning) friction: the moment about the contact normal the contact can hold per
+  /// newton of normal force [m], |m_n| <= torsion_friction_m f_n (the soft-finger model's mu_t;
+  /// ODE's spinning friction rhoN). 0: none, a point contact, as the paper's plant has.
+  double torsion_friction_m{0.0};
 };
 
 struct ContactWorldConfig {

@@ -59,6 +59,9 @@ struct ManipulationExperiment {
   double object_radius_m{0.122};  ///< R [m] (paper's experiments: 122 mm)
   double object_mass_kg{0.6};     ///< [kg] (paper: 600 g)
   double plant_mu{0.5};           ///< Coulomb friction of the fingertip skin on the object
+  /// The skin's torsional friction [m]: the moment about the normal a contact holds per newton of
+  /// normal force (contact_world::ContactSurfaceParams::torsion_friction_m). 0: none, point contacts.
+  double plant_mu_torsion_m{0.0};
   /// plant.ft: the fingertip F/T sensors' error (plant_sensors::FtSensorConfig), the same for the
   /// three; finger i's noise is seeded with seed + i. Defaults are the sensor model's.
   struct FtError {
@@ -80,6 +83,11 @@ struct ManipulationExperiment {
   std::string representation{"hhm"};
   double compliance_m_per_n_s{0.001};  ///< C_i = c [I_3x3 0]^T [m/(N s)] (paper: 0.001)
   double controller_mu{0.5};           ///< the mu the optimizer assumes
+  /// The contact model the optimizer and the law use: `pcwf` (point contact with friction, the
+  /// paper's experiments) or `soft` (soft finger: a moment about the normal too, bounded by
+  /// controller_mu_torsion_m times the normal force).
+  std::string contact_model{"pcwf"};
+  double controller_mu_torsion_m{0.0};  ///< soft only: the mu_t the optimizer assumes [m]
   /// The object's mass the controller assumes [kg] (its weight in the wrench to resist); nullopt
   /// in the file: the plant's (plant.object.mass_kg), a controller that knows the object.
   std::optional<double> controller_object_mass_kg{};

@@ -79,6 +79,7 @@ struct EmulatorDescription {
   /// hand_description::object_chart_site, of in_process_config's grasp.
   std::array<hand_description::ContactSite, hand_description::kFingers> sites{};
   double friction_coefficient{0.5};
+  double torsion_friction_m{0.0};  ///< the skin's spinning friction [m] (plant.mu_torsion_m)
   /// The F/T sensors' noise, bias and seed (experiment plant.ft), as the in-process plant has them.
   plant_sensors::FtSensorConfig ft{};
   /// The tactile arrays' scan period in SYNCs: the one the controller's proxies expect.
