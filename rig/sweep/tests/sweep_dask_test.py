@@ -155,8 +155,25 @@ try:
     # 2. The same campaign on a cluster started as processes: the same campaign.csv.
     address, workers = external_cluster("remote")
     remote = os.path.join(tmp, "remote")
-    done = sweep(remote, "--scheduler", address)
-    check(done.returncode == 0, f"remote sweep: rc {done.returncode}: {done.stderr}")
+    # On a terminal (a pty here) the sweep keeps one progress line: done, failed, running, ETA.
+    master, slave = os.openpty()
+    runner = subprocess.Popen([rig, "sweep", campaign_file, "--out", remote, "--scheduler", address],
+                              stdin=slave, stdout=slave, stderr=slave, close_fds=True)
+    os.close(slave)
+    screen = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # EIO: the terminal's last writer has gone
+            break
+        if not chunk:
+            break
+        screen += chunk
+    os.close(master)
+    check(runner.wait() == 0, f"remote sweep: rc {runner.returncode}: {screen[-500:]!r}")
+    text = screen.decode("utf-8", "replace")
+    check("\rrig sweep: 4/4 done (0 earlier), 0 failed, 0 running, ETA 0:00" in text and "running" in text,
+          f"the progress line on a terminal: {text[-400:]!r}")
     check(read(os.path.join(remote, "campaign.csv")) == reference, "the cluster's campaign.csv is the local one")
     used = {r["worker"] for r in csv.DictReader(open(os.path.join(remote, "campaign-runs.csv")))}
     check(len(used) == 2, f"both workers ran runs: {used}")
