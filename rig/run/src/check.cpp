@@ -1,5 +1,6 @@
 #include "handrig/rig_run/check.hpp"
 
+#include "handrig/rig_loop/in_process.hpp"
 #include "handrig/rig_resolve/resolve.hpp"
 #include "handrig/rig_virtual_bus/virtual_bus_run.hpp"
 
@@ -20,8 +21,11 @@ void refuse_bus_only_faults(const ManipulationExperiment& e) {
 void check_run(const ManipulationExperiment& e, RunMode mode) {
   if (mode == RunMode::in_process) refuse_bus_only_faults(e);
   try {
-    // Every mode builds the controller's and the plant's configurations from these.
-    (void)rig_resolve::in_process_config(e);
+    // Every mode builds the controller's and the plant's configurations from these; in process
+    // the run itself is built (the plant's world, the controller's grasp), as rig run builds it
+    // before its run directory exists.
+    const rig_loop::InProcessConfig config = rig_resolve::in_process_config(e);
+    if (mode == RunMode::in_process) (void)rig_loop::InProcessRun{config};
     if (mode == RunMode::virtual_bus_realtime && !e.bus_wire)
       throw std::invalid_argument("bus.wire is none: real time on the in-process bus needs bit rates");
     if (mode == RunMode::virtual_bus || mode == RunMode::virtual_bus_realtime)

@@ -184,11 +184,14 @@ check(done.returncode == 1 and "holds no campaign" in done.stderr, f"--resume wi
 # --- rig run --check --variants, which the sweep relies on ---------------------------------------
 variants = os.path.join(tmp, "variants.json")
 with open(variants, "w") as f:
-    json.dump([["controller.mu=0.3"], ["controller.mu=-1"], ["controller.mux=1"]], f)
+    json.dump([["controller.mu=0.3"], ["controller.mu=-1"], ["controller.mux=1"], ["grasp.object_center_m=[0, 0, 2.0]"]],
+              f)
 done = subprocess.run([rig, "run", LIFT, "--check", "--in-process", "--variants", variants], capture_output=True,
                       text=True)
 lines = [json.loads(line) for line in done.stdout.splitlines()]
-check(done.returncode == 1 and [l["ok"] for l in lines] == [True, False, False], f"--variants: {done.stdout!r}")
+check(done.returncode == 1 and [l["ok"] for l in lines] == [True, False, False, False], f"--variants: {done.stdout!r}")
+# In process the run itself is built: a grasp out of the fingers' reach is found by the check.
+check("cannot reach its site" in lines[3].get("error", ""), f"an unreachable grasp: {lines[3]}")
 check("mu: 0.3" in lines[0].get("resolved", "") and "mode: in-process" in lines[0].get("resolved", ""),
       "the resolved configuration has the override and the mode")
 check("controller.mux: unknown key" in lines[2].get("error", ""), f"the unknown key named: {lines[2]}")

@@ -17,8 +17,9 @@ enum class RunMode : std::uint8_t {
 
 /// Throws ExperimentError (naming the file and what is wrong) where a run of `experiment` in
 /// `mode` would refuse to start: the faults the mode cannot inject, the controller's, the
-/// plant's and (on the in-process bus) the buses' configurations. The bus runner's interfaces are
-/// not looked at: they are named or provided when it starts.
+/// plant's and (on the in-process bus) the buses' configurations; in process the run itself is
+/// built (a grasp the fingers cannot reach is refused), a few milliseconds. The bus runner's
+/// interfaces are not looked at: they are named or provided when it starts.
 void check_run(const ManipulationExperiment& experiment, RunMode mode);
 
 /// The in-process run injects only `ft_lost`: any other fault needs the bus (ExperimentError).
