@@ -18,7 +18,8 @@ set(HANDRIG_CANOPEN_CODEC_SOURCES
   src/emcy.cpp
   src/joint_controller.cpp
   src/force_torque.cpp
-  src/tactile.cpp)
+  src/tactile.cpp
+  src/sdo.cpp)
 
 add_library(handrig_canopen_codec STATIC ${HANDRIG_CANOPEN_CODEC_SOURCES})
 add_library(handrig::canopen_codec ALIAS handrig_canopen_codec)
@@ -27,7 +28,7 @@ target_link_libraries(handrig_canopen_codec PUBLIC handrig::can_frame
                                             PRIVATE handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
-  foreach(unit ids nmt sync emcy cia402 joint_controller force_torque tactile)
+  foreach(unit ids nmt sync emcy cia402 joint_controller force_torque tactile sdo)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cpp)
       handrig_add_gtest(canopen_test_${unit}
         SOURCES tests/test_${unit}.cpp
