@@ -19,7 +19,9 @@ set(HANDRIG_CANOPEN_CODEC_SOURCES
   src/joint_controller.cpp
   src/force_torque.cpp
   src/tactile.cpp
-  src/sdo.cpp)
+  src/sdo.cpp
+  src/object_dictionary.cpp
+  src/sdo_server.cpp)
 
 add_library(handrig_canopen_codec STATIC ${HANDRIG_CANOPEN_CODEC_SOURCES})
 add_library(handrig::canopen_codec ALIAS handrig_canopen_codec)
@@ -28,13 +30,19 @@ target_link_libraries(handrig_canopen_codec PUBLIC handrig::can_frame
                                             PRIVATE handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
-  foreach(unit ids nmt sync emcy cia402 joint_controller force_torque tactile sdo)
+  foreach(unit ids nmt sync emcy cia402 joint_controller force_torque tactile sdo sdo_server)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cpp)
       handrig_add_gtest(canopen_test_${unit}
         SOURCES tests/test_${unit}.cpp
         LIBS handrig::canopen_codec)
     endif()
   endforeach()
+  # The SDO server allocates nothing after construction (malloc counted; not under the
+  # sanitizers, whose allocator cannot be replaced, so the counter target does not exist there).
+  if(TARGET handrig::malloc_counter)
+    handrig_add_gtest(canopen_test_sdo_server_alloc SOURCES tests/test_sdo_server_alloc.cpp
+                      LIBS handrig::canopen_codec handrig::malloc_counter)
+  endif()
   # docs/handrig.dbc against the codecs.
   handrig_add_gtest(canopen_test_dbc SOURCES tests/test_dbc.cpp LIBS handrig::canopen_codec)
   target_compile_definitions(canopen_test_dbc PRIVATE
