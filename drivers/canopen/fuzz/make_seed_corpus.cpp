@@ -20,6 +20,7 @@
 #include "handrig/canopen/ids.hpp"
 #include "handrig/canopen/joint_controller.hpp"
 #include "handrig/canopen/nmt.hpp"
+#include "handrig/canopen/sdo.hpp"
 #include "handrig/canopen/sync.hpp"
 #include "handrig/canopen/tactile.hpp"
 
@@ -37,6 +38,16 @@ canopen::CodecStatus decode_seed(const handrig::can::Frame& frame) {
   if (!frame.extended && frame.id == canopen::kSyncCobId) {
     canopen::SyncMessage sync{};
     return canopen::decode_sync(frame, sync);
+  }
+  // SDO is every device's, whatever its profile (identify_message does not know it yet).
+  const std::uint32_t function = frame.id & canopen::kFunctionCodeMask;
+  if (!frame.extended && function == static_cast<std::uint32_t>(canopen::FunctionCode::sdo_rx)) {
+    canopen::SdoMessage sdo{};
+    return canopen::decode_sdo_request(frame, sdo);
+  }
+  if (!frame.extended && function == static_cast<std::uint32_t>(canopen::FunctionCode::sdo_tx)) {
+    canopen::SdoMessage sdo{};
+    return canopen::decode_sdo_response(frame, sdo);
   }
   const canopen::NodeId node{static_cast<std::uint8_t>(frame.id & canopen::kNodeIdMask)};
   canopen::DeviceProfile profile = canopen::DeviceProfile::joint_controller;

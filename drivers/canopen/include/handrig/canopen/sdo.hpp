@@ -102,6 +102,7 @@ struct SdoMessage {
   std::array<std::uint8_t, kSdoSegmentMax> data{};
   std::uint32_t abort_code{0};
   std::uint8_t block_command_byte{0};
+  friend constexpr bool operator==(const SdoMessage&, const SdoMessage&) = default;
 };
 
 /// A request (client -> server, COB-ID 0x600 + message.node). value_out_of_range for a
