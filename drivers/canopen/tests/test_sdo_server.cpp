@@ -99,7 +99,7 @@ class DeviceDictionary : public BufferObjectDictionary {
   }
 };
 
-class SdoServerTest : public ::testing::Test {
+class CanopenSdoServer : public ::testing::Test {
  protected:
   Dictionary storage{};
   DeviceDictionary dictionary{storage.table};
@@ -134,14 +134,14 @@ class SdoServerTest : public ::testing::Test {
 
 // ---- Expedited ---------------------------------------------------------------------------
 
-TEST_F(SdoServerTest, ExpeditedUpload_DeviceType_MatchesHandWorkedFrame) {
+TEST_F(CanopenSdoServer, ExpeditedUpload_DeviceType_MatchesHandWorkedFrame) {
   // The brief's example: 0x1000 = 0x00020192 from node 5 is 585#4300100092010200.
   exchange(request({0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00}), SdoOutcome::completed);
   EXPECT_EQ(server.state(), SdoServerState::idle);
 }
 
-TEST_F(SdoServerTest, ExpeditedUpload_OneAndTwoByteEntries_SetN) {
+TEST_F(CanopenSdoServer, ExpeditedUpload_OneAndTwoByteEntries_SetN) {
   // 2 bytes: n = 2 -> 0x4B; 1 byte: n = 3 -> 0x4F. Unused data bytes are 0.
   exchange(request({0x40, 0x17, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x4B, 0x17, 0x10, 0x00, 0x64, 0x00, 0, 0}), SdoOutcome::completed);
@@ -151,7 +151,7 @@ TEST_F(SdoServerTest, ExpeditedUpload_OneAndTwoByteEntries_SetN) {
            response_of({0x43, 0x18, 0x10, 0x01, 0x78, 0x56, 0x34, 0x12}), SdoOutcome::completed);
 }
 
-TEST_F(SdoServerTest, ExpeditedDownload_TwoBytes_WrittenAndAcknowledged) {
+TEST_F(CanopenSdoServer, ExpeditedDownload_TwoBytes_WrittenAndAcknowledged) {
   // 0x1017 := 250 (0x00FA): 2B 17 10 00 FA 00 00 00 -> 60 17 10 00 00 00 00 00.
   exchange(request({0x2B, 0x17, 0x10, 0x00, 0xFA, 0x00, 0, 0}),
            response_of({0x60, 0x17, 0x10, 0x00, 0, 0, 0, 0}), SdoOutcome::completed);
@@ -159,7 +159,7 @@ TEST_F(SdoServerTest, ExpeditedDownload_TwoBytes_WrittenAndAcknowledged) {
   EXPECT_EQ(storage.heartbeat[1], 0x00);
 }
 
-TEST_F(SdoServerTest, ExpeditedDownload_SizeNotIndicated_TakesTheIntegersSize) {
+TEST_F(CanopenSdoServer, ExpeditedDownload_SizeNotIndicated_TakesTheIntegersSize) {
   // 0x22: 4 bytes of unspecified size; a u16 entry takes the first 2.
   exchange(request({0x22, 0x17, 0x10, 0x00, 0x2C, 0x01, 0xEE, 0xEE}),
            response_of({0x60, 0x17, 0x10, 0x00, 0, 0, 0, 0}), SdoOutcome::completed);
@@ -167,7 +167,7 @@ TEST_F(SdoServerTest, ExpeditedDownload_SizeNotIndicated_TakesTheIntegersSize) {
   EXPECT_EQ(storage.heartbeat[1], 0x01);
 }
 
-TEST_F(SdoServerTest, ExpeditedDownload_ToDomain_SetsItsLength) {
+TEST_F(CanopenSdoServer, ExpeditedDownload_ToDomain_SetsItsLength) {
   // 3 bytes: n = 1 -> 0x27.
   exchange(request({0x27, 0x00, 0x20, 0x00, 0xAA, 0xBB, 0xCC, 0}),
            response_of({0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::completed);
@@ -177,7 +177,7 @@ TEST_F(SdoServerTest, ExpeditedDownload_ToDomain_SetsItsLength) {
 
 // ---- Segmented ---------------------------------------------------------------------------
 
-TEST_F(SdoServerTest, SegmentedUpload_TwentyByteString_TogglesAndLastSegment) {
+TEST_F(CanopenSdoServer, SegmentedUpload_TwentyByteString_TogglesAndLastSegment) {
   // Initiate: 41 08 10 00 14 00 00 00 (segmented, size 20).
   exchange(request({0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x41, 0x08, 0x10, 0x00, 0x14, 0x00, 0x00, 0x00}), SdoOutcome::responded);
@@ -194,7 +194,7 @@ TEST_F(SdoServerTest, SegmentedUpload_TwentyByteString_TogglesAndLastSegment) {
   EXPECT_EQ(server.state(), SdoServerState::idle);
 }
 
-TEST_F(SdoServerTest, SegmentedUpload_EmptyValue_OneEmptyLastSegment) {
+TEST_F(CanopenSdoServer, SegmentedUpload_EmptyValue_OneEmptyLastSegment) {
   // The domain is empty: 41 00 20 00 00 00 00 00, then 000 0 111 1 = 0x0F with no data.
   exchange(request({0x40, 0x00, 0x20, 0x00, 0, 0, 0, 0}),
            response_of({0x41, 0x00, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::responded);
@@ -202,7 +202,7 @@ TEST_F(SdoServerTest, SegmentedUpload_EmptyValue_OneEmptyLastSegment) {
            SdoOutcome::completed);
 }
 
-TEST_F(SdoServerTest, SegmentedDownload_TwentyBytes_WrittenWithToggles) {
+TEST_F(CanopenSdoServer, SegmentedDownload_TwentyBytes_WrittenWithToggles) {
   // Initiate 21 00 20 00 14 00 00 00 -> 60 00 20 00 ...
   exchange(request({0x21, 0x00, 0x20, 0x00, 0x14, 0, 0, 0}),
            response_of({0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::responded);
@@ -222,7 +222,7 @@ TEST_F(SdoServerTest, SegmentedDownload_TwentyBytes_WrittenWithToggles) {
   for (std::size_t i = 0; i < kName.size(); ++i) EXPECT_EQ(storage.blob[i], kName[i]) << i;
 }
 
-TEST_F(SdoServerTest, SegmentedDownload_SizeNotIndicated_LengthFromTheSegments) {
+TEST_F(CanopenSdoServer, SegmentedDownload_SizeNotIndicated_LengthFromTheSegments) {
   // 0x20: segmented, no size. One segment of 2 bytes, last: n = 5 -> 000 0 101 1 = 0x0B.
   exchange(request({0x20, 0x17, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x60, 0x17, 0x10, 0x00, 0, 0, 0, 0}), SdoOutcome::responded);
@@ -234,14 +234,14 @@ TEST_F(SdoServerTest, SegmentedDownload_SizeNotIndicated_LengthFromTheSegments) 
 
 // ---- Every abort code --------------------------------------------------------------------
 
-TEST_F(SdoServerTest, ToggleNotAlternated_Upload_Aborts05030000) {
+TEST_F(CanopenSdoServer, ToggleNotAlternated_Upload_Aborts05030000) {
   exchange(request({0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x41, 0x08, 0x10, 0x00, 0x14, 0, 0, 0}), SdoOutcome::responded);
   // The first segment request must carry t = 0; 0x70 carries 1.
   expect_abort(request({0x70, 0, 0, 0, 0, 0, 0, 0}), 0x1008, 0, 0x05030000);
 }
 
-TEST_F(SdoServerTest, ToggleNotAlternated_Download_Aborts05030000) {
+TEST_F(CanopenSdoServer, ToggleNotAlternated_Download_Aborts05030000) {
   exchange(request({0x21, 0x00, 0x20, 0x00, 0x14, 0, 0, 0}),
            response_of({0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::responded);
   exchange(request({0x00, 1, 2, 3, 4, 5, 6, 7}), response_of({0x20, 0, 0, 0, 0, 0, 0, 0}),
@@ -251,7 +251,7 @@ TEST_F(SdoServerTest, ToggleNotAlternated_Download_Aborts05030000) {
   EXPECT_EQ(storage.blob_length, 0U);  // nothing written
 }
 
-TEST_F(SdoServerTest, Timeout_DuringTransfer_Aborts05040000_IdleIgnored) {
+TEST_F(CanopenSdoServer, Timeout_DuringTransfer_Aborts05040000_IdleIgnored) {
   can::Frame out = sentinel_frame();
   EXPECT_EQ(server.on_timeout(out).outcome, SdoOutcome::ignored);
   expect_frame_is_sentinel(out);
@@ -264,7 +264,7 @@ TEST_F(SdoServerTest, Timeout_DuringTransfer_Aborts05040000_IdleIgnored) {
   EXPECT_EQ(server.state(), SdoServerState::idle);
 }
 
-TEST_F(SdoServerTest, CommandSpecifierNotValid_Aborts05040001) {
+TEST_F(CanopenSdoServer, CommandSpecifierNotValid_Aborts05040001) {
   // ccs 7.
   expect_abort(request({0xE0, 0x00, 0x10, 0x00, 0, 0, 0, 0}), 0x1000, 0, 0x05040001);
   // Block download and block upload initiates: block transfer is not implemented.
@@ -275,7 +275,7 @@ TEST_F(SdoServerTest, CommandSpecifierNotValid_Aborts05040001) {
   expect_abort(request({0x00, 1, 2, 3, 4, 5, 6, 7}), 0, 0, 0x05040001);
 }
 
-TEST_F(SdoServerTest, NewInitiateDuringTransfer_AbortsTheOld_ThenANewOneIsServed) {
+TEST_F(CanopenSdoServer, NewInitiateDuringTransfer_AbortsTheOld_ThenANewOneIsServed) {
   exchange(request({0x21, 0x00, 0x20, 0x00, 0x14, 0, 0, 0}),
            response_of({0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::responded);
   // An upload initiate in the middle of the download: the download's entry is named.
@@ -289,27 +289,27 @@ TEST_F(SdoServerTest, NewInitiateDuringTransfer_AbortsTheOld_ThenANewOneIsServed
   expect_abort(request({0x00, 1, 2, 3, 4, 5, 6, 7}), 0x1008, 0, 0x05040001);
 }
 
-TEST_F(SdoServerTest, UnsupportedAccess_FromTheDevice_Aborts06010000) {
+TEST_F(CanopenSdoServer, UnsupportedAccess_FromTheDevice_Aborts06010000) {
   expect_abort(request({0x2F, 0x04, 0x20, 0x00, 1, 0, 0, 0}), 0x2004, 0, 0x06010000);
 }
 
-TEST_F(SdoServerTest, ReadOfWriteOnly_Aborts06010001) {
+TEST_F(CanopenSdoServer, ReadOfWriteOnly_Aborts06010001) {
   expect_abort(request({0x40, 0x01, 0x20, 0x00, 0, 0, 0, 0}), 0x2001, 0, 0x06010001);
 }
 
-TEST_F(SdoServerTest, WriteOfReadOnlyOrConstant_Aborts06010002) {
+TEST_F(CanopenSdoServer, WriteOfReadOnlyOrConstant_Aborts06010002) {
   expect_abort(request({0x23, 0x00, 0x10, 0x00, 1, 2, 3, 4}), 0x1000, 0, 0x06010002);  // const
   expect_abort(request({0x23, 0x18, 0x10, 0x01, 1, 2, 3, 4}), 0x1018, 1, 0x06010002);  // ro
   expect_abort(request({0x21, 0x08, 0x10, 0x00, 0x14, 0, 0, 0}), 0x1008, 0, 0x06010002);
   EXPECT_EQ(storage.device_type[0], 0x92);  // unchanged
 }
 
-TEST_F(SdoServerTest, ObjectDoesNotExist_Aborts06020000) {
+TEST_F(CanopenSdoServer, ObjectDoesNotExist_Aborts06020000) {
   expect_abort(request({0x40, 0x00, 0x30, 0x00, 0, 0, 0, 0}), 0x3000, 0, 0x06020000);
   expect_abort(request({0x2F, 0x00, 0x30, 0x00, 1, 0, 0, 0}), 0x3000, 0, 0x06020000);
 }
 
-TEST_F(SdoServerTest, LengthMismatch_SegmentsDisagreeWithTheIndicatedSize_Aborts06070010) {
+TEST_F(CanopenSdoServer, LengthMismatch_SegmentsDisagreeWithTheIndicatedSize_Aborts06070010) {
   // Announces 20 bytes, ends after 7 + 3.
   exchange(request({0x21, 0x00, 0x20, 0x00, 0x14, 0, 0, 0}),
            response_of({0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::responded);
@@ -324,7 +324,7 @@ TEST_F(SdoServerTest, LengthMismatch_SegmentsDisagreeWithTheIndicatedSize_Aborts
   expect_abort(request({0x00, 1, 2, 3, 4, 5, 6, 7}), 0x2000, 0, 0x06070010);
 }
 
-TEST_F(SdoServerTest, LengthTooHigh_Aborts06070012) {
+TEST_F(CanopenSdoServer, LengthTooHigh_Aborts06070012) {
   // 4 bytes (0x23) to the u16 0x1017.
   expect_abort(request({0x23, 0x17, 0x10, 0x00, 1, 2, 3, 4}), 0x1017, 0, 0x06070012);
   // 33 bytes announced for the 32-byte domain: refused at the initiate.
@@ -343,18 +343,18 @@ TEST_F(SdoServerTest, LengthTooHigh_Aborts06070012) {
   EXPECT_EQ(storage.blob_length, 0U);
 }
 
-TEST_F(SdoServerTest, LengthTooLow_Aborts06070013) {
+TEST_F(CanopenSdoServer, LengthTooLow_Aborts06070013) {
   // 1 byte (0x2F) to the u16 0x1017, expedited and as a segmented download announcing 1 byte.
   expect_abort(request({0x2F, 0x17, 0x10, 0x00, 1, 0, 0, 0}), 0x1017, 0, 0x06070013);
   expect_abort(request({0x21, 0x17, 0x10, 0x00, 0x01, 0, 0, 0}), 0x1017, 0, 0x06070013);
   EXPECT_EQ(storage.heartbeat[0], 0x64);
 }
 
-TEST_F(SdoServerTest, SubIndexDoesNotExist_Aborts06090011) {
+TEST_F(CanopenSdoServer, SubIndexDoesNotExist_Aborts06090011) {
   expect_abort(request({0x40, 0x18, 0x10, 0x05, 0, 0, 0, 0}), 0x1018, 5, 0x06090011);
 }
 
-TEST_F(SdoServerTest, ValueRangeExceeded_RefusedByTheDevice_Aborts06090030) {
+TEST_F(CanopenSdoServer, ValueRangeExceeded_RefusedByTheDevice_Aborts06090030) {
   // 0x2003 takes 8 or 9: 7 lies inside the type's range but is not accepted.
   expect_abort(request({0x2F, 0x03, 0x20, 0x00, 7, 0, 0, 0}), 0x2003, 0, 0x06090030);
   exchange(request({0x2F, 0x03, 0x20, 0x00, 9, 0, 0, 0}),
@@ -362,7 +362,7 @@ TEST_F(SdoServerTest, ValueRangeExceeded_RefusedByTheDevice_Aborts06090030) {
   EXPECT_EQ(storage.mode[0], 9);
 }
 
-TEST_F(SdoServerTest, ValueTooHighOrTooLow_Aborts06090031And06090032) {
+TEST_F(CanopenSdoServer, ValueTooHighOrTooLow_Aborts06090031And06090032) {
   // integer16 in -100..100: 101 = 0x0065; -101 = 0xFF9B (9B FF); 100 and -100 accepted.
   expect_abort(request({0x2B, 0x02, 0x20, 0x00, 0x65, 0x00, 0, 0}), 0x2002, 0, 0x06090031);
   expect_abort(request({0x2B, 0x02, 0x20, 0x00, 0x9B, 0xFF, 0, 0}), 0x2002, 0, 0x06090032);
@@ -374,14 +374,14 @@ TEST_F(SdoServerTest, ValueTooHighOrTooLow_Aborts06090031And06090032) {
            response_of({0x60, 0x02, 0x20, 0x00, 0, 0, 0, 0}), SdoOutcome::completed);
 }
 
-TEST_F(SdoServerTest, GeneralError_DictionaryReadsTheWrongLength_Aborts08000000) {
+TEST_F(CanopenSdoServer, GeneralError_DictionaryReadsTheWrongLength_Aborts08000000) {
   dictionary.broken_read = true;
   expect_abort(request({0x40, 0x04, 0x20, 0x00, 0, 0, 0, 0}), 0x2004, 0, 0x08000000);
 }
 
 // ---- The client's abort, foreign and malformed frames ------------------------------------
 
-TEST_F(SdoServerTest, ClientAbort_DropsTheTransfer_NoResponse) {
+TEST_F(CanopenSdoServer, ClientAbort_DropsTheTransfer_NoResponse) {
   exchange(request({0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x41, 0x08, 0x10, 0x00, 0x14, 0, 0, 0}), SdoOutcome::responded);
   can::Frame out = sentinel_frame();
@@ -394,7 +394,7 @@ TEST_F(SdoServerTest, ClientAbort_DropsTheTransfer_NoResponse) {
   EXPECT_EQ(server.state(), SdoServerState::idle);
 }
 
-TEST_F(SdoServerTest, MalformedOrForeignFrames_Ignored_TransferContinues) {
+TEST_F(CanopenSdoServer, MalformedOrForeignFrames_Ignored_TransferContinues) {
   exchange(request({0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}),
            response_of({0x41, 0x08, 0x10, 0x00, 0x14, 0, 0, 0}), SdoOutcome::responded);
   expect_silence(golden_frame(kRequestId, false, {0x60, 0, 0, 0, 0, 0, 0}), CodecStatus::wrong_length);
@@ -410,16 +410,16 @@ TEST_F(SdoServerTest, MalformedOrForeignFrames_Ignored_TransferContinues) {
 
 // ---- Set-up ------------------------------------------------------------------------------
 
-TEST_F(SdoServerTest, Buffer_SizedFromTheLargestEntry) { EXPECT_EQ(server.buffer_size(), 32U); }
+TEST_F(CanopenSdoServer, Buffer_SizedFromTheLargestEntry) { EXPECT_EQ(server.buffer_size(), 32U); }
 
-TEST(SdoServerSetup, InvalidNode_Throws) {
+TEST(CanopenSdoServerSetup, InvalidNode_Throws) {
   Dictionary storage{};
   BufferObjectDictionary dictionary{storage.table};
   EXPECT_THROW(SdoServer(NodeId{0}, dictionary), std::invalid_argument);
   EXPECT_THROW(SdoServer(NodeId{128}, dictionary), std::invalid_argument);
 }
 
-TEST(SdoServerSetup, BadDictionaryTables_Throw) {
+TEST(CanopenSdoServerSetup, BadDictionaryTables_Throw) {
   std::array<std::uint8_t, 4> four{};
   std::array<std::uint8_t, 2> two{};
   std::uint32_t length = 0;

@@ -21,7 +21,7 @@ can::Frame request(std::initializer_list<std::uint8_t> bytes) {
   return frame;
 }
 
-TEST(SdoServerAllocation, TransfersAbortsAndTimeouts_AllocateNothing) {
+TEST(CanopenSdoServerAllocation, TransfersAbortsAndTimeouts_AllocateNothing) {
   std::array<std::uint8_t, 4> device_type{0x92, 0x01, 0x02, 0x00};
   std::array<std::uint8_t, 2> heartbeat{0x64, 0x00};
   std::array<std::uint8_t, 64> blob{};
