@@ -86,7 +86,8 @@ enum class MessageKind : std::uint8_t {
 /// Tells which message of `profile` at `node` a frame is, from its identifier alone (a node's
 /// receive loop dispatches on this before calling the decoder). NMT and SYNC belong to every
 /// node. Returns wrong_id for another node's frame, unknown_id for an identifier of this node
-/// that the profile does not define (e.g. TPDO2 of a joint controller, or SDO: not implemented),
+/// that the profile does not define (e.g. TPDO2 of a joint controller, or SDO, which has its
+/// codecs and server in sdo.hpp / sdo_server.hpp but is not yet routed to the device nodes),
 /// wrong_format for extended or remote frames, bad_node_id for an invalid node.
 [[nodiscard]] CodecStatus identify_message(const can::Frame& frame, DeviceProfile profile,
                                            NodeId node, MessageKind& kind) noexcept;
