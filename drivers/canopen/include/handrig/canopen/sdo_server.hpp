@@ -66,6 +66,9 @@ class SdoServer {
   /// in progress (a new initiate included) are answered with
   /// sdo_abort::command_specifier_not_valid, naming the transfer's entry if one was in progress,
   /// and leave the server idle: the client then starts afresh, knowing the old transfer ended.
+  /// CANopenNode's server behaves the same way (checked in its 301/CO_SDOserver.c: an
+  /// unexpected command in a segmented state aborts with CO_SDO_AB_CMD, a frame whose DLC is
+  /// not 8 is ignored, and a client's abort makes it idle without an answer).
   SdoServerStep on_request(const can::Frame& request, can::Frame& response) noexcept;
 
   /// The caller's clock says the transfer in progress has waited too long for the client's next
