@@ -99,7 +99,7 @@ struct HandPlant::Impl {
     }
   }
 
-  void sample_sensors() {
+  void sample_sensors(TactileScan scan) {
     state.object = world.object_state();
     for (std::size_t i{0}; i < kFingers; ++i) {
       FingerState& f{state.fingers[i]};
@@ -114,7 +114,7 @@ struct HandPlant::Impl {
         f.true_wrench_sensor.setZero();
       }
       f.ft = ft[i].sample(f.true_wrench_sensor);
-      if (config.sample_tactile) {
+      if (config.sample_tactile && scan == TactileScan::sample) {
         const double normal_force{f.contact.active ? f.contact.force_on_object_w_n.dot(f.contact.normal_w) : 0.0};
         tactile.sample(f.fingertip_pose_w.inverse().apply(f.contact.point_w_m), normal_force, f.tactile);
       }
@@ -156,14 +156,14 @@ void HandPlant::reset(const RigidBodyState& object, const std::array<FingerJoint
   m.read_joints();
   m.world.set_object_state(object);
   for (std::size_t i{0}; i < kFingers; ++i) m.world.set_fingertip_pose(i, m.state.fingers[i].fingertip_pose_w);
-  m.sample_sensors();
+  m.sample_sensors(TactileScan::sample);
 }
 
 void HandPlant::set_finger_in_contact_simulation(std::size_t finger, bool enabled) {
   impl_->world.set_fingertip_enabled(finger, enabled);
 }
 
-PlantStatus HandPlant::step(double dt_s, const HandCommand& command) noexcept {
+PlantStatus HandPlant::step(double dt_s, const HandCommand& command, TactileScan scan) noexcept {
   Impl& m{*impl_};
   if (!(dt_s > 0.0)) return PlantStatus::invalid_argument;
   for (std::size_t i{0}; i < kFingers; ++i) {
@@ -179,7 +179,7 @@ PlantStatus HandPlant::step(double dt_s, const HandCommand& command) noexcept {
   m.read_joints();
   for (std::size_t i{0}; i < kFingers; ++i) m.world.set_fingertip_target(i, m.state.fingers[i].fingertip_pose_w);
   if (m.world.step(dt_s) != contact_world::StepStatus::ok) return PlantStatus::invalid_argument;
-  m.sample_sensors();
+  m.sample_sensors(scan);
   m.state.time_s += dt_s;
   return PlantStatus::ok;
 }

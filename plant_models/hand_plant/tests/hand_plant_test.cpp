@@ -173,6 +173,41 @@ TEST(HandPlant, ResetThenSameInputs_ReplaysBitForBit) {
   }
 }
 
+// A step told that its scan is not read (TactileScan::skip) changes nothing else, and the images
+// of the steps that do sample are those of a plant that samples every step: an image depends on
+// its own step's contact only.
+TEST(HandPlant, TactileSkippedBetweenScans_SampledImagesAndAllElseBitForBit) {
+  HandPlant every{HandPlantConfig{}};
+  HandPlant tenth{HandPlantConfig{}};
+  const Grasp g{equator_grasp(every, kSqueezeDepth)};
+  every.reset(g.object, g.q);
+  tenth.reset(g.object, g.q);
+  int compared_scans{0};
+  for (int k{1}; k <= 300; ++k) {
+    std::array<FingerJoints, kFingers> q{g.q};
+    q[0](1) += 0.002 * std::sin(0.05 * k);  // the contacts move over the taxels
+    q[2](2) -= 0.001 * std::sin(0.03 * k);
+    const bool scan{k % 10 == 0};
+    ASSERT_EQ(every.step(kSync, hold(q)), PlantStatus::ok);
+    ASSERT_EQ(tenth.step(kSync, hold(q), scan ? TactileScan::sample : TactileScan::skip), PlantStatus::ok);
+    const HandState& a{every.state()};
+    const HandState& b{tenth.state()};
+    ASSERT_EQ(std::memcmp(a.object.position_m.data(), b.object.position_m.data(), 3 * sizeof(double)), 0) << k;
+    ASSERT_EQ(std::memcmp(a.object.orientation.coeffs().data(), b.object.orientation.coeffs().data(), 4 * sizeof(double)), 0);
+    for (std::size_t i{0}; i < kFingers; ++i) {
+      ASSERT_EQ(std::memcmp(a.fingers[i].position_rad.data(), b.fingers[i].position_rad.data(), 6 * sizeof(double)), 0);
+      ASSERT_EQ(std::memcmp(a.fingers[i].ft.wrench.data(), b.fingers[i].ft.wrench.data(), 6 * sizeof(double)), 0);
+      if (scan) {
+        ASSERT_EQ(a.fingers[i].tactile, b.fingers[i].tactile) << "step " << k << " finger " << i;
+        ++compared_scans;
+      }
+    }
+  }
+  EXPECT_EQ(compared_scans, 90);
+  // The images were not all alike (the test saw the contacts move).
+  EXPECT_NE(every.state().fingers[0].tactile, hand_description::TactileImage{});
+}
+
 TEST(HandPlant, Tactile_ShowsTheContactNearTheFingertipPole) {
   HandPlant plant{HandPlantConfig{}};
   const Grasp g{equator_grasp(plant, kSqueezeDepth)};

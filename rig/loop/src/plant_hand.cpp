@@ -45,13 +45,15 @@ grasp_controller::HandRead PlantHand::read(std::chrono::microseconds /*now*/, gr
   // Read k (from 0) sees the plant after k steps: SYNC k advances it under the commands of
   // cycle k - 1, then it is sampled.
   const std::uint64_t steps{reads_};
-  if (steps > 0 && plant_->step(command_) != hand_plant::PlantStatus::ok) {
+  const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
+  // Only a step whose scan this read passes on computes the tactile images (TactileScan).
+  if (steps > 0 && plant_->step(command_, new_scan ? hand_plant::TactileScan::sample : hand_plant::TactileScan::skip) !=
+                       hand_plant::PlantStatus::ok) {
     out.failure = "the plant's integration failed";
     return out;
   }
   const hand_plant::HandState& state{plant_->state()};
   inputs.time_s = static_cast<double>(steps) * plant_->config().sync_period_s;
-  const bool new_scan{reads_ % static_cast<std::uint64_t>(tactile_period_cycles_) == 0};
   for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     const hand_plant::FingerState& f{state.fingers[i]};
     grasp_controller::FingerReadings& r{inputs.fingers[i]};

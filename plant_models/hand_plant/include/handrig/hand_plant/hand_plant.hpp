@@ -10,7 +10,8 @@
 //      the end of the step; ODE moves the kinematic fingertips there with constant velocity;
 //   3. contact: ODE steps the object with gravity and the contacts;
 //   4. sensors: each F/T sensor reads its fingertip's contact wrench in the sensor frame; each
-//      tactile array turns the contact's location and normal force into a 16x16 image.
+//      tactile array turns the contact's location and normal force into a 16x16 image (unless the
+//      step is told that no scan is read after it: TactileScan::skip).
 // After construction nothing here allocates.
 
 #include "handrig/contact_world/contact_world.hpp"
@@ -111,6 +112,15 @@ double contact_slip_speed_m_per_s(const RigidBodyState& object, const kinematics
 
 enum class PlantStatus : std::uint8_t { ok, invalid_argument, servo_failed };
 
+/// Whether a step computes the tactile images. A scan is read only every few SYNCs (the bus's
+/// tactile period), and an image is a pure function of its step's contact (no noise, no
+/// history), so skipping the steps whose images nobody reads changes none that are read; the
+/// 3 x 256 footprint evaluations were most of the sensors' cost.
+enum class TactileScan : std::uint8_t {
+  sample,  ///< fill FingerState::tactile from this step's contact
+  skip,    ///< leave FingerState::tactile as the last sampling step left it
+};
+
 class HandPlant {
  public:
   /// Throws std::invalid_argument / std::runtime_error on a bad configuration.
@@ -130,10 +140,14 @@ class HandPlant {
   /// Moves a finger out of the contact simulation (its fingertip no longer collides).
   void set_finger_in_contact_simulation(std::size_t finger, bool enabled);
 
-  /// Advances by dt_s [s] (one SYNC) under `command`; see the file comment.
-  PlantStatus step(double dt_s, const HandCommand& command) noexcept;
+  /// Advances by dt_s [s] (one SYNC) under `command`; see the file comment. With
+  /// TactileScan::skip the tactile images are not computed (state().fingers[i].tactile keeps the
+  /// last computed one); everything else is the same.
+  PlantStatus step(double dt_s, const HandCommand& command, TactileScan scan = TactileScan::sample) noexcept;
   /// One SYNC period (config().sync_period_s).
-  PlantStatus step(const HandCommand& command) noexcept { return step(config().sync_period_s, command); }
+  PlantStatus step(const HandCommand& command, TactileScan scan = TactileScan::sample) noexcept {
+    return step(config().sync_period_s, command, scan);
+  }
   [[nodiscard]] const HandState& state() const noexcept;
 
  private:
