@@ -60,20 +60,8 @@ Vec3 log_so3(const Mat3& rotation) {
 }
 
 namespace {
-// The left Jacobian V of SO(3) and its inverse, p = V(phi) v: used by exp and log of SE(3).
-Mat3 left_jacobian(const Vec3& phi) {
-  const double theta{phi.norm()};
-  const Mat3 w{hat(phi)};
-  double b{0.5};        // (1 - cos)/theta^2
-  double c{1.0 / 6.0};  // (theta - sin)/theta^3
-  if (theta > kSmallAngle) {
-    const double t2{theta * theta};
-    b = (1.0 - std::cos(theta)) / t2;
-    c = (theta - std::sin(theta)) / (t2 * theta);
-  }
-  return Mat3::Identity() + b * w + c * w * w;
-}
-
+// The inverse of the left Jacobian V of SO(3), v = V(phi)^-1 p: used by log of SE(3) (exp_se3
+// forms V itself).
 Mat3 left_jacobian_inverse(const Vec3& phi) {
   const double theta{phi.norm()};
   const Mat3 w{hat(phi)};
@@ -87,9 +75,35 @@ Mat3 left_jacobian_inverse(const Vec3& phi) {
 }  // namespace
 
 Se3 exp_se3(const Vec6& twist_coordinates) {
+  // exp(xi^) = (exp_so3(phi), V(phi) v), V(phi) = I + (1 - cos)/theta^2 phi^ + (theta - sin)/theta^3
+  // phi^^2 the left Jacobian of SO(3). The rotation's and V's coefficients share theta, hat(phi)
+  // and one sincos (the chains' kinematics take 6 of these per finger per pass); each
+  // coefficient and sum is formed as exp_so3 and the former separate left_jacobian formed them,
+  // so the results are the same bits.
   const Vec3 v{twist_coordinates.head<3>()};
   const Vec3 phi{twist_coordinates.tail<3>()};
-  return {exp_so3(phi), left_jacobian(phi) * v};
+  const double theta{phi.norm()};
+  const Mat3 w{hat(phi)};
+  double a{1.0};        // sin(theta)/theta
+  double b{0.5};        // (1 - cos(theta))/theta^2, the rotation's
+  double jb{0.5};       // the same, V's (V keeps only the series' constant below kSmallAngle)
+  double jc{1.0 / 6.0};  // (theta - sin)/theta^3
+  if (theta > kSmallAngle) {
+    const double sin_theta{std::sin(theta)};
+    const double cos_theta{std::cos(theta)};
+    const double t2{theta * theta};
+    a = sin_theta / theta;
+    b = (1.0 - cos_theta) / (theta * theta);
+    jb = (1.0 - cos_theta) / t2;
+    jc = (theta - sin_theta) / (t2 * theta);
+  } else {
+    const double t2{theta * theta};
+    a = 1.0 - t2 / 6.0;
+    b = 0.5 - t2 / 24.0;
+  }
+  const Mat3 rotation{Mat3::Identity() + a * w + b * w * w};
+  const Mat3 jacobian{Mat3::Identity() + jb * w + jc * w * w};
+  return {rotation, jacobian * v};
 }
 
 Vec6 log_se3(const Se3& motion) {
