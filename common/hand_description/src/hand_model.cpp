@@ -42,7 +42,11 @@ HandModel make_hand_model(const HandGeometry& geometry) {
 }
 
 kinematics::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q) {
-  return finger.base_pose_w * kinematics::forward_kinematics(finger.chain, q);
+  return fingertip_pose_w(finger, kinematics::forward_kinematics(finger.chain, q));
+}
+
+kinematics::Se3 fingertip_pose_w(const FingerModel& finger, const kinematics::Se3& chain_pose) {
+  return finger.base_pose_w * chain_pose;
 }
 
 ContactSite object_chart_site(double u_o_rad, double v_o_rad) noexcept {

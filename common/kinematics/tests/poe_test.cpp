@@ -89,6 +89,28 @@ TEST(PoeJacobians, RandomConfigurations_MatchCentralFiniteDifferences) {
   }
 }
 
+// The one-pass pose and Jacobian are the two separate functions' values bit for bit (the control
+// cycle and the plant use it in their place, and their runs must not change by a digit).
+TEST(PoePoseAndJacobian, RandomConfigurations_EqualForwardKinematicsAndJacobiansBitForBit) {
+  const PoeChain<6> chain{elbow_arm()};
+  std::mt19937_64 rng{7};
+  std::uniform_real_distribution<double> angle{-3.0, 3.0};
+  for (int trial{0}; trial < 200; ++trial) {
+    JointVector<6> q;
+    for (int i{0}; i < 6; ++i) q(i) = angle(rng);
+    if (trial % 10 == 0) q(trial % 6) = 1e-7;  // an exponential's small-angle branch
+    const PoseAndJacobian<6> k{pose_and_spatial_jacobian(chain, q)};
+    const Se3 g{forward_kinematics(chain, q)};
+    const Jacobian<6> js{spatial_jacobian(chain, q)};
+    const Jacobian<6> jb{adjoint_inverse(g) * js};
+    EXPECT_TRUE(k.pose.rotation == g.rotation) << "trial " << trial;
+    EXPECT_TRUE(k.pose.translation == g.translation) << "trial " << trial;
+    EXPECT_TRUE(k.spatial_jacobian == js) << "trial " << trial;
+    EXPECT_TRUE(body_jacobian(k) == jb) << "trial " << trial;
+    EXPECT_TRUE(body_jacobian(chain, q) == jb) << "trial " << trial;
+  }
+}
+
 TEST(PoeInverseKinematics, ReachablePose_RecoversAPoseWithinTolerance) {
   const PoeChain<6> chain{elbow_arm()};
   const JointVector<6> q_true{(JointVector<6>{} << 0.2, 0.3, -1.2, 0.4, 0.5, -0.3).finished()};

@@ -86,13 +86,17 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     return StepStatus::invalid_input;
   }
 
-  // 1. Fingertip poses and tactile contacts; the object position the contacts imply.
+  // 1. Fingertip poses and tactile contacts; the object position the contacts imply. Each
+  // finger's chain pose and spatial Jacobian at the measured joints come from one pass over its
+  // exponentials: the pose here, J_b for the joint command (5.) and J_s for the object's twist.
+  std::array<kinematics::PoseAndJacobian<hand_description::kFingerJoints>, hand_description::kFingers> chain{};
   std::array<Se3, hand_description::kFingers> g_wt{};
   Vec3 centre_sum{Vec3::Zero()};
   int centres{0};
   for (std::size_t i{0}; i < hand_description::kFingers; ++i) {
     FingerOutput& fo{out.fingers[i]};
-    g_wt[i] = hand_description::fingertip_pose_w(model.hand[i], in.fingers[i].q_rad);
+    chain[i] = kinematics::pose_and_spatial_jacobian(model.hand[i].chain, in.fingers[i].q_rad);
+    g_wt[i] = hand_description::fingertip_pose_w(model.hand[i], chain[i].pose);
     fo.tactile = model.tactile.estimate(in.fingers[i].tactile);
     // A held joint reading places the fingertip where it was, not where it is: it must not move
     // the estimate of where the object is.
@@ -159,8 +163,8 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     fo.alpha_f_desired = ws.alpha_f_desired[i];
 
     // 5. Joint command.
-    fo.command = map_fingertip_twist(model.hand[i].chain, fi.q_rad, ws.q_setpoint[i], fo.twist_desired_t,
-                                     cfg.command_mode, cfg.joints);
+    fo.command = map_fingertip_twist(model.hand[i].chain, kinematics::body_jacobian(chain[i]), fi.q_rad, ws.q_setpoint[i],
+                                     fo.twist_desired_t, cfg.command_mode, cfg.joints);
     ws.q_setpoint[i] = fo.command.position_rad;
     ws.velocity_clamps += static_cast<std::uint64_t>(fo.command.velocity_clamps);
     ws.position_clamps += static_cast<std::uint64_t>(fo.command.position_clamps);
@@ -176,8 +180,7 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
       FingerMotion& fm{motion[i]};
       fm.touching = fo.touching;
       fm.kind = cfg.contact_kinds[i];
-      const kinematics::Jacobian<6> js{kinematics::spatial_jacobian(model.hand[i].chain, in.fingers[i].q_rad)};
-      fm.tip_twist_spatial_w = kinematics::adjoint(model.hand[i].base_pose_w) * (js * in.fingers[i].qd_rad_s);
+      fm.tip_twist_spatial_w = kinematics::adjoint(model.hand[i].base_pose_w) * (chain[i].spatial_jacobian * in.fingers[i].qd_rad_s);
       fm.contact_point_w_m = g_wo.apply(model.object.point(fo.eta.alpha_o));
       fm.normal_w = g_wo.rotation * model.object.gauss_frame(fo.eta.alpha_o).col(2);
     }

@@ -22,8 +22,14 @@ void validate(const JointMappingConfig& config) {
 JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const FingerJoints& q_measured,
                                  const FingerJoints& q_setpoint, const Vec6& twist_t, CommandMode mode,
                                  const JointMappingConfig& config) noexcept {
+  return map_fingertip_twist(chain, kinematics::body_jacobian(chain, q_measured), q_measured, q_setpoint, twist_t, mode,
+                             config);
+}
+
+JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const kinematics::Jacobian<6>& jb,
+                                 const FingerJoints& q_measured, const FingerJoints& q_setpoint, const Vec6& twist_t,
+                                 CommandMode mode, const JointMappingConfig& config) noexcept {
   JointCommand out{};
-  const kinematics::Jacobian<6> jb{kinematics::body_jacobian(chain, q_measured)};
   const Mat6 jjt{jb * jb.transpose()};
   const Eigen::SelfAdjointEigenSolver<Mat6> eig{jjt, Eigen::EigenvaluesOnly};
   out.min_singular_value = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));

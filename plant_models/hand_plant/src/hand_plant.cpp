@@ -26,6 +26,9 @@ struct HandPlant::Impl {
   HandState state{};
   std::array<JointCommand, kJoints> commands{};
   std::array<double, kJoints> loads{};
+  /// J_s(q) of each finger at state's joint positions, kept from read_joints for the next step's
+  /// contact torques (the same q, so the same matrix: computing it once saves 6 exponentials).
+  std::array<kinematics::Jacobian<kFingerJoints>, kFingers> spatial_jacobians{};
 
   static ContactWorldConfig world_config(const HandPlantConfig& c) {
     ContactWorldConfig w{c.world};
@@ -76,7 +79,7 @@ struct HandPlant::Impl {
     kinematics::Vec6 wrench;
     wrench.head<3>() = force_b;
     wrench.tail<3>() = point_b.cross(force_b);
-    return kinematics::spatial_jacobian(model[i].chain, f.position_rad).transpose() * wrench;
+    return spatial_jacobians[i].transpose() * wrench;
   }
 
   void read_joints() {
@@ -91,11 +94,13 @@ struct HandPlant::Impl {
         f.velocity_rad_per_s(j) = qd[k];
         f.motor_torque_n_m(j) = tau[k];
       }
-      f.fingertip_pose_w = fingertip_pose_w(model[i], f.position_rad);
+      // The pose and the Jacobian from one pass over the chain's exponentials.
+      const kinematics::PoseAndJacobian<kFingerJoints> k{kinematics::pose_and_spatial_jacobian(model[i].chain, f.position_rad)};
+      spatial_jacobians[i] = k.spatial_jacobian;
+      f.fingertip_pose_w = fingertip_pose_w(model[i], k.pose);
       f.sensor_pose_w = f.fingertip_pose_w * model[i].tip_to_sensor;
       // The spatial Jacobian gives the twist in the finger's base frame B; Ad_(g_WB) moves it to W.
-      f.fingertip_twist_w =
-          kinematics::adjoint(model[i].base_pose_w) * (kinematics::spatial_jacobian(model[i].chain, f.position_rad) * f.velocity_rad_per_s);
+      f.fingertip_twist_w = kinematics::adjoint(model[i].base_pose_w) * (k.spatial_jacobian * f.velocity_rad_per_s);
     }
   }
 

@@ -63,6 +63,9 @@ HandModel make_hand_model(const HandGeometry& geometry);
 
 /// g_W,T(q) of finger i: base_pose_w * g_st(q).
 kinematics::Se3 fingertip_pose_w(const FingerModel& finger, const FingerJoints& q);
+/// The same from g_st(q) already computed (kinematics::pose_and_spatial_jacobian, which gives
+/// J_s(q) with it for the cost of one).
+kinematics::Se3 fingertip_pose_w(const FingerModel& finger, const kinematics::Se3& chain_pose);
 
 /// A contact on the sphere at longitude `longitude_rad` (about W's z) and latitude `latitude_rad`
 /// (above the equator). The paper's object coordinates alpha_o = (u_o, v_o) become a site only

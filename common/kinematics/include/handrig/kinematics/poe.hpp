@@ -57,10 +57,40 @@ Jacobian<N> spatial_jacobian(const PoeChain<N>& chain, const JointVector<N>& q) 
   return j;
 }
 
+/// g_st(q) and J_s(q) together.
+template <int N>
+struct PoseAndJacobian {
+  Se3 pose{};                                   ///< g_st(q), in S
+  Jacobian<N> spatial_jacobian{Jacobian<N>::Zero()};  ///< J_s(q), in S
+};
+
+/// forward_kinematics and spatial_jacobian in one pass: both are products of the same joint
+/// exponentials, taken here once instead of twice (the exponentials are most of the cost). The
+/// products are formed in the same order as in those two functions, so the results are the same
+/// bits as theirs.
+template <int N>
+PoseAndJacobian<N> pose_and_spatial_jacobian(const PoeChain<N>& chain, const JointVector<N>& q) {
+  PoseAndJacobian<N> out;
+  Se3 g{};
+  for (int i{0}; i < N; ++i) {
+    const Vec6& xi{chain.twists[static_cast<std::size_t>(i)]};
+    out.spatial_jacobian.col(i) = adjoint(g) * xi;
+    g = g * exp_se3(xi * q(i));
+  }
+  out.pose = g * chain.home;
+  return out;
+}
+
+/// J_b = Ad_(g_st)^-1 J_s from a pose and spatial Jacobian already computed; in the tool frame T.
+template <int N>
+Jacobian<N> body_jacobian(const PoseAndJacobian<N>& k) {
+  return adjoint_inverse(k.pose) * k.spatial_jacobian;
+}
+
 /// J_b(q) = Ad_(g_st(q))^-1 J_s(q); in the tool frame T.
 template <int N>
 Jacobian<N> body_jacobian(const PoeChain<N>& chain, const JointVector<N>& q) {
-  return adjoint_inverse(forward_kinematics(chain, q)) * spatial_jacobian(chain, q);
+  return body_jacobian(pose_and_spatial_jacobian(chain, q));
 }
 
 struct IkOptions {

@@ -47,6 +47,11 @@ struct JointCommand {
 JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const FingerJoints& q_measured,
                                  const FingerJoints& q_setpoint, const Vec6& twist_t, CommandMode mode,
                                  const JointMappingConfig& config) noexcept;
+/// The same with J_b(q_measured) already computed (kinematics::body_jacobian of the cycle's one
+/// pose_and_spatial_jacobian: the controller's cycle needs the pose and J_s at q too).
+JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const kinematics::Jacobian<6>& jb,
+                                 const FingerJoints& q_measured, const FingerJoints& q_setpoint, const Vec6& twist_t,
+                                 CommandMode mode, const JointMappingConfig& config) noexcept;
 
 /// Throws std::invalid_argument naming the field if `config` is unusable (dt <= 0, a limit <= 0,
 /// margin < 0, threshold or damping < 0).
