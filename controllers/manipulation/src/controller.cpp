@@ -97,7 +97,12 @@ StepStatus step(const ManipulationModel& model, ManipulationWorkspace& ws, const
     FingerOutput& fo{out.fingers[i]};
     chain[i] = kinematics::pose_and_spatial_jacobian(model.hand[i].chain, in.fingers[i].q_rad);
     g_wt[i] = hand_description::fingertip_pose_w(model.hand[i], chain[i].pose);
-    fo.tactile = model.tactile.estimate(in.fingers[i].tactile);
+    if (!ws.tactile_estimate_valid[i] || ws.tactile_image[i] != in.fingers[i].tactile) {
+      ws.tactile_image[i] = in.fingers[i].tactile;
+      ws.tactile_estimate[i] = model.tactile.estimate(in.fingers[i].tactile);
+      ws.tactile_estimate_valid[i] = true;
+    }
+    fo.tactile = ws.tactile_estimate[i];
     // A held joint reading places the fingertip where it was, not where it is: it must not move
     // the estimate of where the object is.
     if (fo.tactile.in_contact && !in.fingers[i].joints_held) {

@@ -152,6 +152,13 @@ struct ManipulationWorkspace {
   Mat3 object_rotation_w{Mat3::Identity()};
   bool object_rotation_valid{false};
   std::uint64_t object_twist_unobservable{0};  ///< cycles whose contacts did not determine the twist
+  /// Each finger's last tactile image and the estimate made from it. A scan comes every few
+  /// cycles and the same image is passed on in between; the estimate is a pure function of the
+  /// image, so it is made again only when the image differs (most of the estimator's cost saved,
+  /// none of its results changed).
+  std::array<hand_description::TactileImage, hand_description::kFingers> tactile_image{};
+  std::array<TactileEstimate, hand_description::kFingers> tactile_estimate{};
+  std::array<bool, hand_description::kFingers> tactile_estimate_valid{};
 };
 
 /// A workspace whose set-points start at the measured joint positions.
