@@ -42,7 +42,11 @@ template <typename Entry>
 void ControlLoop::push(rig_record::RunRecorder* recorder, const Entry& entry) noexcept {
   if (recorder == nullptr) return;
   // The wait does not allocate; it is for simulated time only (LoopRecord::wait_when_full).
-  while (!recorder->push(entry) && record_sinks_.wait_when_full) std::this_thread::sleep_for(std::chrono::microseconds{200});
+  if (record_sinks_.wait_when_full) {
+    recorder->push_waiting(entry);
+  } else {
+    (void)recorder->push(entry);
+  }
 }
 
 void ControlLoop::record_event(const rig_record::Event& event) noexcept { push(record_sinks_.signals, event); }

@@ -21,7 +21,10 @@ LineFile::LineFile(const std::filesystem::path& path) : path_(path) {
 }
 
 LineFile::LineFile(LineFile&& other) noexcept
-    : path_(std::move(other.path_)), fd_(std::exchange(other.fd_, -1)), offset_(other.offset_) {}
+    : path_(std::move(other.path_)),
+      fd_(std::exchange(other.fd_, -1)),
+      offset_(other.offset_),
+      synced_(other.synced_) {}
 
 LineFile& LineFile::operator=(LineFile&& other) noexcept {
   if (this != &other) {
@@ -29,6 +32,7 @@ LineFile& LineFile::operator=(LineFile&& other) noexcept {
     path_ = std::move(other.path_);
     fd_ = std::exchange(other.fd_, -1);
     offset_ = other.offset_;
+    synced_ = other.synced_;
   }
   return *this;
 }
@@ -102,9 +106,17 @@ std::error_code LineFile::append(std::span<const char> text) noexcept {
   return {};
 }
 
+std::error_code LineFile::sync_data() noexcept {
+  if (fd_ < 0) return std::make_error_code(std::errc::bad_file_descriptor);
+  if (::fdatasync(fd_) != 0) return {errno, std::generic_category()};
+  synced_ = offset_;
+  return {};
+}
+
 std::error_code LineFile::sync() noexcept {
   if (fd_ < 0) return std::make_error_code(std::errc::bad_file_descriptor);
   if (::fsync(fd_) != 0) return {errno, std::generic_category()};
+  synced_ = offset_;
   return {};
 }
 

@@ -38,6 +38,11 @@ struct RunRecorder::Impl {
     if (file.append(std::span<const char>(block.data(), used)))
       write_errors.fetch_add(1, std::memory_order_relaxed);
     used = 0;
+    // Make the file durable as the run goes, on this thread, so that finish()'s fsync on the
+    // loop's side waits only for the last stretch. A failure is a write error like any other
+    // (Linux reports a lost write to one sync only).
+    if (options.sync_every_bytes > 0 && file.bytes_not_synced() >= options.sync_every_bytes && file.sync_data())
+      write_errors.fetch_add(1, std::memory_order_relaxed);
   }
 
   void drain() noexcept {
@@ -123,6 +128,38 @@ bool RunRecorder::push(const Event& event) noexcept {
   if (impl_->events_file && impl_->events.push(event)) return true;
   impl_->events_dropped.fetch_add(1, std::memory_order_relaxed);
   return false;
+}
+
+namespace {
+// How long push_waiting sleeps before trying a full ring again: a fraction of the writer's drain
+// period, which is when room appears.
+constexpr std::chrono::microseconds kFullRingWait{200};
+}  // namespace
+
+void RunRecorder::push_waiting(const Row& row) noexcept {
+  while (!impl_->rows.push(row)) {
+    if (impl_->stopping.load(std::memory_order_acquire)) {
+      impl_->rows_dropped.fetch_add(1, std::memory_order_relaxed);
+      break;
+    }
+    std::this_thread::sleep_for(kFullRingWait);
+  }
+  impl_->rows_pushed.fetch_add(1, std::memory_order_relaxed);
+}
+
+void RunRecorder::push_waiting(const Event& event) noexcept {
+  if (!impl_->events_file) {
+    (void)push(event);
+    return;
+  }
+  while (!impl_->events.push(event)) {
+    if (impl_->stopping.load(std::memory_order_acquire)) {
+      impl_->events_dropped.fetch_add(1, std::memory_order_relaxed);
+      break;
+    }
+    std::this_thread::sleep_for(kFullRingWait);
+  }
+  impl_->events_pushed.fetch_add(1, std::memory_order_relaxed);
 }
 
 RecorderStats RunRecorder::finish() {

@@ -66,6 +66,43 @@ TEST(RunRecorder, RingFull_PushReturnsFalseCountsDropAndNeverBlocks) {
   EXPECT_EQ(stats.rows_written, 8U);
 }
 
+// Simulated time's way: a ring far smaller than the run, a writer that drains it often and
+// fdatasyncs as it goes. push_waiting waits for room, so every row arrives, none is counted as
+// dropped, and the file is the one the plain push into a ring holding the run writes.
+TEST(RunRecorder, PushWaitingIntoASmallRingWithSyncs_LosesNothingAndWritesTheSameFile) {
+  testing::ScratchDir dir;
+  const RunDirectory run = RunDirectory::create(dir.path(), "t", "manipulation", std::chrono::system_clock::now());
+  constexpr int kRows = 20000;
+  {
+    RunRecorder small(run.file("small.csv"), run.file("small.jsonl"), two_columns(),
+                      RecorderOptions{.row_capacity = 16,
+                                      .drain_period = std::chrono::milliseconds(1),
+                                      .block_bytes = 4096,
+                                      .sync_every_bytes = 64 * 1024});
+    RunRecorder whole(run.file("whole.csv"), run.file("whole.jsonl"), two_columns(),
+                      RecorderOptions{.row_capacity = kRows + 1});
+    Row row;
+    for (int i = 0; i < kRows; ++i) {
+      row.values[0] = i;
+      row.values[1] = 0.25 * i;
+      small.push_waiting(row);
+      ASSERT_TRUE(whole.push(row));
+    }
+    small.push_waiting(make_event(1.0, EventKind::info, "rig", "done"));
+    ASSERT_TRUE(whole.push(make_event(1.0, EventKind::info, "rig", "done")));
+    const RecorderStats stats = small.finish();
+    EXPECT_EQ(stats.rows_pushed, static_cast<std::uint64_t>(kRows));
+    EXPECT_EQ(stats.rows_dropped, 0U);
+    EXPECT_EQ(stats.rows_written, static_cast<std::uint64_t>(kRows));
+    EXPECT_EQ(stats.events_dropped, 0U);
+    EXPECT_EQ(stats.events_written, 1U);
+    EXPECT_EQ(stats.write_errors, 0U);
+    (void)whole.finish();
+  }
+  EXPECT_EQ(read_file(run.file("small.csv")), read_file(run.file("whole.csv")));
+  EXPECT_EQ(read_file(run.file("small.jsonl")), read_file(run.file("whole.jsonl")));
+}
+
 TEST(RunRecorder, BadOptions_Throw) {
   testing::ScratchDir dir;
   const RunDirectory run = RunDirectory::create(dir.path(), "t", "manipulation", std::chrono::system_clock::now());

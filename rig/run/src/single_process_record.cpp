@@ -11,10 +11,28 @@
 namespace handrig::rig_run::detail {
 namespace {
 
-rig_record::RecorderOptions options_for(const ManipulationExperiment& e) {
+// Simulated time: rings of 2048 rows (2 MiB each) drained every 2 ms, and each file made durable
+// every 4 MiB by its writer. The lift produces about 30 rows per millisecond of wall time, so a
+// ring holds some 60 ms: several drains, and a writer's fdatasync (5-10 ms here) without the
+// loop waiting. The fsyncs at the end then wait for 4 MiB at most instead of 22 MB a file
+// (25-45 ms each, measured; the disk's flush costs in proportion to what it flushes).
+constexpr std::size_t kSimulatedRowCapacity{2048};
+constexpr std::chrono::milliseconds kSimulatedDrainPeriod{2};
+constexpr std::uint64_t kSimulatedSyncEveryBytes{4U << 20U};
+
+rig_record::RecorderOptions options_for(const ManipulationExperiment& e, SingleProcessRecord::Time time) {
   const auto planned = static_cast<std::size_t>(std::ceil(e.max_duration_s / e.control_period_s)) + 2;
   rig_record::RecorderOptions options;
-  options.row_capacity = std::min<std::size_t>(planned, std::size_t{1} << 14);
+  if (time == SingleProcessRecord::Time::simulated) {
+    // The loop waits for the writer when a ring is full, so the ring need not hold the run: a
+    // small one is reused while its pages are warm. One sized for the whole run (16 MiB a file)
+    // cost the loop a page fault every 4 rows as it first touched the ring (5 % of the lift).
+    options.row_capacity = std::min<std::size_t>(planned, kSimulatedRowCapacity);
+    options.drain_period = kSimulatedDrainPeriod;
+    options.sync_every_bytes = kSimulatedSyncEveryBytes;
+  } else {
+    options.row_capacity = std::min<std::size_t>(planned, std::size_t{1} << 14);
+  }
   return options;
 }
 
@@ -25,8 +43,8 @@ SingleProcessRecord::SingleProcessRecord(const ManipulationExperiment& e, const 
     : experiment_{e},
       run_{run},
       loop_{loop},
-      signals_{run, "signals.csv", rig_record::manipulation_schema(), options_for(e)},
-      truth_{run.file("plant.csv"), {}, rig_record::plant_truth_schema(), options_for(e)},
+      signals_{run, "signals.csv", rig_record::manipulation_schema(), options_for(e, time)},
+      truth_{run.file("plant.csv"), {}, rig_record::plant_truth_schema(), options_for(e, time)},
       time_{time} {
   const bool simulated = time == Time::simulated;
   loop_.set_record(

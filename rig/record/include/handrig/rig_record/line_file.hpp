@@ -41,6 +41,13 @@ class LineFile {
   std::error_code append(std::span<const char> text) noexcept;
   /// fsync(2): what was appended survives a power loss too.
   std::error_code sync() noexcept;
+  /// fdatasync(2), for a writer that makes the file durable as it goes: the final sync() then
+  /// waits only for what came after. On this project's machines the disk's flush costs in
+  /// proportion to what was written since the last one (a lift's 22 MB signals.csv took 25-45 ms
+  /// to fsync at the end).
+  std::error_code sync_data() noexcept;
+  /// Bytes appended since the last sync() or sync_data() (or creation).
+  [[nodiscard]] std::uint64_t bytes_not_synced() const noexcept { return offset_ - synced_; }
 
   /// Bytes in the file, padding included.
   [[nodiscard]] std::uint64_t size() const noexcept { return offset_; }
@@ -53,6 +60,7 @@ class LineFile {
   std::filesystem::path path_{};
   int fd_{-1};
   std::uint64_t offset_{0};
+  std::uint64_t synced_{0};  ///< the size at the last sync() or sync_data()
 };
 
 }  // namespace handrig::rig_record

@@ -33,6 +33,10 @@ struct RecorderOptions {
   std::chrono::milliseconds drain_period{10};
   /// Formatted text is written in blocks up to this size [bytes] (one write(2) per page piece).
   std::size_t block_bytes{64 * 1024};
+  /// The writer fdatasyncs a file each time this much more has been written to it (0: only at
+  /// finish()), so that finish() does not wait for the whole file's flush (LineFile::sync_data).
+  /// The rings must hold what the loop produces meanwhile (a few ms).
+  std::uint64_t sync_every_bytes{0};
 };
 
 struct RecorderStats {
@@ -66,6 +70,13 @@ class RunRecorder {
   bool push(const Row& row) noexcept;
   /// Queues one event; as push().
   bool push(const Event& event) noexcept;
+  /// Queues one row, waiting while the ring is full (sleeping a fraction of a millisecond at a
+  /// time; allocates nothing): for a loop in simulated time, which may wait for the writer and
+  /// must lose nothing. A wait is not a drop and is not counted as one. Once finish() has begun
+  /// it behaves as push() (no writer is left to make room).
+  void push_waiting(const Row& row) noexcept;
+  /// Queues one event, waiting as push_waiting(Row) does; without an events file, a drop as push().
+  void push_waiting(const Event& event) noexcept;
 
   /// Stops the writer after it has written everything queued, fsyncs the files. Idempotent.
   RecorderStats finish();
