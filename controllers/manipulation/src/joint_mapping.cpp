@@ -31,12 +31,24 @@ JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, con
                                  CommandMode mode, const JointMappingConfig& config) noexcept {
   JointCommand out{};
   const Mat6 jjt{jb * jb.transpose()};
-  const Eigen::SelfAdjointEigenSolver<Mat6> eig{jjt, Eigen::EigenvaluesOnly};
-  out.min_singular_value = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
   double lambda2{0.0};
-  if (out.min_singular_value < config.singular_value_threshold) {
-    const double ratio{out.min_singular_value / config.singular_value_threshold};
-    lambda2 = config.max_damping * config.max_damping * (1.0 - ratio * ratio);
+  // Only sigma_min below the threshold damps. Where it is well above (the usual case), a Cholesky
+  // factorization of J J^T - (1 + m) t^2 I settles that at a small part of the symmetric
+  // eigensolver's cost (which was most of this function's): it succeeds only if
+  // lambda_min(J J^T) > (1 + m) t^2 less rounding of order 1e-15 |J J^T|, far inside the margin
+  // m t^2 (4e-6 at t = 0.02), where the eigensolver's value, as accurate, gives no damping
+  // either. Anything nearer the threshold takes the eigensolver, so the command is the same.
+  constexpr double kMargin{0.01};
+  const double t2{config.singular_value_threshold * config.singular_value_threshold};
+  if (t2 > 0.0 && Eigen::LLT<Mat6>{jjt - (1.0 + kMargin) * t2 * Mat6::Identity()}.info() == Eigen::Success) {
+    out.min_singular_value = config.singular_value_threshold * std::sqrt(1.0 + 0.5 * kMargin);  // a lower bound
+  } else {
+    const Eigen::SelfAdjointEigenSolver<Mat6> eig{jjt, Eigen::EigenvaluesOnly};
+    out.min_singular_value = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
+    if (out.min_singular_value < config.singular_value_threshold) {
+      const double ratio{out.min_singular_value / config.singular_value_threshold};
+      lambda2 = config.max_damping * config.max_damping * (1.0 - ratio * ratio);
+    }
   }
   out.damping = std::sqrt(lambda2);
   const Mat6 damped{jjt + lambda2 * Mat6::Identity()};

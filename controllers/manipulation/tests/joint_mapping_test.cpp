@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
+#include <random>
 
 namespace handrig::manipulation {
 namespace {
@@ -42,6 +46,55 @@ TEST(JointMapping, RegularConfiguration_ReproducesTheTwistExactly) {
   EXPECT_EQ(c.velocity_clamps, 0);
   EXPECT_EQ(c.position_clamps, 0);
   EXPECT_TRUE(c.position_rad.isApprox(kBent + cfg.cycle_s * c.velocity_rad_s, 1e-15));
+}
+
+// The damping as the mapping once always computed it: the smallest eigenvalue of J_b J_b^T from
+// the symmetric eigensolver. The mapping now skips the eigensolver where a Cholesky factorization
+// proves sigma_min well above the threshold; its commands must be these, bit for bit.
+FingerJoints reference_velocity(const kinematics::Jacobian<6>& jb, const Vec6& v, const JointMappingConfig& cfg,
+                                double& damping) {
+  const Mat6 jjt{jb * jb.transpose()};
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig{jjt, Eigen::EigenvaluesOnly};
+  const double sigma{std::sqrt(std::max(eig.eigenvalues()(0), 0.0))};
+  double lambda2{0.0};
+  if (sigma < cfg.singular_value_threshold) {
+    const double ratio{sigma / cfg.singular_value_threshold};
+    lambda2 = cfg.max_damping * cfg.max_damping * (1.0 - ratio * ratio);
+  }
+  damping = std::sqrt(lambda2);
+  const Mat6 damped{jjt + lambda2 * Mat6::Identity()};
+  return jb.transpose() * damped.ldlt().solve(v);
+}
+
+TEST(JointMapping, AnyConfiguration_SameCommandAsTheEigensolverAlone) {
+  const hand_description::FingerChain chain{finger_chain()};
+  JointMappingConfig cfg{};
+  cfg.velocity_limit_rad_s = FingerJoints::Constant(1e6);  // compare the unclamped mapping
+  std::mt19937_64 rng{11};
+  std::uniform_real_distribution<double> angle{-0.5, 0.5};
+  std::uniform_real_distribution<double> speed{-0.05, 0.05};
+  int damped{0};
+  int undamped{0};
+  for (int trial{0}; trial < 2000; ++trial) {
+    FingerJoints q{kBent};
+    // Half of them near the wrist singularity (q5 -> 0), where sigma_min crosses the threshold.
+    for (int j{0}; j < 6; ++j) q(j) += angle(rng);
+    if (trial % 2 == 0) q(4) = 0.02 * angle(rng);
+    Vec6 v;
+    for (int j{0}; j < 6; ++j) v(j) = speed(rng);
+    const JointCommand c{map_fingertip_twist(chain, q, q, v, CommandMode::velocity, cfg)};
+    double damping{0.0};
+    const FingerJoints expected{reference_velocity(kinematics::body_jacobian(chain, q), v, cfg, damping)};
+    ASSERT_TRUE(c.velocity_rad_s == expected) << "trial " << trial;
+    ASSERT_EQ(c.damping, damping) << "trial " << trial;
+    // The value where it damps, a bound not below the threshold where it does not.
+    if (damping > 0.0) ASSERT_LT(c.min_singular_value, cfg.singular_value_threshold);
+    else ASSERT_GE(c.min_singular_value, cfg.singular_value_threshold);
+    (damping > 0.0 ? damped : undamped) += 1;
+  }
+  // Both sides of the threshold were tried.
+  EXPECT_GT(damped, 100);
+  EXPECT_GT(undamped, 100);
 }
 
 TEST(JointMapping, WristSingularity_DampsAndStaysBounded) {

@@ -31,7 +31,10 @@ struct JointMappingConfig {
 struct JointCommand {
   FingerJoints velocity_rad_s{FingerJoints::Zero()};  ///< q' command [rad/s]
   FingerJoints position_rad{FingerJoints::Zero()};    ///< q set-point [rad] (base + q' dt)
-  double min_singular_value{0.0};  ///< sigma_min(J_b) at q
+  /// sigma_min(J_b) at q where it is within 1 % of `singular_value_threshold` or below (where the
+  /// damping acts); above that, a lower bound (threshold x 1.005): the mapping only proves it
+  /// there (a Cholesky factorization), since no damping depends on the value.
+  double min_singular_value{0.0};
   double damping{0.0};             ///< lambda used
   int velocity_clamps{0};          ///< joints whose velocity exceeded the limit (the vector was scaled)
   int position_clamps{0};          ///< joints whose set-point was held at a joint limit
