@@ -5,7 +5,6 @@
 #include <array>
 #include <limits>
 #include <stdexcept>
-#include <thread>
 
 namespace handrig::rig_loop {
 
