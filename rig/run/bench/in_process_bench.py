@@ -44,7 +44,7 @@ def main():
     parser.add_argument("experiments", nargs="*", default=DEFAULT)
     parser.add_argument("-n", type=int, default=5, help="runs per experiment (default 5)")
     parser.add_argument("--out", help="where the run directories go (default: a temporary directory, removed)")
-    args = parser.parse_args()
+    args = parser.parse_intermixed_args()
     if args.n < 1:
         sys.exit("-n must be >= 1")
     with tempfile.TemporaryDirectory(prefix="in-process-bench-") as scratch:
