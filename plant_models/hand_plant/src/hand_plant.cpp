@@ -26,6 +26,9 @@ struct HandPlant::Impl {
   HandState state{};
   std::array<JointCommand, kJoints> commands{};
   std::array<double, kJoints> loads{};
+  /// J_s(q) of each finger at state's joint positions, kept from read_joints for the next step's
+  /// contact torques (the same q, so the same matrix: computing it once saves 6 exponentials).
+  std::array<kinematics::Jacobian<kFingerJoints>, kFingers> spatial_jacobians{};
 
   static ContactWorldConfig world_config(const HandPlantConfig& c) {
     ContactWorldConfig w{c.world};
@@ -76,7 +79,7 @@ struct HandPlant::Impl {
     kinematics::Vec6 wrench;
     wrench.head<3>() = force_b;
     wrench.tail<3>() = point_b.cross(force_b);
-    return kinematics::spatial_jacobian(model[i].chain, f.position_rad).transpose() * wrench;
+    return spatial_jacobians[i].transpose() * wrench;
   }
 
   void read_joints() {
@@ -91,15 +94,17 @@ struct HandPlant::Impl {
         f.velocity_rad_per_s(j) = qd[k];
         f.motor_torque_n_m(j) = tau[k];
       }
-      f.fingertip_pose_w = fingertip_pose_w(model[i], f.position_rad);
+      // The pose and the Jacobian from one pass over the chain's exponentials.
+      const kinematics::PoseAndJacobian<kFingerJoints> k{kinematics::pose_and_spatial_jacobian(model[i].chain, f.position_rad)};
+      spatial_jacobians[i] = k.spatial_jacobian;
+      f.fingertip_pose_w = fingertip_pose_w(model[i], k.pose);
       f.sensor_pose_w = f.fingertip_pose_w * model[i].tip_to_sensor;
       // The spatial Jacobian gives the twist in the finger's base frame B; Ad_(g_WB) moves it to W.
-      f.fingertip_twist_w =
-          kinematics::adjoint(model[i].base_pose_w) * (kinematics::spatial_jacobian(model[i].chain, f.position_rad) * f.velocity_rad_per_s);
+      f.fingertip_twist_w = kinematics::adjoint(model[i].base_pose_w) * (k.spatial_jacobian * f.velocity_rad_per_s);
     }
   }
 
-  void sample_sensors() {
+  void sample_sensors(TactileScan scan) {
     state.object = world.object_state();
     for (std::size_t i{0}; i < kFingers; ++i) {
       FingerState& f{state.fingers[i]};
@@ -114,7 +119,7 @@ struct HandPlant::Impl {
         f.true_wrench_sensor.setZero();
       }
       f.ft = ft[i].sample(f.true_wrench_sensor);
-      if (config.sample_tactile) {
+      if (config.sample_tactile && scan == TactileScan::sample) {
         const double normal_force{f.contact.active ? f.contact.force_on_object_w_n.dot(f.contact.normal_w) : 0.0};
         tactile.sample(f.fingertip_pose_w.inverse().apply(f.contact.point_w_m), normal_force, f.tactile);
       }
@@ -156,14 +161,14 @@ void HandPlant::reset(const RigidBodyState& object, const std::array<FingerJoint
   m.read_joints();
   m.world.set_object_state(object);
   for (std::size_t i{0}; i < kFingers; ++i) m.world.set_fingertip_pose(i, m.state.fingers[i].fingertip_pose_w);
-  m.sample_sensors();
+  m.sample_sensors(TactileScan::sample);
 }
 
 void HandPlant::set_finger_in_contact_simulation(std::size_t finger, bool enabled) {
   impl_->world.set_fingertip_enabled(finger, enabled);
 }
 
-PlantStatus HandPlant::step(double dt_s, const HandCommand& command) noexcept {
+PlantStatus HandPlant::step(double dt_s, const HandCommand& command, TactileScan scan) noexcept {
   Impl& m{*impl_};
   if (!(dt_s > 0.0)) return PlantStatus::invalid_argument;
   for (std::size_t i{0}; i < kFingers; ++i) {
@@ -179,7 +184,7 @@ PlantStatus HandPlant::step(double dt_s, const HandCommand& command) noexcept {
   m.read_joints();
   for (std::size_t i{0}; i < kFingers; ++i) m.world.set_fingertip_target(i, m.state.fingers[i].fingertip_pose_w);
   if (m.world.step(dt_s) != contact_world::StepStatus::ok) return PlantStatus::invalid_argument;
-  m.sample_sensors();
+  m.sample_sensors(scan);
   m.state.time_s += dt_s;
   return PlantStatus::ok;
 }

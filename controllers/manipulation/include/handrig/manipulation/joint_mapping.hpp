@@ -31,7 +31,10 @@ struct JointMappingConfig {
 struct JointCommand {
   FingerJoints velocity_rad_s{FingerJoints::Zero()};  ///< q' command [rad/s]
   FingerJoints position_rad{FingerJoints::Zero()};    ///< q set-point [rad] (base + q' dt)
-  double min_singular_value{0.0};  ///< sigma_min(J_b) at q
+  /// sigma_min(J_b) at q where it is within 1 % of `singular_value_threshold` or below (where the
+  /// damping acts); above that, a lower bound (threshold x 1.005): the mapping only proves it
+  /// there (a Cholesky factorization), since no damping depends on the value.
+  double min_singular_value{0.0};
   double damping{0.0};             ///< lambda used
   int velocity_clamps{0};          ///< joints whose velocity exceeded the limit (the vector was scaled)
   int position_clamps{0};          ///< joints whose set-point was held at a joint limit
@@ -47,6 +50,11 @@ struct JointCommand {
 JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const FingerJoints& q_measured,
                                  const FingerJoints& q_setpoint, const Vec6& twist_t, CommandMode mode,
                                  const JointMappingConfig& config) noexcept;
+/// The same with J_b(q_measured) already computed (kinematics::body_jacobian of the cycle's one
+/// pose_and_spatial_jacobian: the controller's cycle needs the pose and J_s at q too).
+JointCommand map_fingertip_twist(const hand_description::FingerChain& chain, const kinematics::Jacobian<6>& jb,
+                                 const FingerJoints& q_measured, const FingerJoints& q_setpoint, const Vec6& twist_t,
+                                 CommandMode mode, const JointMappingConfig& config) noexcept;
 
 /// Throws std::invalid_argument naming the field if `config` is unusable (dt <= 0, a limit <= 0,
 /// margin < 0, threshold or damping < 0).
