@@ -231,6 +231,21 @@ try:
     check(read(os.path.join(resumed, "campaign.csv")) == reference, "after --resume: the same campaign.csv")
     done = sweep(resumed, "--resume")
     check(done.returncode == 0 and "all 4 runs already done" in done.stdout, f"--resume when done: {done.stdout!r}")
+
+    # 5. mode: virtual-bus: each run on the in-process bus with the wire's timing.
+    virtual = os.path.join(tmp, "virtual-bus.yaml")
+    with open(virtual, "w") as f:
+        f.write(read(campaign_file).replace("campaign: small", "campaign: small-virtual-bus")
+                .replace("experiment: ../../", "experiment: " + os.path.join(os.path.dirname(campaign_file), "../../"))
+                .replace("time_limit_s:", "mode: virtual-bus\ntime_limit_s:"))
+    vb_out = os.path.join(tmp, "virtual-bus")
+    done = subprocess.run([rig, "sweep", virtual, "--out", vb_out, "--no-progress", "--workers", "2"],
+                          capture_output=True, text=True, timeout=600)
+    check(done.returncode == 0, f"virtual-bus sweep: rc {done.returncode}: {done.stderr}")
+    for r in csv.DictReader(open(os.path.join(vb_out, "campaign-runs.csv"))):
+        run_dir = os.path.join(vb_out, r["run_dir"])
+        check(r["status"] == "completed" and "mode: virtual-bus" in read(os.path.join(run_dir, "config.yaml"))
+              and os.path.isfile(os.path.join(run_dir, "timing.csv")), f"run {r['run']} ran on the in-process bus")
 finally:
     stop_all()
 
