@@ -10,9 +10,8 @@ namespace {
 std::string name(SdoMultiplexer multiplexer) {
   static constexpr char kHex[] = "0123456789ABCDEF";
   std::string text = "0x";
-  for (int shift = 12; shift >= 0; shift -= 4) {
-    text += kHex[(multiplexer.index >> static_cast<unsigned>(shift)) & 0xFU];
-  }
+  const unsigned index = multiplexer.index;  // promoted to unsigned, not int, before the shifts
+  for (unsigned shift = 16; shift > 0; shift -= 4) text += kHex[(index >> (shift - 4U)) & 0xFU];
   text += ':';
   text += std::to_string(multiplexer.sub_index);
   return text;
