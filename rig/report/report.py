@@ -553,6 +553,9 @@ def main():
             written += recursion
         lines = optimizer_markdown(summary, figures, run_dir, recursion)
     elif kind == "manipulation":
+        if str((summary.get("record") or {}).get("tables", "")).startswith("none"):
+            raise runlib.RunError(f"{run_dir}: the run kept no per-cycle tables (run.record: summary), so there is "
+                                  "nothing to draw; rig compare reads its summary")
         table = runlib.load_table(os.path.join(run_dir, "signals.csv"), ("gfo_status",))
         plant = os.path.join(run_dir, "plant.csv")
         truth = runlib.load_table(plant) if os.path.exists(plant) else None

@@ -228,7 +228,8 @@ void parse_bus(const Reader& r, const YAML::Node& node, ManipulationExperiment& 
 }
 
 void parse_run(const Reader& r, const YAML::Node& node, ManipulationExperiment& e) {
-  r.only_keys(node, "run", {"max_duration_s", "run_on_after_fault_s"});
+  r.only_keys(node, "run", {"max_duration_s", "run_on_after_fault_s", "record"});
+  if (node["record"]) e.record_tables = r.choice(node["record"], "run.record", {"full", "summary"}) == "full";
   if (node["max_duration_s"]) e.max_duration_s = r.positive(node["max_duration_s"], "run.max_duration_s");
   if (node["run_on_after_fault_s"])
     e.run_on_after_fault_s = r.non_negative(node["run_on_after_fault_s"], "run.run_on_after_fault_s");
@@ -358,6 +359,7 @@ std::string resolved_yaml(const ManipulationExperiment& e, const std::string& mo
   out << YAML::Key << "run" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "max_duration_s" << YAML::Value << e.max_duration_s;
   out << YAML::Key << "run_on_after_fault_s" << YAML::Value << e.run_on_after_fault_s;
+  out << YAML::Key << "record" << YAML::Value << (e.record_tables ? "full" : "summary");
   out << YAML::EndMap << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -14,13 +14,14 @@ struct RunRecorder::Impl {
       : schema(std::move(table_schema)),
         options(recorder_options),
         rows(recorder_options.row_capacity),
-        events(recorder_options.event_capacity),
-        csv(csv_path) {
+        events(recorder_options.event_capacity) {
     if (!events_path.empty()) events_file.emplace(events_path);
     block.resize(options.block_bytes + kMaxRowChars + kMaxEventChars);
+    if (csv_path.empty()) return;  // no table: the rows are not kept
+    csv.emplace(csv_path);
     const std::string header = schema.header_line();
-    if (const std::error_code error = csv.append(header)) {
-      throw std::system_error(error, "cannot write the header of " + csv.path().string());
+    if (const std::error_code error = csv->append(header)) {
+      throw std::system_error(error, "cannot write the header of " + csv->path().string());
     }
   }
 
@@ -48,7 +49,7 @@ struct RunRecorder::Impl {
   void drain() noexcept {
     std::size_t used = 0;
     std::uint64_t written = 0;
-    while (rows.pop(row_scratch)) {
+    while (csv && rows.pop(row_scratch)) {
       const std::size_t n =
           format_row(schema, row_scratch, std::span<char>(block.data() + used, block.size() - used));
       if (n == 0) {
@@ -57,9 +58,9 @@ struct RunRecorder::Impl {
       }
       used += n;
       ++written;
-      if (used >= options.block_bytes) flush_block(csv, used);
+      if (used >= options.block_bytes) flush_block(*csv, used);
     }
-    flush_block(csv, used);
+    if (csv) flush_block(*csv, used);
     rows_written.fetch_add(written, std::memory_order_relaxed);
     written = 0;
     if (!events_file) return;
@@ -82,7 +83,7 @@ struct RunRecorder::Impl {
   RecorderOptions options;
   boost::lockfree::spsc_queue<Row> rows;
   boost::lockfree::spsc_queue<Event> events;
-  LineFile csv;
+  std::optional<LineFile> csv{};  ///< none: a recorder of events only (the rows are not kept)
   std::optional<LineFile> events_file{};
   std::vector<char> block{};
   Row row_scratch{};
@@ -118,6 +119,7 @@ RunRecorder::~RunRecorder() {
 
 bool RunRecorder::push(const Row& row) noexcept {
   impl_->rows_pushed.fetch_add(1, std::memory_order_relaxed);
+  if (!impl_->csv) return true;  // no table: not kept, by the run's choice, and not a drop
   if (impl_->rows.push(row)) return true;
   impl_->rows_dropped.fetch_add(1, std::memory_order_relaxed);
   return false;
@@ -137,7 +139,7 @@ constexpr std::chrono::microseconds kFullRingWait{200};
 }  // namespace
 
 void RunRecorder::push_waiting(const Row& row) noexcept {
-  while (!impl_->rows.push(row)) {
+  while (impl_->csv && !impl_->rows.push(row)) {
     if (impl_->stopping.load(std::memory_order_acquire)) {
       impl_->rows_dropped.fetch_add(1, std::memory_order_relaxed);
       break;
@@ -166,7 +168,7 @@ RecorderStats RunRecorder::finish() {
   if (!impl_->finished) {
     impl_->stopping.store(true, std::memory_order_release);
     if (impl_->writer.joinable()) impl_->writer.join();
-    if (impl_->csv.sync()) impl_->write_errors.fetch_add(1, std::memory_order_relaxed);
+    if (impl_->csv && impl_->csv->sync()) impl_->write_errors.fetch_add(1, std::memory_order_relaxed);
     if (impl_->events_file && impl_->events_file->sync()) impl_->write_errors.fetch_add(1, std::memory_order_relaxed);
     impl_->finished = true;
   }

@@ -1,4 +1,5 @@
 #include "handrig/rig_run/bus_runner.hpp"
+#include "handrig/rig_run/check.hpp"
 
 #include "emulated_faults.hpp"
 
@@ -418,6 +419,7 @@ int run_with_provided_bus(const ManipulationExperiment& e, const BusRunOptions& 
 }  // namespace
 
 int run_on_bus(const ManipulationExperiment& e, const BusRunOptions& o) {
+  refuse_record_without_tables(e, RunMode::bus);
   const std::size_t wanted = e.bus_layout == "one_bus" ? 1 : 3;
   const std::vector<std::string>& named = o.interfaces.empty() ? e.bus_interfaces : o.interfaces;
   if (!named.empty()) {

@@ -18,8 +18,16 @@ void refuse_bus_only_faults(const ManipulationExperiment& e) {
   }
 }
 
+void refuse_record_without_tables(const ManipulationExperiment& e, RunMode mode) {
+  if (!e.record_tables && (mode == RunMode::bus || mode == RunMode::virtual_bus_realtime)) {
+    throw ExperimentError(e.source + ": run.record: summary is for the runs in one process in lockstep (--in-process, "
+                                     "--virtual-bus): this run measures the truth from its tables");
+  }
+}
+
 void check_run(const ManipulationExperiment& e, RunMode mode) {
   if (mode == RunMode::in_process) refuse_bus_only_faults(e);
+  refuse_record_without_tables(e, mode);
   try {
     // Every mode builds the controller's and the plant's configurations from these; in process
     // the run itself is built (the plant's world, the controller's grasp), as rig run builds it

@@ -43,9 +43,16 @@ SingleProcessRecord::SingleProcessRecord(const ManipulationExperiment& e, const 
     : experiment_{e},
       run_{run},
       loop_{loop},
-      signals_{run, "signals.csv", rig_record::manipulation_schema(), options_for(e, time)},
-      truth_{run.file("plant.csv"), {}, rig_record::plant_truth_schema(), options_for(e, time)},
+      // run.record: summary keeps no tables: the loop's rows go nowhere, its events still to
+      // events.jsonl, and the summary's metrics are the loop's own, as with the tables.
+      signals_{e.record_tables ? run.file("signals.csv") : std::filesystem::path{}, run.file("events.jsonl"),
+               rig_record::manipulation_schema(), options_for(e, time)},
+      truth_{e.record_tables ? run.file("plant.csv") : std::filesystem::path{}, {}, rig_record::plant_truth_schema(),
+             options_for(e, time)},
       time_{time} {
+  if (!e.record_tables && time == Time::real)
+    throw std::invalid_argument("run.record: summary is for lockstep runs: in real time the truth is measured from "
+                                "the tables");
   const bool simulated = time == Time::simulated;
   loop_.set_record(
       rig_loop::LoopRecord{.signals = &signals_, .truth = simulated ? &truth_ : nullptr, .wait_when_full = simulated});
@@ -74,10 +81,14 @@ nlohmann::json SingleProcessRecord::finish(const char* mode, const std::string& 
   // from the two files joined by sync, as the bus runner makes them.
   if (time_ == Time::real)
     done.update(rig_record::joined_metrics(run_.file("signals.csv"), run_.file("plant.csv"), experiment_.algorithm));
-  done["truth"]["source"] = truth_source;
+  done["truth"]["source"] =
+      experiment_.record_tables ? truth_source : "the plant in this process; its rows not kept (run.record: summary)";
   done["truth"]["rows_written"] = truth_stats.rows_written;
   done["simulated_s"] = last != nullptr ? last->time_s + experiment_.control_period_s : 0.0;
   done["contact_plan"] = experiment_.regrasp ? "regrasp" : "hold";
+  done["record"]["tables"] = experiment_.record_tables
+                                 ? "signals.csv, plant.csv"
+                                 : "none (run.record: summary): summary.json and events.jsonl only";
   return done;
 }
 

@@ -1,4 +1,5 @@
 #include "handrig/rig_run/virtual_bus_runner.hpp"
+#include "handrig/rig_run/check.hpp"
 
 #include <array>
 #include <chrono>
@@ -268,6 +269,7 @@ InProcessResult record_real_time(const ManipulationExperiment& e, rig_virtual_bu
 
 InProcessResult run_on_virtual_bus(const ManipulationExperiment& e, const std::filesystem::path& out,
                                    const VirtualBusOptions& options) {
+  refuse_record_without_tables(e, options.realtime ? RunMode::virtual_bus_realtime : RunMode::virtual_bus);
   std::unique_ptr<rig_virtual_bus::VirtualBusRun> r;
   std::unique_ptr<rig_virtual_bus::RealTimeRun> rt;
   try {

@@ -283,6 +283,22 @@ try:
     # --- paper-lift ------------------------------------------------------------------------
     lift = run_in_process("paper-lift", out)
     s = summary_of(lift)
+    # run.record: summary: the same run keeps no tables, and its summary's metrics are the full
+    # record's to the last digit (they are the loop's own, not read back from the tables).
+    light_out = os.path.join(out, "summary-only")
+    r = rig("run", os.path.join(EXPERIMENTS, "paper-lift.yaml"), "--in-process", "--out", light_out, "--set",
+            "run.record=summary")
+    light = os.path.join(light_out, os.listdir(light_out)[0])
+    check(sorted(os.listdir(light)) == ["config.yaml", "events.jsonl", "summary.json"],
+          f"run.record: summary keeps {sorted(os.listdir(light))}")
+    ls = summary_of(light)
+    wall = {"started_utc", "finished_utc", "duration_s", "deadline_misses", "gfo", "record", "truth"}
+    check(all(ls[k] == s[k] for k in s if k not in wall), "run.record: summary: the same metrics as the full record: "
+          f"{[k for k in s if k not in wall and ls.get(k) != s[k]]}")
+    check(ls["record"]["rows_written"] == 0 and ls["record"]["tables"].startswith("none")
+          and ls["truth"]["cycles"] == s["truth"]["cycles"], f"run.record: summary: {ls['record']}, {ls['truth']}")
+    r = rig("report", light, expect=1)
+    check("kept no per-cycle tables (run.record: summary)" in r.stderr, f"rig report on it: {r.stderr!r}")
     rows = whole_rows(os.path.join(lift, "signals.csv"))
     check(s["status"] == "completed", f"paper-lift: status {s['status']}")
     check_cycles("paper-lift", rows, s)

@@ -10,6 +10,9 @@ the embedded local cluster with 1 worker and with 2, and prints per configuratio
 - the overhead per run with 1 worker: (wall - inside rig run) / N, the scheduling, the task's own
   bookkeeping and the collection; against one lift's own time (inside rig run, mean).
 
+Each with the full record (signals.csv and plant.csv, 43 MB a lift) and with run.record: summary
+(summary.json and events.jsonl only).
+
 usage: sweep_bench.py RIG [N]   (N runs, 20 by default; the runs differ by the compliance c)
 """
 import os
@@ -23,18 +26,20 @@ n = int(sys.argv[2]) if len(sys.argv) > 2 else 20
 here = os.path.dirname(os.path.abspath(__file__))
 lift = os.path.normpath(os.path.join(here, "..", "..", "experiments", "paper-lift.yaml"))
 tmp = tempfile.mkdtemp(prefix="sweep-bench-")
-campaign = os.path.join(tmp, "bench.yaml")
-with open(campaign, "w") as f:
-    f.write(f"campaign: bench\nexperiment: {lift}\nmode: in-process\naxes:\n"
-            f"  controller.compliance_m_per_n_s: {{from: 0.0005, to: 0.0015, count: {n}}}\n")
+def write_campaign(record):
+    path = os.path.join(tmp, f"bench-{record}.yaml")
+    with open(path, "w") as f:
+        f.write(f"campaign: bench-{record}\nexperiment: {lift}\nmode: in-process\nset: {{run.record: {record}}}\n"
+                f"axes:\n  controller.compliance_m_per_n_s: {{from: 0.0005, to: 0.0015, count: {n}}}\n")
+    return path
 print(f"sweep_bench: {n} paper lifts in process (11 s simulated each), {os.cpu_count()} cores")
-print("| workers | cluster up [s] | runs, first task to last result [s] | inside rig run, summed [s] | "
+print("| record | workers | cluster up [s] | runs, first task to last result [s] | inside rig run, summed [s] | "
       "one lift inside rig run, mean [s] | overhead per run [s] | overhead / lift |")
-print("|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|")
 walls = {}
-for workers in (1, 2):
-    out = os.path.join(tmp, f"w{workers}")
-    done = subprocess.run([rig, "sweep", campaign, "--out", out, "--workers", str(workers), "--no-progress"],
+for record, workers in (("full", 1), ("full", 2), ("summary", 1), ("summary", 2)):
+    out = os.path.join(tmp, f"{record}-w{workers}")
+    done = subprocess.run([rig, "sweep", write_campaign(record), "--out", out, "--workers", str(workers), "--no-progress"],
                           capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"sweep_bench: rig sweep failed: {done.stderr}")
@@ -42,10 +47,12 @@ for workers in (1, 2):
     if not m:
         sys.exit(f"sweep_bench: no timing line in {done.stdout!r}")
     up, runs, wall, inside = float(m.group(1)), int(m.group(2)), float(m.group(3)), float(m.group(4))
-    walls[workers] = wall
+    walls[record, workers] = wall
     lift_s = inside / runs
     overhead = (wall * workers - inside) / runs
-    print(f"| {workers} | {up:.2f} | {wall:.2f} | {inside:.2f} | {lift_s:.3f} | {overhead:.4f} | "
+    print(f"| {record} | {workers} | {up:.2f} | {wall:.2f} | {inside:.2f} | {lift_s:.3f} | {overhead:.4f} | "
           f"{100 * overhead / lift_s:.1f} % |")
-print(f"\n2 workers against 1: {walls[1] / walls[2]:.2f} times as fast ({walls[1]:.2f} s -> {walls[2]:.2f} s)")
+for record in ("full", "summary"):
+    one, two = walls[record, 1], walls[record, 2]
+    print(f"\nrun.record: {record}: 2 workers against 1: {one / two:.2f} times as fast ({one:.2f} s -> {two:.2f} s)")
 print("(with 2 workers the overhead column also holds the tail, where one worker waits for the other's last run)")

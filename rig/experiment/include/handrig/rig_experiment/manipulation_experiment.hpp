@@ -133,6 +133,10 @@ struct ManipulationExperiment {
   // run
   double max_duration_s{0.0};  ///< 0 in the file: every phase's length (bring-up timeout included) + 1 s
   double run_on_after_fault_s{1.0};
+  /// run.record: `full` (signals.csv and plant.csv, every cycle) or `summary` (summary.json and
+  /// events.jsonl only: a campaign's thousand runs need not keep 43 MB of tables each). In one
+  /// process and lockstep only: the real-time and bus runs measure the truth from the tables.
+  bool record_tables{true};
   std::vector<ScheduledFault> faults{};
 };
 

@@ -57,7 +57,9 @@ class RunRecorder {
   RunRecorder(const RunDirectory& directory, const std::string& csv_name, CsvSchema schema,
               RecorderOptions options = {});
   /// The same for a table alone at `csv_path` (a file that must not exist yet), with events into
-  /// `events_path`, or none if it is empty (push(Event) then counts a drop).
+  /// `events_path`, or none if it is empty (push(Event) then counts a drop). An empty `csv_path`
+  /// keeps no table: push(Row) is counted as pushed and keeps nothing (a run that records its
+  /// summary and events only, `run.record: summary`), which is not a drop.
   RunRecorder(const std::filesystem::path& csv_path, const std::filesystem::path& events_path, CsvSchema schema,
               RecorderOptions options = {});
   RunRecorder(const RunRecorder&) = delete;

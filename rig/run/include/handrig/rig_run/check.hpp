@@ -25,4 +25,9 @@ void check_run(const ManipulationExperiment& experiment, RunMode mode);
 /// The in-process run injects only `ft_lost`: any other fault needs the bus (ExperimentError).
 void refuse_bus_only_faults(const ManipulationExperiment& experiment);
 
+/// `run.record: summary` keeps no tables, so only a lockstep run in one process can have it: the
+/// bus runner and the real-time run measure the truth from signals.csv and plant.csv
+/// (ExperimentError).
+void refuse_record_without_tables(const ManipulationExperiment& experiment, RunMode mode);
+
 }  // namespace handrig::rig_run
