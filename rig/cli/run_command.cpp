@@ -513,7 +513,10 @@ int record_optimizer_run(const ExperimentSpec& e, const std::vector<gfo::Contact
   return 0;
 }
 
-enum class Where : std::uint8_t { bus, in_process, virtual_bus };
+using rig_run::RunMode;
+
+/// --virtual-bus, with or without --realtime.
+bool on_virtual_bus(RunMode mode) { return mode == RunMode::virtual_bus || mode == RunMode::virtual_bus_realtime; }
 
 /// A reader's error about a key a --set gave says so (the line it names is the file's, or none).
 [[noreturn]] void rethrow_with_overrides(const rig_support::ConfigError& error, const std::vector<std::string>& sets) {
@@ -559,39 +562,29 @@ ParsedExperiment parse_experiment(YAML::Node root, const std::string& path, cons
   rethrow_with_overrides(error, sets);
 }
 
-/// The mode as config.yaml names it.
-const char* mode_name(rig_run::RunMode mode) {
-  switch (mode) {
-    case rig_run::RunMode::in_process: return "in-process";
-    case rig_run::RunMode::virtual_bus: return "virtual-bus";
-    case rig_run::RunMode::virtual_bus_realtime: return "virtual-bus-realtime";
-    case rig_run::RunMode::bus: break;
-  }
-  return "bus";
-}
 
-void refuse_optimizer_elsewhere(Where where) {
-  if (where != Where::bus) {
-    throw std::invalid_argument(std::string{where == Where::in_process ? "--in-process" : "--virtual-bus"} +
+void refuse_optimizer_elsewhere(RunMode mode) {
+  if (mode != RunMode::bus) {
+    throw std::invalid_argument(std::string{mode == RunMode::in_process ? "--in-process" : "--virtual-bus"} +
                                 " is for manipulation experiments; an optimizer experiment always runs in process");
   }
 }
 
-int run_experiment(const std::string& path, const std::string& out, Where where, rig_run::BusRunOptions bus,
+int run_experiment(const std::string& path, const std::string& out, RunMode mode, rig_run::BusRunOptions bus,
                    const rig_run::VirtualBusOptions& virtual_bus, const std::vector<std::string>& sets) {
   YAML::Node root = rig_support::load_yaml_file(path);
   ParsedExperiment parsed = parse_experiment(root, path, sets);
   if (parsed.manipulation) {
     const rig_run::ManipulationExperiment& experiment = *parsed.manipulation;
-    if (where == Where::in_process) return rig_run::run_in_process(experiment, out).exit_status;
-    if (where == Where::virtual_bus) return rig_run::run_on_virtual_bus(experiment, out, virtual_bus).exit_status;
+    if (mode == RunMode::in_process) return rig_run::run_in_process(experiment, out).exit_status;
+    if (on_virtual_bus(mode)) return rig_run::run_on_virtual_bus(experiment, out, virtual_bus).exit_status;
     bus.experiment_file = path;
     // rig control reads the file itself: with overrides it reads the document as they made it.
     if (!sets.empty()) bus.experiment_text = YAML::Dump(root) + "\n";
     bus.out = out;
     return rig_run::run_on_bus(experiment, bus);
   }
-  refuse_optimizer_elsewhere(where);
+  refuse_optimizer_elsewhere(mode);
   return run_optimizer(*parsed.optimizer, path, out);
 }
 
@@ -600,16 +593,13 @@ int run_experiment(const std::string& path, const std::string& out, Where where,
 /// before its run directory exists.
 std::string check_experiment(const YAML::Node& file_root, const std::string& path, rig_run::RunMode mode,
                              const std::vector<std::string>& sets) {
-  const Where where = mode == rig_run::RunMode::in_process ? Where::in_process
-                      : mode == rig_run::RunMode::bus      ? Where::bus
-                                                           : Where::virtual_bus;
   ParsedExperiment parsed = parse_experiment(YAML::Clone(file_root), path, sets);
   if (parsed.manipulation) {
     const rig_run::ManipulationExperiment& e = *parsed.manipulation;
     rig_run::check_run(e, mode);
-    return rig_run::resolved_yaml(e, mode_name(mode));
+    return rig_run::resolved_yaml(e, rig_run::to_string(mode));
   }
-  refuse_optimizer_elsewhere(where);
+  refuse_optimizer_elsewhere(mode);
   return resolved_yaml(*parsed.optimizer, path);
 }
 
@@ -744,15 +734,15 @@ void add_run_command(CLI::App& app, int& exit_status) {
         throw std::invalid_argument("--fifo-priority applies to --virtual-bus --realtime only (rig control and rig "
                                     "emulate on a bus take their own)");
       }
+      const RunMode mode = options.in_process    ? RunMode::in_process
+                           : !options.virtual_bus ? RunMode::bus
+                           : options.realtime     ? RunMode::virtual_bus_realtime
+                                                  : RunMode::virtual_bus;
       if (options.check) {
         // What would only matter to a run is refused, naming it.
         for (const char* name : {"--out", "--iface", "--no-emulator", "--fifo-priority", "--no-progress", "--run-dir"}) {
           if (command->count(name) > 0) throw std::invalid_argument(std::string{name} + " does not apply with --check: no run is made");
         }
-        const rig_run::RunMode mode = options.in_process    ? rig_run::RunMode::in_process
-                                      : !options.virtual_bus ? rig_run::RunMode::bus
-                                      : options.realtime     ? rig_run::RunMode::virtual_bus_realtime
-                                                             : rig_run::RunMode::virtual_bus;
         if (!options.variants.empty()) {
           exit_status = check_variants(options.experiment, mode, options.sets, options.variants);
         } else {
@@ -772,10 +762,7 @@ void add_run_command(CLI::App& app, int& exit_status) {
       bus.progress = options.no_progress ? rig_run::ProgressDisplay::never : rig_run::ProgressDisplay::automatic;
       bus.rig_executable = std::filesystem::read_symlink("/proc/self/exe");
       bus.bus_script = HANDRIG_BUS_SCRIPT;
-      const Where where = options.in_process    ? Where::in_process
-                          : options.virtual_bus ? Where::virtual_bus
-                                                : Where::bus;
-      exit_status = run_experiment(options.experiment, options.out, where, bus,
+      exit_status = run_experiment(options.experiment, options.out, mode, bus,
                                    rig_run::VirtualBusOptions{.realtime = options.realtime, .fifo_priority = options.fifo_priority},
                                    options.sets);
     } catch (const std::exception& error) {

@@ -156,7 +156,7 @@ int supervise(const ManipulationExperiment& e, const BusRunOptions& o, const rig
               std::chrono::system_clock::time_point started) {
   const auto wall_start = std::chrono::steady_clock::now();
   const std::vector<std::string>& ifaces = o.interfaces;
-  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "bus"));
+  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, to_string(RunMode::bus)));
   const rig_resolve::EmulatorDescription emulator = rig_resolve::emulator_description(e, ifaces, o.lockstep);
   rig_record::write_new_file(run.file("emulator.yaml"), rig_resolve::emulator_yaml(emulator));
 

@@ -9,6 +9,16 @@
 
 namespace handrig::rig_run {
 
+const char* to_string(RunMode mode) noexcept {
+  switch (mode) {
+    case RunMode::in_process: return "in-process";
+    case RunMode::virtual_bus: return "virtual-bus";
+    case RunMode::virtual_bus_realtime: return "virtual-bus-realtime";
+    case RunMode::bus: break;
+  }
+  return "bus";
+}
+
 void refuse_bus_only_faults(const ManipulationExperiment& e) {
   for (std::size_t i = 0; i < e.faults.size(); ++i) {
     if (e.faults[i].type != "ft_lost") {

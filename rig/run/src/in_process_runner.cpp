@@ -96,7 +96,7 @@ InProcessResult run_in_process(const ManipulationExperiment& e, const std::files
   const auto started = std::chrono::system_clock::now();
   const auto wall_start = std::chrono::steady_clock::now();
   const rig_record::RunDirectory run = rig_record::RunDirectory::create(out, e.name, "manipulation", started);
-  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, "in-process"));
+  rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, to_string(RunMode::in_process)));
   std::printf("rig run: %s (in process) -> %s\n", e.name.c_str(), run.path().c_str());
   std::fflush(stdout);
 

@@ -286,7 +286,7 @@ InProcessResult run_on_virtual_bus(const ManipulationExperiment& e, const std::f
   const auto started = std::chrono::system_clock::now();
   const auto wall_start = std::chrono::steady_clock::now();
   const rig_record::RunDirectory run = rig_record::RunDirectory::create(out, e.name, "manipulation", started);
-  const char* mode = options.realtime ? "virtual-bus-realtime" : "virtual-bus";
+  const char* mode = to_string(options.realtime ? RunMode::virtual_bus_realtime : RunMode::virtual_bus);
   rig_record::write_new_file(run.file("config.yaml"), resolved_yaml(e, mode));
   std::printf("rig run: %s (in-process bus%s) -> %s\n", e.name.c_str(), options.realtime ? ", real time" : "",
               run.path().c_str());

@@ -15,6 +15,11 @@ enum class RunMode : std::uint8_t {
   virtual_bus_realtime,  ///< --virtual-bus --realtime
 };
 
+/// The mode as config.yaml and summary.json name it ("bus", "in-process", "virtual-bus",
+/// "virtual-bus-realtime"): one name for the run and its check, whose resolved texts must agree
+/// (rig sweep knows a finished run by its config.yaml).
+[[nodiscard]] const char* to_string(RunMode mode) noexcept;
+
 /// Throws ExperimentError (naming the file and what is wrong) where a run of `experiment` in
 /// `mode` would refuse to start: the faults the mode cannot inject, the controller's, the
 /// plant's and (on the in-process bus) the buses' configurations; in process the run itself is
