@@ -103,6 +103,12 @@ def cell(value):
     return str(value)
 
 
+def result_on_disk(i, fp, run_dir, summary, worker):
+    """A run's result read from its finished run directory (not returned by a task)."""
+    return {"run": i, "id": fp, "status": summary["status"], "reason": "", "run_dir": run_dir, "summary": summary,
+            "attempts": [], "worker": worker}
+
+
 def finished_runs(runs_dir):
     """fingerprint -> (run_dir, summary) for every finished run in the campaign's folders."""
     found = {}
@@ -318,9 +324,7 @@ def main():
     earlier = finished_runs(os.path.join(out, "runs"))
     for i, fp in enumerate(ids):
         if fp in earlier:
-            run_dir, summary = earlier[fp]
-            results[i] = {"run": i, "id": fp, "status": summary["status"], "reason": "", "run_dir": run_dir,
-                          "summary": summary, "attempts": [], "worker": "(an earlier sweep)"}
+            results[i] = result_on_disk(i, fp, *earlier[fp], "(an earlier sweep)")
     todo = [i for i in range(len(runs)) if i not in results]
     sweep_id = uuid.uuid4().hex
     specs = {i: {"run": i, "id": ids[i], "rig": os.path.abspath(args.rig), "experiment": experiment,
@@ -394,9 +398,7 @@ def main():
             on_disk = finished_runs(os.path.join(out, "runs"))
             for i, fp in enumerate(ids):
                 if i not in results and fp in on_disk:
-                    run_dir, summary = on_disk[fp]
-                    results[i] = {"run": i, "id": fp, "status": summary["status"], "reason": "", "run_dir": run_dir,
-                                  "summary": summary, "attempts": [], "worker": "(finished as the sweep stopped)"}
+                    results[i] = result_on_disk(i, fp, *on_disk[fp], "(finished as the sweep stopped)")
         write_tables(out, c, runs, ids, results)
     done = sum(1 for r in results.values() if r["status"] != "failed")
     failed = sum(1 for r in results.values() if r["status"] == "failed")

@@ -44,15 +44,13 @@ SingleProcessRecord::SingleProcessRecord(const ManipulationExperiment& e, const 
       run_{run},
       loop_{loop},
       // run.record: summary keeps no tables: the loop's rows go nowhere, its events still to
-      // events.jsonl, and the summary's metrics are the loop's own, as with the tables.
+      // events.jsonl, and the summary's metrics are the loop's own, as with the tables. (Real
+      // time, which joins the tables, is refused before: rig_run::refuse_record_without_tables.)
       signals_{e.record_tables ? run.file("signals.csv") : std::filesystem::path{}, run.file("events.jsonl"),
                rig_record::manipulation_schema(), options_for(e, time)},
       truth_{e.record_tables ? run.file("plant.csv") : std::filesystem::path{}, {}, rig_record::plant_truth_schema(),
              options_for(e, time)},
       time_{time} {
-  if (!e.record_tables && time == Time::real)
-    throw std::invalid_argument("run.record: summary is for lockstep runs: in real time the truth is measured from "
-                                "the tables");
   const bool simulated = time == Time::simulated;
   loop_.set_record(
       rig_loop::LoopRecord{.signals = &signals_, .truth = simulated ? &truth_ : nullptr, .wait_when_full = simulated});
