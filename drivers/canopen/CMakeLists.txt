@@ -21,7 +21,8 @@ set(HANDRIG_CANOPEN_CODEC_SOURCES
   src/tactile.cpp
   src/sdo.cpp
   src/object_dictionary.cpp
-  src/sdo_server.cpp)
+  src/sdo_server.cpp
+  src/device_dictionary.cpp)
 
 add_library(handrig_canopen_codec STATIC ${HANDRIG_CANOPEN_CODEC_SOURCES})
 add_library(handrig::canopen_codec ALIAS handrig_canopen_codec)

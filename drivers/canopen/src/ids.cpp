@@ -21,6 +21,8 @@ CodecStatus identify_message(const can::Frame& frame, DeviceProfile profile, Nod
   switch (function) {
     case FunctionCode::emergency: found = MessageKind::emergency; break;
     case FunctionCode::heartbeat: found = MessageKind::heartbeat; break;
+    case FunctionCode::sdo_rx: found = MessageKind::sdo_request; break;
+    case FunctionCode::sdo_tx: found = MessageKind::sdo_response; break;
     case FunctionCode::tpdo1:
       switch (profile) {
         case DeviceProfile::joint_controller: found = MessageKind::joint_feedback; break;

@@ -57,12 +57,24 @@ TEST(CanopenIds, Identify_EachDefinedMessage) {
   EXPECT_EQ(kind, MessageKind::tactile_scan_frame);
 }
 
+TEST(CanopenIds, Identify_Sdo_EveryProfile) {
+  // CiA 301 predefined connection set: requests on 0x600 + node, answers on 0x580 + node.
+  MessageKind kind{MessageKind::nmt};
+  EXPECT_EQ(identify_message(golden_frame(0x610, false, {}), DeviceProfile::joint_controller,
+                             NodeId{0x10}, kind), CodecStatus::ok);
+  EXPECT_EQ(kind, MessageKind::sdo_request);
+  EXPECT_EQ(identify_message(golden_frame(0x5B2, false, {}), DeviceProfile::tactile_array,
+                             NodeId{0x32}, kind), CodecStatus::ok);
+  EXPECT_EQ(kind, MessageKind::sdo_response);
+  EXPECT_EQ(identify_message(golden_frame(0x621, false, {}), DeviceProfile::force_torque_sensor,
+                             NodeId{0x21}, kind), CodecStatus::ok);
+  EXPECT_EQ(kind, MessageKind::sdo_request);
+}
+
 TEST(CanopenIds, Identify_UndefinedFunctionOfThisNode_UnknownId) {
   MessageKind kind{MessageKind::nmt};
-  // TPDO2 of the joint controller, an SDO request, and an RPDO to the tactile array.
+  // TPDO2 of the joint controller and an RPDO to the tactile array.
   EXPECT_EQ(identify_message(golden_frame(0x290, true, {}), DeviceProfile::joint_controller,
-                             NodeId{0x10}, kind), CodecStatus::unknown_id);
-  EXPECT_EQ(identify_message(golden_frame(0x610, false, {}), DeviceProfile::joint_controller,
                              NodeId{0x10}, kind), CodecStatus::unknown_id);
   EXPECT_EQ(identify_message(golden_frame(0x230, true, {}), DeviceProfile::tactile_array,
                              NodeId{0x30}, kind), CodecStatus::unknown_id);

@@ -69,6 +69,11 @@ bool DeviceProxy::handle(const can::Frame& frame, std::chrono::microseconds rece
     case MessageKind::joint_command:
     case MessageKind::force_torque_command:
       return true;  // the master's own receive PDOs (a replayed log): not input for the controller
+    case MessageKind::sdo_request:
+    case MessageKind::sdo_response:
+      // SDO with the node (the boot-up's, or a tool's during a run): not process data.
+      ++counters_.sdo_frames;
+      return true;
     default:
       // Process data, even one the profile's decoder will refuse: the device is answering.
       data_seen_this_cycle_ = true;

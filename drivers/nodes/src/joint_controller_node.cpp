@@ -1,5 +1,6 @@
 #include "handrig/nodes/joint_controller_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -15,16 +16,33 @@ const JointControllerNodeConfig& validated(const JointControllerNodeConfig& conf
   if (config.rpdo_timeout_cycles == 0) {
     throw std::invalid_argument{"JointControllerNode: rpdo_timeout_cycles must be at least 1"};
   }
-  if (!(config.following_error_window_rad > 0.0)) {
-    throw std::invalid_argument{"JointControllerNode: following_error_window_rad must be positive"};
+  // Object 0x6065's range: the TPDO's following error field must be able to show the window.
+  if (!(config.following_error_window_rad > 0.0) ||
+      config.following_error_window_rad > canopen::kFollowingErrorLimitCounts / canopen::kFollowingErrorCountsPerRad) {
+    throw std::invalid_argument{"JointControllerNode: following_error_window_rad must be in (0, 0.32767]"};
+  }
+  if (config.following_error_time_out.count() < 0 || config.following_error_time_out.count() > 0xFFFF) {
+    throw std::invalid_argument{"JointControllerNode: following_error_time_out must be 0..65535 ms"};
   }
   return config;
+}
+
+std::int64_t counts(double value, double per_unit) noexcept { return std::llround(value * per_unit); }
+
+/// Axis n's CiA 402 objects are at index + 0x800 n (n = 0..5): the axis and the axis-0 index.
+bool split_axis(std::uint16_t index, std::size_t& axis, std::uint16_t& base) noexcept {
+  if (index < 0x6000) return false;
+  axis = (index - 0x6000U) / canopen::object::axis_offset;
+  if (axis >= canopen::kJointsPerFinger) return false;
+  base = static_cast<std::uint16_t>(index - axis * canopen::object::axis_offset);
+  return true;
 }
 }  // namespace
 
 JointControllerNode::JointControllerNode(const JointControllerNodeConfig& config, JointHardware& hardware)
     : DeviceNode{config.node, canopen::DeviceProfile::joint_controller},
-      config_{validated(config)},
+      initial_config_{validated(config)},
+      config_{config},
       hardware_{&hardware} {}
 
 void JointControllerNode::transition_to(DriveState next) noexcept {
@@ -57,7 +75,11 @@ void JointControllerNode::on_reset_application() noexcept {
   active_mode_ = canopen::OperationMode::none;
   previous_controlword_ = 0;
   following_error_latched_ = false;
+  following_error_above_ = false;
   hardware_fault_ = {};
+  config_ = initial_config_;
+  applied_command_ = {};
+  received_command_ = {};
 }
 
 void JointControllerNode::on_receive_pdo(const can::Frame& frame, canopen::MessageKind /*kind*/,
@@ -67,6 +89,7 @@ void JointControllerNode::on_receive_pdo(const can::Frame& frame, canopen::Messa
   if (status == canopen::CodecStatus::ok) {
     // The latest RPDO of the cycle wins; it is applied at the next SYNC (synchronous RPDO).
     pending_command_ = command;
+    received_command_ = command;
     command_pending_ = true;
     return;
   }
@@ -104,7 +127,9 @@ void JointControllerNode::apply_pending_command(can::Channel& channel) noexcept 
   const canopen::JointCommand& command = pending_command_;
   run_command(canopen::decode_controlword(previous_controlword_, command.controlword), channel);
   previous_controlword_ = command.controlword;
+  applied_command_.controlword = command.controlword;
   if (!canopen::follows_setpoints(drive_state_)) return;
+  applied_command_ = command;
   active_mode_ = command.mode;
   if (command.mode == canopen::OperationMode::cyclic_synchronous_position) {
     hardware_->command_position(command.target_position_rad);
@@ -133,16 +158,23 @@ void JointControllerNode::on_sync(const SyncContext& sync, can::Channel& channel
   if (hardware_fault_.active()) detect_fault(hardware_fault_, channel);
   if (canopen::follows_setpoints(drive_state_) &&
       active_mode_ == canopen::OperationMode::cyclic_synchronous_position) {
-    for (std::size_t joint = 0; joint < canopen::kJointsPerFinger; ++joint) {
-      if (std::fabs(sample_.following_error_rad[joint]) > config_.following_error_window_rad) {
+    bool above = false;
+    for (std::size_t joint = 0; joint < canopen::kJointsPerFinger && !above; ++joint) {
+      if (std::fabs(sample_.following_error_rad[joint]) <= config_.following_error_window_rad) continue;
+      above = true;
+      if (!following_error_above_) following_error_since_ = sync.now;
+      // CiA 402 0x6066: the error must stay above the window for longer than the time-out.
+      if (sync.now - following_error_since_ >= config_.following_error_time_out) {
         following_error_latched_ = true;
         detect_fault({.emcy_code = canopen::emcy_code::following_error,
                       .error_register = canopen::error_register::device_profile,
                       .manufacturer = {static_cast<std::uint8_t>(joint), 0, 0, 0, 0}},
                      channel);
-        break;
       }
     }
+    following_error_above_ = above;
+  } else {
+    following_error_above_ = false;
   }
   send_feedback(sync.counter, channel);
 }
@@ -177,6 +209,124 @@ void JointControllerNode::on_master_heartbeat_lost(can::Channel& channel) noexce
 
 void JointControllerNode::on_master_heartbeat_resumed(can::Channel& /*channel*/) noexcept {
   // Latched: cleared by the fault reset (run_command), not by the heartbeat's return.
+}
+
+canopen::JointCommand& JointControllerNode::queued_command() noexcept {
+  if (!command_pending_) {
+    // The set-points in force, if the drive is following any; otherwise the joints held where
+    // they are (never an old or zero set-point the drive would jump to).
+    if (canopen::follows_setpoints(drive_state_) && active_mode_ != canopen::OperationMode::none) {
+      pending_command_ = applied_command_;
+    } else {
+      pending_command_ = {.mode = canopen::OperationMode::cyclic_synchronous_position,
+                          .target_position_rad = sample_.position_rad};
+    }
+    pending_command_.controlword = previous_controlword_;
+    command_pending_ = true;
+  }
+  return pending_command_;
+}
+
+bool JointControllerNode::read_profile_object(canopen::SdoMultiplexer m, std::int64_t& value) const noexcept {
+  namespace o = canopen::object;
+  using canopen::OperationMode;
+  const std::size_t joint = m.sub_index == 0 ? 0 : m.sub_index - 1U;
+  switch (m.index) {
+    case o::cyclic_target:
+      if (m.sub_index == 0) return false;
+      value = received_command_.mode == OperationMode::cyclic_synchronous_velocity
+                  ? counts(received_command_.target_velocity_rad_per_s[joint], canopen::kVelocityCountsPerRadPerS)
+                  : counts(received_command_.target_position_rad[joint], canopen::kPositionCountsPerRad);
+      return true;
+    case o::following_error_short:
+      if (m.sub_index == 0) return false;
+      value = std::clamp<std::int64_t>(
+          counts(sample_.following_error_rad[joint], canopen::kFollowingErrorCountsPerRad),
+          -canopen::kFollowingErrorLimitCounts, canopen::kFollowingErrorLimitCounts);
+      return true;
+    case o::rpdo_timeout_cycles: value = config_.rpdo_timeout_cycles; return true;
+    default: break;
+  }
+  std::size_t axis = 0;
+  std::uint16_t base = 0;
+  if (!split_axis(m.index, axis, base)) return DeviceNode::read_profile_object(m, value);
+  switch (base) {
+    case o::controlword: value = previous_controlword_; return true;
+    case o::statusword:
+      value = canopen::statusword_for(drive_state_, {.following_error = following_error_latched_});
+      return true;
+    case o::modes_of_operation: value = static_cast<std::int8_t>(applied_command_.mode); return true;
+    case o::modes_of_operation_display: value = static_cast<std::int8_t>(active_mode_); return true;
+    case o::position_actual_value: value = counts(sample_.position_rad[axis], canopen::kPositionCountsPerRad); return true;
+    case o::velocity_actual_value:
+      value = counts(sample_.velocity_rad_per_s[axis], canopen::kVelocityCountsPerRadPerS);
+      return true;
+    case o::following_error_window: value = counts(config_.following_error_window_rad, 1e6); return true;
+    case o::following_error_time_out: value = config_.following_error_time_out.count(); return true;
+    case o::target_position:
+      value = counts(applied_command_.target_position_rad[axis], canopen::kPositionCountsPerRad);
+      return true;
+    case o::target_velocity:
+      value = counts(applied_command_.target_velocity_rad_per_s[axis], canopen::kVelocityCountsPerRadPerS);
+      return true;
+    default: return false;  // the constants: quick stop option code, supported drive modes
+  }
+}
+
+std::uint32_t JointControllerNode::write_profile_object(canopen::SdoMultiplexer m, std::int64_t value,
+                                                        can::Channel& channel) noexcept {
+  namespace o = canopen::object;
+  using canopen::OperationMode;
+  if (m.index == o::rpdo_timeout_cycles) {
+    config_.rpdo_timeout_cycles = static_cast<std::uint8_t>(value);
+    return 0;
+  }
+  std::size_t axis = 0;
+  std::uint16_t base = 0;
+  if (!split_axis(m.index, axis, base)) return DeviceNode::write_profile_object(m, value, channel);
+  switch (base) {
+    case o::controlword: {
+      // Over SDO the drive acts on the controlword at once (CiA 402 drives do), as on an RPDO's.
+      const auto word = static_cast<std::uint16_t>(value);
+      run_command(canopen::decode_controlword(previous_controlword_, word), channel);
+      previous_controlword_ = word;
+      applied_command_.controlword = word;
+      if (command_pending_) pending_command_.controlword = word;
+      return 0;
+    }
+    case o::modes_of_operation: {
+      canopen::JointCommand& command = queued_command();
+      const auto mode = static_cast<OperationMode>(value);
+      if (mode != command.mode) {
+        // A new mode starts by holding the joints: where they are, or at rest.
+        command.target_position_rad = sample_.position_rad;
+        command.target_velocity_rad_per_s = {};
+      }
+      command.mode = mode;
+      return 0;
+    }
+    case o::target_position:
+    case o::target_velocity: {
+      const bool position = base == o::target_position;
+      const OperationMode mode =
+          position ? OperationMode::cyclic_synchronous_position : OperationMode::cyclic_synchronous_velocity;
+      canopen::JointCommand& command = queued_command();
+      if (command.mode != mode) {
+        command.target_position_rad = sample_.position_rad;
+        command.target_velocity_rad_per_s = {};
+        command.mode = mode;
+      }
+      if (position) {
+        command.target_position_rad[axis] = static_cast<double>(value) / canopen::kPositionCountsPerRad;
+      } else {
+        command.target_velocity_rad_per_s[axis] = static_cast<double>(value) / canopen::kVelocityCountsPerRadPerS;
+      }
+      return 0;
+    }
+    case o::following_error_window: config_.following_error_window_rad = static_cast<double>(value) * 1e-6; return 0;
+    case o::following_error_time_out: config_.following_error_time_out = std::chrono::milliseconds{value}; return 0;
+    default: return canopen::sdo_abort::write_of_read_only;
+  }
 }
 
 }  // namespace handrig::nodes

@@ -120,7 +120,7 @@ TEST_F(DeviceNodeTest, MasterHeartbeatLost_FaultEmcyThenClearedWhenItResumes) {
 TEST_F(DeviceNodeTest, UnknownIdOfThisNode_CountedAndIgnored) {
   bench.exchange(node, {});
   can::Frame sdo{};
-  sdo.id = 0x621;  // SDO request: not implemented
+  sdo.id = 0x2A1;  // TPDO2: not in the F/T profile
   sdo.len = 8;
   EXPECT_TRUE(bench.exchange(node, {sdo}).empty());
   EXPECT_EQ(node.counters().unknown_frames, 1U);

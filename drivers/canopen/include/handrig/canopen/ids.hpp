@@ -81,14 +81,14 @@ enum class MessageKind : std::uint8_t {
   force_torque_sample, ///< TPDO1 of a force/torque sensor
   force_torque_command,///< RPDO1 of a force/torque sensor (tare)
   tactile_scan_frame,  ///< TPDO1 of a tactile array (one of the frames of a scan)
+  sdo_request,         ///< 0x600 + node: a client's SDO request to the node's server (every profile)
+  sdo_response,        ///< 0x580 + node: the node's SDO server answering
 };
 
 /// Tells which message of `profile` at `node` a frame is, from its identifier alone (a node's
 /// receive loop dispatches on this before calling the decoder). NMT and SYNC belong to every
 /// node. Returns wrong_id for another node's frame, unknown_id for an identifier of this node
-/// that the profile does not define (e.g. TPDO2 of a joint controller, or SDO, which has its
-/// codecs and server in sdo.hpp / sdo_server.hpp but is not yet routed to the device nodes),
-/// wrong_format for extended or remote frames, bad_node_id for an invalid node.
+/// that the profile does not define (e.g. TPDO2 of a joint controller), wrong_format for extended or remote frames, bad_node_id for an invalid node.
 [[nodiscard]] CodecStatus identify_message(const can::Frame& frame, DeviceProfile profile,
                                            NodeId node, MessageKind& kind) noexcept;
 

@@ -123,6 +123,9 @@ struct ProxyCounters {
   /// Times the staleness budget called the device lost (ProxyConfig::staleness_budget_cycles).
   std::uint64_t staleness_timeouts{0};
   std::uint64_t boot_ups{0};
+  /// SDO requests to the node and its answers seen in the cycle (a tool's, or the boot-up's
+  /// when a requester shares the channel): passed over, never process data.
+  std::uint64_t sdo_frames{0};
 };
 
 /// The time base of a reading.

@@ -31,8 +31,13 @@ class ForceTorqueNode final : public DeviceNode {
   void on_receive_pdo(const can::Frame& frame, canopen::MessageKind kind, std::chrono::microseconds now,
                       can::Channel& channel) noexcept override;
   void on_reset_application() noexcept override;
+  [[nodiscard]] bool read_profile_object(canopen::SdoMultiplexer multiplexer,
+                                         std::int64_t& value) const noexcept override;
+  [[nodiscard]] std::uint32_t write_profile_object(canopen::SdoMultiplexer multiplexer, std::int64_t value,
+                                                   can::Channel& channel) noexcept override;
 
  private:
+  static constexpr std::size_t kMaxFilterLength = 16;
   enum class PendingTare : std::uint8_t { none, tare, clear };
 
   ForceTorqueHardware* hardware_{nullptr};
@@ -41,6 +46,15 @@ class ForceTorqueNode final : public DeviceNode {
   PendingTare pending_{PendingTare::none};
   std::uint16_t sample_counter_{0};
   std::uint16_t active_hardware_fault_{0};
+  /// The last sample sent (0x2100..0x2102 read it).
+  canopen::ForceTorqueSample last_sample_{};
+  /// 0x2113: gain per axis applied to the raw reading [1e-6]; 1 000 000 leaves it unchanged.
+  std::array<std::int32_t, 6> gain_ppm_{1'000'000, 1'000'000, 1'000'000, 1'000'000, 1'000'000, 1'000'000};
+  /// 0x2112: the reading is the mean of the last filter_length_ calibrated samples.
+  std::uint8_t filter_length_{1};
+  std::array<std::array<double, 6>, kMaxFilterLength> filter_ring_{};
+  std::size_t filter_next_{0};
+  std::size_t filter_filled_{0};
 };
 
 }  // namespace handrig::nodes

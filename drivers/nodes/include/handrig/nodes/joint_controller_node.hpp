@@ -18,8 +18,11 @@ struct JointControllerNodeConfig {
   /// SYNCs without an RPDO, in operation enabled, after which the drive sends EMCY 0x8250 and
   /// quick-stops (docs/protocol.md "SYNC and the cycle": 3).
   std::uint8_t rpdo_timeout_cycles{3};
-  /// |following error| above this [rad] in operation enabled faults with EMCY 0x8611.
+  /// |following error| above this [rad] in operation enabled faults with EMCY 0x8611 (object
+  /// 0x6065, in urad: a whole number of urad up to 0.32767 rad).
   double following_error_window_rad{0.05};
+  /// ... once it has stayed above for longer than this (0x6066; 0: at the first SYNC above).
+  std::chrono::milliseconds following_error_time_out{0};
 };
 
 class JointControllerNode final : public DeviceNode {
@@ -40,8 +43,15 @@ class JointControllerNode final : public DeviceNode {
   void on_reset_application() noexcept override;
   void on_master_heartbeat_lost(can::Channel& channel) noexcept override;
   void on_master_heartbeat_resumed(can::Channel& channel) noexcept override;
+  [[nodiscard]] bool read_profile_object(canopen::SdoMultiplexer multiplexer,
+                                         std::int64_t& value) const noexcept override;
+  [[nodiscard]] std::uint32_t write_profile_object(canopen::SdoMultiplexer multiplexer, std::int64_t value,
+                                                   can::Channel& channel) noexcept override;
 
  private:
+  /// An SDO write of a set-point or a mode: queued as an RPDO carrying the last command with
+  /// that change, so that it takes effect at the next SYNC as the RPDO's do.
+  canopen::JointCommand& queued_command() noexcept;
   void apply_pending_command(can::Channel& channel) noexcept;
   void run_command(canopen::DriveCommand command, can::Channel& channel) noexcept;
   void transition_to(canopen::DriveState next) noexcept;
@@ -49,7 +59,17 @@ class JointControllerNode final : public DeviceNode {
   /// `sync_counter`: the counter of the SYNC being handled (0: it had none), echoed in byte 3.
   void send_feedback(std::uint8_t sync_counter, can::Channel& channel) noexcept;
 
+  /// As built: NMT reset node returns to it.
+  JointControllerNodeConfig initial_config_{};
+  /// In force (0x2005, 0x6065 and 0x6066 are writable by SDO).
   JointControllerNodeConfig config_{};
+  /// The last command applied at a SYNC (0x607A / 0x60FF read its targets).
+  canopen::JointCommand applied_command_{};
+  /// The last RPDO received (0x2001 reads its targets).
+  canopen::JointCommand received_command_{};
+  /// When the following error went above the window in the current run of SYNCs above it.
+  std::chrono::microseconds following_error_since_{0};
+  bool following_error_above_{false};
   JointHardware* hardware_{nullptr};
   canopen::DriveState drive_state_{canopen::DriveState::not_ready_to_switch_on};
   canopen::OperationMode active_mode_{canopen::OperationMode::none};

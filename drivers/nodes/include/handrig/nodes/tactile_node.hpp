@@ -22,6 +22,8 @@ class TactileNode final : public DeviceNode {
   /// `hardware` must outlive the node. Throws std::invalid_argument if the period is below 5.
   TactileNode(const TactileNodeConfig& config, TactileHardware& hardware);
 
+  /// The scan period in force (object 0x2200) [SYNCs].
+  [[nodiscard]] std::uint16_t scan_period_sync_cycles() const noexcept { return schedule_.period_sync_cycles; }
   /// The scan being sent (valid after the first scan SYNC).
   [[nodiscard]] const canopen::TactileScan& current_scan() const noexcept { return scan_; }
 
@@ -31,10 +33,22 @@ class TactileNode final : public DeviceNode {
                       can::Channel& channel) noexcept override;
   void on_nmt_state_changed(canopen::NmtState from, canopen::NmtState to, can::Channel& channel) noexcept override;
   void on_reset_application() noexcept override;
+  [[nodiscard]] bool read_profile_object(canopen::SdoMultiplexer multiplexer,
+                                         std::int64_t& value) const noexcept override;
+  [[nodiscard]] std::uint32_t write_profile_object(canopen::SdoMultiplexer multiplexer, std::int64_t value,
+                                                   can::Channel& channel) noexcept override;
 
  private:
   TactileHardware* hardware_{nullptr};
+  /// As built: NMT reset node returns to it.
+  canopen::TactileScanSchedule initial_schedule_{};
+  /// In force (0x2200, writable by SDO in pre-operational).
   canopen::TactileScanSchedule schedule_{};
+  /// 0x2201: taxels reading below it are sent as 0 [counts].
+  std::uint8_t threshold_{0};
+  /// The last frame sent (0x2202..0x2204).
+  std::uint8_t last_frame_index_{0};
+  bool frame_sent_{false};
   std::uint32_t cycle_in_period_{0};
   canopen::TactileScan scan_{};
   bool scan_started_{false};
