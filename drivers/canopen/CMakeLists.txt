@@ -21,7 +21,8 @@ set(HANDRIG_CANOPEN_CODEC_SOURCES
   src/tactile.cpp
   src/sdo.cpp
   src/object_dictionary.cpp
-  src/sdo_server.cpp)
+  src/sdo_server.cpp
+  src/sdo_client.cpp)
 
 add_library(handrig_canopen_codec STATIC ${HANDRIG_CANOPEN_CODEC_SOURCES})
 add_library(handrig::canopen_codec ALIAS handrig_canopen_codec)
@@ -30,7 +31,8 @@ target_link_libraries(handrig_canopen_codec PUBLIC handrig::can_frame
                                             PRIVATE handrig::build_options)
 
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
-  foreach(unit ids nmt sync emcy cia402 joint_controller force_torque tactile sdo sdo_server)
+  foreach(unit ids nmt sync emcy cia402 joint_controller force_torque tactile sdo sdo_server
+          sdo_client)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cpp)
       handrig_add_gtest(canopen_test_${unit}
         SOURCES tests/test_${unit}.cpp
@@ -41,6 +43,9 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   # sanitizers, whose allocator cannot be replaced, so the counter target does not exist there).
   if(TARGET handrig::malloc_counter)
     handrig_add_gtest(canopen_test_sdo_server_alloc SOURCES tests/test_sdo_server_alloc.cpp
+                      LIBS handrig::canopen_codec handrig::malloc_counter)
+    # The SDO client likewise: its transfer buffer is sized in the constructor, outside the count.
+    handrig_add_gtest(canopen_test_sdo_client_alloc SOURCES tests/test_sdo_client_alloc.cpp
                       LIBS handrig::canopen_codec handrig::malloc_counter)
   endif()
   # docs/handrig.dbc against the codecs.
@@ -103,7 +108,7 @@ if(HANDRIG_CANOPEN_FUZZ AND HANDRIG_CLANGXX)
     INSTALL_COMMAND ""
     BUILD_ALWAYS TRUE)
   foreach(fuzzer nmt heartbeat sync emcy joint_command joint_feedback force_torque_sample
-          force_torque_command tactile identify sdo sdo_server)
+          force_torque_command tactile identify sdo sdo_server sdo_client)
     add_test(NAME canopen_fuzz_${fuzzer}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${fuzz_binary_dir}/fuzz_${fuzzer}
                      ${fuzz_binary_dir}/seeds ${fuzz_binary_dir}/run/${fuzzer}

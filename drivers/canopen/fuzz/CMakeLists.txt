@@ -30,7 +30,8 @@ add_library(canopen_codec_fuzzing STATIC
   ${CANOPEN_DIR}/src/tactile.cpp
   ${CANOPEN_DIR}/src/sdo.cpp
   ${CANOPEN_DIR}/src/object_dictionary.cpp
-  ${CANOPEN_DIR}/src/sdo_server.cpp)
+  ${CANOPEN_DIR}/src/sdo_server.cpp
+  ${CANOPEN_DIR}/src/sdo_client.cpp)
 target_include_directories(canopen_codec_fuzzing PUBLIC ${CANOPEN_DIR}/include
                                                         ${CANOPEN_DIR}/../can/include)
 target_compile_options(canopen_codec_fuzzing PUBLIC ${SANITIZERS} -fsanitize=fuzzer-no-link
@@ -38,7 +39,7 @@ target_compile_options(canopen_codec_fuzzing PUBLIC ${SANITIZERS} -fsanitize=fuz
 target_link_options(canopen_codec_fuzzing PUBLIC -fsanitize=address,undefined)
 
 set(HANDRIG_CANOPEN_FUZZERS nmt heartbeat sync emcy joint_command joint_feedback
-    force_torque_sample force_torque_command tactile identify sdo sdo_server)
+    force_torque_sample force_torque_command tactile identify sdo sdo_server sdo_client)
 foreach(fuzzer ${HANDRIG_CANOPEN_FUZZERS})
   add_executable(fuzz_${fuzzer} fuzz_${fuzzer}.cpp)
   target_link_libraries(fuzz_${fuzzer} PRIVATE canopen_codec_fuzzing)
@@ -57,7 +58,8 @@ add_library(canopen_codec_plain STATIC
   ${CANOPEN_DIR}/src/tactile.cpp
   ${CANOPEN_DIR}/src/sdo.cpp
   ${CANOPEN_DIR}/src/object_dictionary.cpp
-  ${CANOPEN_DIR}/src/sdo_server.cpp)
+  ${CANOPEN_DIR}/src/sdo_server.cpp
+  ${CANOPEN_DIR}/src/sdo_client.cpp)
 target_include_directories(canopen_codec_plain PUBLIC ${CANOPEN_DIR}/include
                                                       ${CANOPEN_DIR}/../can/include)
 add_executable(make_seed_corpus make_seed_corpus.cpp)

@@ -264,4 +264,52 @@ CodecStatus decode_sdo_response(const can::Frame& frame, SdoMessage& message) no
   return CodecStatus::ok;
 }
 
+const char* describe_sdo_abort(std::uint32_t code) noexcept {
+  // CiA 301 v4.2.0, table "SDO abort codes" (the same texts as python-canopen's
+  // SdoAbortedError.CODES, which quotes it).
+  switch (code) {
+    case sdo_abort::toggle_bit_not_alternated: return "toggle bit not alternated";
+    case sdo_abort::protocol_timed_out: return "SDO protocol timed out";
+    case sdo_abort::command_specifier_not_valid:
+      return "client/server command specifier not valid or unknown";
+    case 0x05040002: return "invalid block size (block mode only)";
+    case 0x05040003: return "invalid sequence number (block mode only)";
+    case 0x05040004: return "CRC error (block mode only)";
+    case 0x05040005: return "out of memory";
+    case sdo_abort::unsupported_access: return "unsupported access to an object";
+    case sdo_abort::read_of_write_only: return "attempt to read a write only object";
+    case sdo_abort::write_of_read_only: return "attempt to write a read only object";
+    case sdo_abort::object_does_not_exist: return "object does not exist in the object dictionary";
+    case 0x06040041: return "object cannot be mapped to the PDO";
+    case 0x06040042:
+      return "the number and length of the objects to be mapped would exceed PDO length";
+    case 0x06040043: return "general parameter incompatibility reason";
+    case 0x06040047: return "general internal incompatibility in the device";
+    case 0x06060000: return "access failed due to a hardware error";
+    case sdo_abort::length_mismatch:
+      return "data type does not match, length of service parameter does not match";
+    case sdo_abort::length_too_high:
+      return "data type does not match, length of service parameter too high";
+    case sdo_abort::length_too_low:
+      return "data type does not match, length of service parameter too low";
+    case sdo_abort::sub_index_does_not_exist: return "sub-index does not exist";
+    case sdo_abort::value_range_exceeded: return "invalid value for parameter (download only)";
+    case sdo_abort::value_too_high: return "value of parameter written too high (download only)";
+    case sdo_abort::value_too_low: return "value of parameter written too low (download only)";
+    case 0x06090036: return "maximum value is less than minimum value";
+    case 0x060A0023: return "resource not available: SDO connection";
+    case sdo_abort::general_error: return "general error";
+    case 0x08000020: return "data cannot be transferred or stored to the application";
+    case 0x08000021:
+      return "data cannot be transferred or stored to the application because of local control";
+    case 0x08000022:
+      return "data cannot be transferred or stored to the application because of the present "
+             "device state";
+    case 0x08000023:
+      return "object dictionary dynamic generation fails or no object dictionary is present";
+    case 0x08000024: return "no data available";
+    default: return "unknown abort code";
+  }
+}
+
 }  // namespace handrig::canopen

@@ -343,5 +343,37 @@ TEST(CanopenSdo, AbortCodes_AreTheCiA301Values) {
   EXPECT_EQ(sdo_abort::general_error, 0x08000000U);
 }
 
+// The texts of CiA 301's table "SDO abort codes", written out here from the table (as
+// python-canopen's SdoAbortedError.CODES quotes it), not taken from the code.
+TEST(CanopenSdo, DescribeAbort_TheFifteenCodes_CiA301Texts) {
+  EXPECT_STREQ(describe_sdo_abort(0x05030000), "toggle bit not alternated");
+  EXPECT_STREQ(describe_sdo_abort(0x05040000), "SDO protocol timed out");
+  EXPECT_STREQ(describe_sdo_abort(0x05040001), "client/server command specifier not valid or unknown");
+  EXPECT_STREQ(describe_sdo_abort(0x06010000), "unsupported access to an object");
+  EXPECT_STREQ(describe_sdo_abort(0x06010001), "attempt to read a write only object");
+  EXPECT_STREQ(describe_sdo_abort(0x06010002), "attempt to write a read only object");
+  EXPECT_STREQ(describe_sdo_abort(0x06020000), "object does not exist in the object dictionary");
+  EXPECT_STREQ(describe_sdo_abort(0x06070010),
+               "data type does not match, length of service parameter does not match");
+  EXPECT_STREQ(describe_sdo_abort(0x06070012),
+               "data type does not match, length of service parameter too high");
+  EXPECT_STREQ(describe_sdo_abort(0x06070013),
+               "data type does not match, length of service parameter too low");
+  EXPECT_STREQ(describe_sdo_abort(0x06090011), "sub-index does not exist");
+  EXPECT_STREQ(describe_sdo_abort(0x06090030), "invalid value for parameter (download only)");
+  EXPECT_STREQ(describe_sdo_abort(0x06090031), "value of parameter written too high (download only)");
+  EXPECT_STREQ(describe_sdo_abort(0x06090032), "value of parameter written too low (download only)");
+  EXPECT_STREQ(describe_sdo_abort(0x08000000), "general error");
+}
+
+TEST(CanopenSdo, DescribeAbort_OtherCiA301CodesAndUnknown) {
+  EXPECT_STREQ(describe_sdo_abort(0x06040041), "object cannot be mapped to the PDO");
+  EXPECT_STREQ(describe_sdo_abort(0x08000022),
+               "data cannot be transferred or stored to the application because of the present "
+               "device state");
+  EXPECT_STREQ(describe_sdo_abort(0), "unknown abort code");
+  EXPECT_STREQ(describe_sdo_abort(0x12345678), "unknown abort code");
+}
+
 }  // namespace
 }  // namespace handrig::canopen

@@ -43,6 +43,13 @@ inline constexpr std::uint32_t value_too_low = 0x06090032;
 inline constexpr std::uint32_t general_error = 0x08000000;
 }  // namespace sdo_abort
 
+/// The meaning of an SDO abort code, for people: CiA 301's text for the code (its table "SDO
+/// abort codes", first letter lower case, no full stop), e.g. "sub-index does not exist" for
+/// 0x06090011. Knows the 15 codes of sdo_abort and the other CiA 301 codes a real device may
+/// send (block transfer, PDO mapping, hardware, application state); "unknown abort code"
+/// otherwise. Never null; a static string.
+[[nodiscard]] const char* describe_sdo_abort(std::uint32_t code) noexcept;
+
 /// An object dictionary entry's address: 16-bit index and 8-bit sub-index.
 struct SdoMultiplexer {
   std::uint16_t index{0};
