@@ -1,11 +1,13 @@
 #include "handrig/bus_hand/bus_hand.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 #include "handrig/canopen/ids.hpp"
 #include "handrig/canopen/tactile.hpp"
+#include "handrig/nodes/sdo_requester.hpp"
 
 namespace handrig::bus_hand {
 namespace {
@@ -22,6 +24,19 @@ void check(const BusHandConfig& config) {
   if (config.receive_wait.count() < 0) throw std::invalid_argument{"BusHandConfig.receive_wait must be >= 0"};
   if (config.tactile_period_sync_cycles < canopen::kTactileFramesPerScan)
     throw std::invalid_argument{"BusHandConfig.tactile_period_sync_cycles must be >= 5"};
+  if (config.tactile_period_sync_cycles > 1000)
+    throw std::invalid_argument{"BusHandConfig.tactile_period_sync_cycles must be <= 1000 (object 0x2200)"};
+  // CiA 301: a consumer time must exceed its producer's period.
+  if (config.device_heartbeat_period.count() < 1 || config.device_heartbeat_period.count() > 0xFFFF)
+    throw std::invalid_argument{"BusHandConfig.device_heartbeat_period must be 1..65535 ms"};
+  if (config.heartbeat_timeout <= config.device_heartbeat_period)
+    throw std::invalid_argument{"BusHandConfig.heartbeat_timeout must exceed device_heartbeat_period"};
+  if (config.master_heartbeat_consumer_time.count() > 0xFFFF ||
+      config.master_heartbeat_consumer_time <= config.master.heartbeat_period)
+    throw std::invalid_argument{"BusHandConfig.master_heartbeat_consumer_time must exceed master.heartbeat_period "
+                                "and be at most 65535 ms"};
+  if (config.sdo_response_timeout.count() <= 0)
+    throw std::invalid_argument{"BusHandConfig.sdo_response_timeout must be > 0"};
 }
 
 nodes::JointArray to_array(const grasp_controller::FingerJoints& q) noexcept {
@@ -255,6 +270,87 @@ void BusHand::write(std::chrono::microseconds now, const grasp_controller::Cycle
 void BusHand::reset_devices() noexcept {
   for (std::size_t c{0}; c < channels_.size(); ++c)
     masters_[c]->send_nmt(canopen::NmtCommand::reset_node, 0, *channels_[c]);
+}
+
+namespace {
+
+std::string hex(std::uint32_t value, int digits = 8) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%0*X", digits, value);
+  return text;
+}
+
+std::string describe(const canopen::DeviceIdentity& id) {
+  return "vendor " + hex(id.vendor_id) + ", product code " + hex(id.product_code) + ", revision " +
+         hex(id.revision_number) + (id.serial_number != 0 ? ", serial " + hex(id.serial_number) : "");
+}
+
+std::array<std::uint8_t, 4> little_endian(std::uint32_t value) {
+  return {static_cast<std::uint8_t>(value), static_cast<std::uint8_t>(value >> 8),
+          static_cast<std::uint8_t>(value >> 16), static_cast<std::uint8_t>(value >> 24)};
+}
+
+}  // namespace
+
+std::size_t BusHand::configure_devices(std::chrono::microseconds now) {
+  std::size_t transfers{0};
+  for (std::size_t d{0}; d < kDevices; ++d) {
+    const nodes::DeviceProxy& proxy{device(d)};
+    const std::size_t c{channel_of(d / 3)};
+    nodes::SdoRequester requester{*channels_[c], config_.sdo_response_timeout, 8};
+    requester.set_frame_observer([this, c, now](const can::Received& r) {
+      if (r.kind == can::Received::Kind::frame && !r.own_message) masters_[c]->dispatch(r.frame, now);
+    });
+    const canopen::NodeId node{proxy.node()};
+    const std::string who{"BusHand: node " + hex(node.value, 2) + " (finger " + std::to_string(d / 3) + " " +
+                          canopen::to_string(proxy.profile()) + ")"};
+    const auto fail = [&](const char* what, canopen::SdoMultiplexer m, const nodes::SdoResult& r) {
+      throw std::runtime_error{who + ": " + what + " " + hex(m.index, 4) + ":" + std::to_string(m.sub_index) + ": " +
+                               r.describe()};
+    };
+    const auto read_u32 = [&](canopen::SdoMultiplexer m) {
+      std::array<std::uint8_t, 8> bytes{};
+      const nodes::SdoResult r{requester.upload(node, m, bytes)};
+      ++transfers;
+      if (!r.ok()) fail("reading", m, r);
+      if (r.length != 4) {
+        throw std::runtime_error{who + ": " + hex(m.index, 4) + ":" + std::to_string(m.sub_index) + " has " +
+                                 std::to_string(r.length) + " bytes, not the 4 of an UNSIGNED32"};
+      }
+      return std::uint32_t{bytes[0]} | (std::uint32_t{bytes[1]} << 8) | (std::uint32_t{bytes[2]} << 16) |
+             (std::uint32_t{bytes[3]} << 24);
+    };
+    const auto write = [&](canopen::SdoMultiplexer m, std::uint32_t value, std::size_t size) {
+      const std::array<std::uint8_t, 4> bytes{little_endian(value)};
+      const nodes::SdoResult r{requester.download(node, m, std::span<const std::uint8_t>{bytes.data(), size})};
+      ++transfers;
+      if (!r.ok()) fail("writing", m, r);
+    };
+
+    // Who it is: the device type, then the identity.
+    const std::uint32_t expected_type{canopen::device_type(proxy.profile())};
+    const std::uint32_t type{read_u32({canopen::object::device_type, 0})};
+    canopen::DeviceIdentity expected{config_.identities[d].value_or(canopen::default_identity(proxy.profile()))};
+    canopen::DeviceIdentity found{.vendor_id = read_u32({canopen::object::identity, 1}),
+                                  .product_code = read_u32({canopen::object::identity, 2}),
+                                  .revision_number = read_u32({canopen::object::identity, 3})};
+    if (expected.serial_number != 0) found.serial_number = read_u32({canopen::object::identity, 4});
+    if (type != expected_type || found != expected) {
+      throw std::runtime_error{who + " is not the device the configuration names: expected device type " +
+                               hex(expected_type) + ", " + describe(expected) + "; found device type " + hex(type) +
+                               ", " + describe(found)};
+    }
+    // How it is to behave on this bus.
+    write({canopen::object::producer_heartbeat_time, 0}, static_cast<std::uint32_t>(config_.device_heartbeat_period.count()), 2);
+    write({canopen::object::consumer_heartbeat_time, 1},
+          (std::uint32_t{config_.master.master.value} << 16) |
+              static_cast<std::uint32_t>(config_.master_heartbeat_consumer_time.count()),
+          4);
+    if (proxy.profile() == canopen::DeviceProfile::tactile_array) {
+      write({canopen::object::scan_period, 0}, config_.tactile_period_sync_cycles, 2);
+    }
+  }
+  return transfers;
 }
 
 void BusHand::stop() noexcept {

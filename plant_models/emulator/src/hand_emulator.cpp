@@ -113,11 +113,15 @@ HandEmulator::HandEmulator(const EmulatorConfig& config, std::span<can::Channel*
 
   const EmulatorNodeSettings& n = config_.nodes;
   auto node_config = [&](canopen::NodeId id) {
-    return nodes::NodeConfig{.node = id,
-                             .heartbeat_period = n.heartbeat_period,
-                             .master_heartbeat_timeout = n.master_heartbeat_timeout,
-                             .master = canopen::kMasterNode,
-                             .sync_counter_overflow = n.sync_counter_overflow};
+    nodes::NodeConfig c{.node = id,
+                        .heartbeat_period = n.heartbeat_period,
+                        .master_heartbeat_timeout = n.master_heartbeat_timeout,
+                        .master = canopen::kMasterNode,
+                        .sync_counter_overflow = n.sync_counter_overflow};
+    for (const auto& [device, identity] : n.identities) {
+      if (node_of(device) == id.value) c.identity = identity;
+    }
+    return c;
   };
   for (std::size_t f = 0; f < kFingers; ++f) {
     joint_bindings_[f] = std::make_unique<PlantJointBinding>(f, snapshot_, commands_.fingers[f], initial_joints_[f]);

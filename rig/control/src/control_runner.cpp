@@ -158,6 +158,15 @@ int run_control(const ControlOptions& options) {
     }
     if (!all_seen && stop_signal_received() == 0) std::fprintf(stderr, "rig control: not every device booted within 10 s; starting anyway\n");
   }
+  // CiA 302's boot of each device by SDO, before NMT start: a device that is not the one the
+  // configuration names ends the run here, with the node, what was expected and what was found.
+  const std::size_t transfers = hand.configure_devices(clock_now());
+  std::fprintf(stderr, "rig control: %zu devices checked and configured by SDO (%zu transfers)\n",
+               bus_hand::BusHand::kDevices, transfers);
+  if (recorder) {
+    recorder->push(rig_record::make_event(0.0, rig_record::EventKind::info, "rig",
+                                          "devices checked and configured by SDO"));
+  }
   loop.start(clock_now());
   if (recorder) recorder->push(rig_record::make_event(0.0, rig_record::EventKind::info, "rig", "controller started"));
 

@@ -216,10 +216,18 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
     if (top.has("nodes")) {
       const Map m{top.get("nodes"), "nodes",
                   {"heartbeat_period_s", "master_heartbeat_timeout_s", "sync_counter_overflow",
-                   "following_error_window_rad", "rpdo_timeout_cycles", "tactile_period_cycles"}};
+                   "following_error_window_rad", "rpdo_timeout_cycles", "tactile_period_cycles", "identities"}};
       auto us = [](double s) { return std::chrono::microseconds{std::llround(s * 1e6)}; };
-      c.nodes.heartbeat_period = us(m.positive("heartbeat_period_s", 0.1));
-      c.nodes.master_heartbeat_timeout = us(m.non_negative("master_heartbeat_timeout_s", 0.15));
+      // Objects 0x1017 and 0x1016 hold whole milliseconds.
+      auto whole_ms = [&](const char* key, std::chrono::microseconds t) {
+        if (t.count() % 1000 != 0 || t > std::chrono::milliseconds{0xFFFF}) {
+          fail(m.path(key), "must be a whole number of milliseconds up to 65.535 s (CANopen objects 0x1016/0x1017)");
+        }
+        return t;
+      };
+      c.nodes.heartbeat_period = whole_ms("heartbeat_period_s", us(m.positive("heartbeat_period_s", 0.1)));
+      c.nodes.master_heartbeat_timeout =
+          whole_ms("master_heartbeat_timeout_s", us(m.non_negative("master_heartbeat_timeout_s", 0.15)));
       const int overflow = m.read<int>("sync_counter_overflow", c.nodes.sync_counter_overflow);
       if (overflow < 2 || overflow > 240) fail(m.path("sync_counter_overflow"), "must be 2..240");
       c.nodes.sync_counter_overflow = static_cast<std::uint8_t>(overflow);
@@ -228,8 +236,35 @@ EmulateConfig parse_emulate_config(const std::string& yaml_text, const std::stri
       if (rpdo < 1 || rpdo > 255) fail(m.path("rpdo_timeout_cycles"), "must be 1..255");
       c.nodes.rpdo_timeout_cycles = static_cast<std::uint8_t>(rpdo);
       const int tactile = m.read<int>("tactile_period_cycles", c.nodes.tactile_period_sync_cycles);
-      if (tactile < 5 || tactile > 65535) fail(m.path("tactile_period_cycles"), "must be at least 5 (a scan's frames)");
+      if (tactile < 5 || tactile > 1000) {
+        fail(m.path("tactile_period_cycles"), "must be 5 (a scan's frames) .. 1000 (object 0x2200)");
+      }
       c.nodes.tactile_period_sync_cycles = static_cast<std::uint16_t>(tactile);
+      if (m.has("identities")) {
+        // Devices that say they are another device (0x1018): what the master's boot-up refuses.
+        const YAML::Node list = m.get("identities");
+        if (!list.IsSequence()) fail(m.path("identities"), "expected a list");
+        for (std::size_t i = 0; i < list.size(); ++i) {
+          const Map e{list[i], m.path("identities") + "[" + std::to_string(i) + "]",
+                      {"device", "vendor_id", "product_code", "revision_number", "serial_number"}};
+          if (!e.has("device")) fail(e.path("device"), "missing (joint0..2, ft0..2, tactile0..2)");
+          const std::string name = e.read<std::string>("device", "");
+          emulator::DeviceRef device{};
+          if (!emulator::parse_device(name, device)) {
+            fail(e.path("device"), "unknown device '" + name + "' (joint0..2, ft0..2, tactile0..2)");
+          }
+          for (const auto& [other, identity] : c.nodes.identities) {
+            if (other == device) fail(e.path("device"), "'" + name + "' given twice");
+          }
+          if (!e.has("product_code")) fail(e.path("product_code"), "missing");
+          canopen::DeviceIdentity identity{};
+          identity.vendor_id = e.read<std::uint32_t>("vendor_id", canopen::kHandrigVendorId);
+          identity.product_code = e.read<std::uint32_t>("product_code", 0);
+          identity.revision_number = e.read<std::uint32_t>("revision_number", canopen::kHandrigRevision);
+          identity.serial_number = e.read<std::uint32_t>("serial_number", 0);
+          c.nodes.identities.emplace_back(device, identity);
+        }
+      }
     }
 
     if (top.has("faults")) {

@@ -42,6 +42,17 @@ TEST(EmulateConfig, EmptyDocument_IsTheDefaults) {
   EXPECT_TRUE(c.emulator.faults.empty());
 }
 
+TEST(EmulateConfig, Identities_ADeviceThatSaysItIsAnother) {
+  const EmulateConfig c =
+      parse_emulate_config("nodes: {identities: [{device: ft1, product_code: 0x3, serial_number: 0x1234}]}");
+  ASSERT_EQ(c.emulator.nodes.identities.size(), 1U);
+  EXPECT_EQ(c.emulator.nodes.identities[0].first, (emulator::DeviceRef{DeviceKind::force_torque, 1}));
+  // The vendor and revision not given are the protocol's: "HRIG", 1.0.
+  EXPECT_EQ(c.emulator.nodes.identities[0].second,
+            (canopen::DeviceIdentity{.vendor_id = 0x48524947, .product_code = 3, .revision_number = 0x00010000,
+                                     .serial_number = 0x1234}));
+}
+
 // docs/emulator.md: --iface overrides bus.interfaces. The file's own list is then not checked
 // (the issue: a file's one interface refused three --iface for bus_per_finger); the override is.
 TEST(EmulateConfig, InterfaceOverride_ReplacesTheFilesListAndIsCheckedAgainstTheLayout) {
@@ -90,7 +101,15 @@ TEST(EmulateConfig, Errors_NameTheKeyThatIsWrong) {
   EXPECT_EQ(error_of("object: {radius_m: 0.05, radius_m: 0.06}"),
             "test.yaml: object.radius_m: duplicate key (each key may appear once)");
   EXPECT_EQ(error_of("nodes: {tactile_period_cycles: 3}"),
-            "test.yaml: nodes.tactile_period_cycles: must be at least 5 (a scan's frames)");
+            "test.yaml: nodes.tactile_period_cycles: must be 5 (a scan's frames) .. 1000 (object 0x2200)");
+  EXPECT_EQ(error_of("nodes: {heartbeat_period_s: 0.1005}"),
+            "test.yaml: nodes.heartbeat_period_s: must be a whole number of milliseconds up to 65.535 s (CANopen "
+            "objects 0x1016/0x1017)");
+  EXPECT_EQ(error_of("nodes: {identities: [{device: ft1}]}"), "test.yaml: nodes.identities[0].product_code: missing");
+  EXPECT_EQ(error_of("nodes: {identities: [{device: ft1, product_code: 3}, {device: ft1, product_code: 4}]}"),
+            "test.yaml: nodes.identities[1].device: 'ft1' given twice");
+  EXPECT_EQ(error_of("nodes: {identities: [{device: hand, product_code: 3}]}"),
+            "test.yaml: nodes.identities[0].device: unknown device 'hand' (joint0..2, ft0..2, tactile0..2)");
   EXPECT_EQ(error_of("grasp: {joint_positions_rad: [[0, 0, 0, 0, 0, 0], [0, 0], [0, 0, 0, 0, 0, 0]]}"),
             "test.yaml: grasp.joint_positions_rad[1]: expected 6 angles");
   EXPECT_EQ(error_of("time: [1, 2]"), "test.yaml: time: expected a mapping");

@@ -183,6 +183,18 @@ void RealTimeRun::run(rig_record::RunRecorder* truth, int (*stopped)()) {
     (void)buses_->wait_any(controller_, can::RealTimeBuses::clock_ns() + 10'000'000);
     hand_->poll(loop_time(can::RealTimeBuses::clock_ns()));
   }
+  // The devices' boot-up by SDO (identity checked, heartbeats and scan period written). A
+  // refused device ends the run before its first SYNC, with the threads stopped first.
+  try {
+    hand_->configure_devices(loop_time(can::RealTimeBuses::clock_ns()));
+  } catch (...) {
+    serving_.store(false);
+    bus_thread.join();
+    emulator_->stop_real_time();
+    if (setup_.controller_fifo) back_to_normal();
+    if (setup_.memory_locked) munlockall();
+    throw;
+  }
   std::int64_t deadline = can::RealTimeBuses::clock_ns();
   loop_->start(loop_time(deadline));
   const std::int64_t period_ns = period_.count() * 1000;

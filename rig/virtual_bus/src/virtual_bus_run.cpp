@@ -128,6 +128,11 @@ VirtualBusRun::VirtualBusRun(const VirtualBusRunConfig& config)
   while (pump_one()) {
   }
   bus_hand_->poll(loop_time(start_ns_));
+  // The devices' boot-up by SDO, on the bus's clock (the pumped channel runs the emulator).
+  bus_hand_->configure_devices(loop_time(now_ns()));
+  // The cycles start when the boot-up's transfers are over, on the bus's clock.
+  start_ns_ = now_ns();
+  cycle_due_ns_ = start_ns_;
   loop_->start(loop_time(start_ns_));
 }
 

@@ -26,10 +26,12 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "handrig/can/channel.hpp"
+#include "handrig/canopen/device_dictionary.hpp"
 #include "handrig/grasp_controller/grasp_controller.hpp"
 #include "handrig/grasp_controller/hand_interface.hpp"
 #include "handrig/nodes/bus_master.hpp"
@@ -63,8 +65,21 @@ struct BusHandConfig {
   /// data that sends none in more consecutive cycles than this is lost [cycles]. Within it, the
   /// missing readings are held (FingerReadings) and counted (BusHandCounters).
   std::uint32_t staleness_budget_cycles{20};
-  /// The tactile arrays' scan period in SYNCs (as the devices are configured).
+  /// The tactile arrays' scan period in SYNCs: configure_devices writes it (object 0x2200).
   std::uint16_t tactile_period_sync_cycles{10};
+  /// The heartbeat producer time configure_devices gives every device (0x1017), whole ms; the
+  /// consumer time above must exceed it (CiA 301).
+  std::chrono::milliseconds device_heartbeat_period{std::chrono::duration_cast<std::chrono::milliseconds>(canopen::kHeartbeatPeriod)};
+  /// The time after which a device calls the master's heartbeat lost (0x1016), whole ms; it
+  /// must exceed master.heartbeat_period.
+  std::chrono::milliseconds master_heartbeat_consumer_time{150};
+  /// The device each node must be (0x1000 and 0x1018, read by configure_devices), indexed as
+  /// device(): d = 3 f + 0 joint controller, 1 F/T sensor, 2 tactile array. Empty: the
+  /// protocol's own device of that profile (canopen::default_identity), any serial number. A
+  /// serial number of 0 is not checked.
+  std::array<std::optional<canopen::DeviceIdentity>, 3 * kFingers> identities{};
+  /// configure_devices waits this long for each SDO answer.
+  std::chrono::milliseconds sdo_response_timeout{500};
   nodes::BusMasterConfig master{};
 };
 
@@ -127,6 +142,14 @@ class BusHand final : public grasp_controller::HandInterface {
   /// NMT reset node to every device (0 = all): each answers with its boot-up message, so a
   /// controller started after the devices learns them (rig control does this first).
   void reset_devices() noexcept;
+  /// The boot-up of every device by SDO, before NMT start (CiA 302's "boot slave"), one device
+  /// after the other: reads 0x1000 and 0x1018 and refuses a device that is not the one
+  /// config().identities names, then writes the heartbeat producer time, the consumer time of
+  /// the master's heartbeat and (tactile arrays) the scan period. Set-up, not the cycle: it
+  /// waits on the channels (frames that are not its answers go to the masters), allocates,
+  /// and throws std::runtime_error naming the node, what was expected and what was found, or
+  /// the transfer that failed. Returns the number of SDO transfers made.
+  std::size_t configure_devices(std::chrono::microseconds now);
 
   [[nodiscard]] const FingerProxies& finger(std::size_t f) const noexcept { return fingers_[f]; }
   [[nodiscard]] const nodes::BusMaster& master(std::size_t channel) const noexcept { return *masters_[channel]; }

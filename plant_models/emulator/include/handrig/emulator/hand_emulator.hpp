@@ -31,6 +31,7 @@
 #include <numbers>
 #include <span>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "handrig/can/channel.hpp"
@@ -79,6 +80,10 @@ struct EmulatorNodeSettings {
   std::uint8_t rpdo_timeout_cycles{3};
   double following_error_window_rad{0.05};
   std::uint16_t tactile_period_sync_cycles{10};
+  /// Devices that report another identity (object 0x1018) than the protocol's own: a stand-in
+  /// for a different device at that node, for the master's boot-up to refuse. The others report
+  /// canopen::default_identity with their node id as serial number.
+  std::vector<std::pair<DeviceRef, canopen::DeviceIdentity>> identities{};
 };
 
 /// The plant as the emulator runs it unless told otherwise: its tactile arrays' converter is the
