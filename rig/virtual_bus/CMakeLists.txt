@@ -18,7 +18,7 @@ handrig_add_gtest(rig_virtual_bus_test SOURCES tests/virtual_bus_run_test.cpp
   LIBS handrig::rig_virtual_bus handrig::rig_experiment handrig::canopen_busload yaml-cpp)
 # The master's boot-up by SDO against the emulated devices.
 handrig_add_gtest(rig_virtual_bus_boot_up_test SOURCES tests/boot_up_test.cpp
-  LIBS handrig::rig_virtual_bus handrig::rig_experiment yaml-cpp)
+  LIBS handrig::rig_virtual_bus handrig::rig_experiment handrig::canopen_busload yaml-cpp)
 target_compile_definitions(rig_virtual_bus_boot_up_test PRIVATE
   HANDRIG_EXPERIMENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../experiments")
 target_compile_definitions(rig_virtual_bus_test PRIVATE

@@ -9,7 +9,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "handrig/canopen/busload.hpp"
 #include "handrig/rig_virtual_bus/virtual_bus_run.hpp"
+
+#include <cstdio>
 
 namespace handrig::rig_virtual_bus {
 namespace {
@@ -81,6 +84,37 @@ TEST(BootUp, ChecksTheSerialNumberWhenTheConfigurationNamesOne) {
             "0x00010000, serial 0x00000010");
   config.control.hand.identities[0]->serial_number = 0x10;
   EXPECT_EQ(refusal(config), "(no error)");
+}
+
+// The bus-load budget of the boot-up (docs/protocol.md "Bus load"): it happens before the
+// first SYNC, so it takes nothing from the cycle; its wire time, counted by the in-process
+// bus's wire with real stuff bits, stays within the worst case handrig-busload's frame formula
+// gives for its expedited transfers (two classic 8-byte frames each) and the 3 boot-up
+// messages, and the cycle's bus time starts after it.
+TEST(BootUp, WireTimeWithinTheWorstCaseOfItsFrames_BeforeTheFirstSync) {
+  VirtualBusRunConfig config = lift_config();
+  config.wire = can::WireBitrates{.nominal_bit_per_s = 1'000'000, .data_bit_per_s = 5'000'000};
+  VirtualBusRun run{config};
+  // Per finger bus: joint controller and F/T sensor 4 reads + 2 writes, tactile array one more.
+  constexpr std::uint64_t kTransfersPerBus = 6 + 6 + 7;
+  const canopen::busload::Bitrates rates{.nominal_bit_per_s = 1'000'000, .data_bit_per_s = 5'000'000};
+  const double sdo_frame_us = canopen::busload::frame_time_us(
+      canopen::busload::worst_case_frame_bits({.payload_bytes = 8}), rates);
+  const double boot_message_us =
+      canopen::busload::frame_time_us(canopen::busload::worst_case_frame_bits({.payload_bytes = 1}), rates);
+  const double worst_us = 2.0 * kTransfersPerBus * sdo_frame_us + 3.0 * boot_message_us;
+  for (std::size_t b = 0; b < 3; ++b) {
+    const can::WireCounters& w = run.bus(b).wire_counters();
+    const double busy_us = static_cast<double>(w.busy_ns) * 1e-3;
+    std::printf("boot-up on bus %zu: %llu frames, %.1f us of wire (worst case of its frames %.1f us)\n", b,
+                static_cast<unsigned long long>(w.frames), busy_us, worst_us);
+    // The 3 devices' boot-up messages and two frames per transfer.
+    EXPECT_EQ(w.frames, 2 * kTransfersPerBus + 3) << "bus " << b;
+    EXPECT_LE(busy_us, worst_us) << "bus " << b;
+    EXPECT_GT(busy_us, 0.5 * worst_us) << "bus " << b;
+  }
+  // The cycles' time starts after the boot-up.
+  EXPECT_EQ(run.start_ns(), run.now_ns());
 }
 
 }  // namespace
