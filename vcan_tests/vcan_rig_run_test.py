@@ -448,6 +448,47 @@ def emulator_started_by_hand(tmp):
           f"--no-emulator: {s.get('status')}, {s.get('processes')}")
 
 
+def wrong_device_refused(tmp):
+    """The master's boot-up by SDO (docs/protocol.md "The master's boot-up"): the devices are a
+    `rig emulate` whose F/T sensor of finger 1 says, in its identity object 0x1018, that it is a
+    tactile array (product code 3, CiA 301 read by SDO). The controller refuses it before its
+    first SYNC, naming the node, what it expected and what it found, and the run is aborted."""
+    import yaml
+    out = os.path.join(tmp, "wrong-device")
+    runner = start_run(short_lift(tmp, "wrong-device"), out, "--no-emulator")
+    run_dir = new_run_dir(out)
+    config = os.path.join(run_dir, "emulator.yaml") if run_dir else ""
+    deadline = time.monotonic() + 60
+    while run_dir and not os.path.exists(config) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    if not check(run_dir is not None and os.path.exists(config), "wrong device: no emulator.yaml"):
+        runner.kill()
+        return
+    with open(config, encoding="utf-8") as f:
+        description = yaml.safe_load(f)
+    description.setdefault("nodes", {})["identities"] = [{"device": "ft1", "product_code": 3}]
+    edited = os.path.join(tmp, "wrong-device-emulator.yaml")
+    with open(edited, "w", encoding="utf-8") as f:
+        yaml.safe_dump(description, f)
+    emulator = subprocess.Popen([RIG, "emulate", edited, "--iface", IFACE, "--lockstep", "--control", ""],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    stdout, stderr = runner.communicate(timeout=900)
+    check(runner.returncode not in (0, None), f"wrong device: rig run exit {runner.returncode}\n{stdout}\n{stderr}")
+    emulator.send_signal(signal.SIGTERM)
+    emulator.communicate(timeout=60)
+    s = load_json(os.path.join(run_dir, "summary.json"))
+    reason = s.get("reason", "")
+    check(s["status"] == "aborted", f"wrong device: status {s.get('status')}")
+    for part in ("node 0x21 (finger 1 force/torque sensor) is not the device the configuration names",
+                 "expected device type 0x00000194, vendor 0x48524947, product code 0x00000002",
+                 "found device type 0x00000194, vendor 0x48524947, product code 0x00000003"):
+        check(part in reason, f"wrong device: the reason does not say '{part}': {reason}")
+    # Refused before the first SYNC: the bus log holds no SYNC (0x080).
+    with open(os.path.join(run_dir, "bus.log"), encoding="utf-8") as f:
+        syncs = [line for line in f if " 080#" in line]
+    check(not syncs, f"wrong device: {len(syncs)} SYNCs on the bus before the refusal")
+
+
 def short_experiment(tmp):
     text = open(os.path.join(EXPERIMENTS, "paper-lift.yaml"), encoding="utf-8").read()
     path = os.path.join(tmp, "long-hold.yaml")
@@ -502,5 +543,6 @@ with tempfile.TemporaryDirectory(prefix="vcan-rig-run-") as tmp:
     interrupted(tmp)
     bus_per_finger(tmp)
     emulator_started_by_hand(tmp)
+    wrong_device_refused(tmp)
 print(f"{len(failures)} failure(s)")
 sys.exit(1 if failures else 0)
