@@ -109,7 +109,7 @@ if(HANDRIG_CANOPEN_FUZZ AND HANDRIG_CLANGXX)
     INSTALL_COMMAND ""
     BUILD_ALWAYS TRUE)
   foreach(fuzzer nmt heartbeat sync emcy joint_command joint_feedback force_torque_sample
-          force_torque_command tactile identify sdo sdo_server sdo_client)
+          force_torque_command tactile identify sdo sdo_server sdo_client device_nodes)
     add_test(NAME canopen_fuzz_${fuzzer}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${fuzz_binary_dir}/fuzz_${fuzzer}
                      ${fuzz_binary_dir}/seeds ${fuzz_binary_dir}/run/${fuzzer}

@@ -31,7 +31,8 @@ add_library(canopen_codec_fuzzing STATIC
   ${CANOPEN_DIR}/src/sdo.cpp
   ${CANOPEN_DIR}/src/object_dictionary.cpp
   ${CANOPEN_DIR}/src/sdo_server.cpp
-  ${CANOPEN_DIR}/src/sdo_client.cpp)
+  ${CANOPEN_DIR}/src/sdo_client.cpp
+  ${CANOPEN_DIR}/src/device_dictionary.cpp)
 target_include_directories(canopen_codec_fuzzing PUBLIC ${CANOPEN_DIR}/include
                                                         ${CANOPEN_DIR}/../can/include)
 target_compile_options(canopen_codec_fuzzing PUBLIC ${SANITIZERS} -fsanitize=fuzzer-no-link
@@ -45,6 +46,18 @@ foreach(fuzzer ${HANDRIG_CANOPEN_FUZZERS})
   target_link_libraries(fuzz_${fuzzer} PRIVATE canopen_codec_fuzzing)
   target_link_options(fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The device nodes (drivers/nodes) over their dictionaries and SDO servers: the nodes' sources
+# on the instrumented codecs, the hardware doubles of the nodes' unit tests.
+set(NODES_DIR ${CANOPEN_DIR}/../nodes)
+add_executable(fuzz_device_nodes fuzz_device_nodes.cpp
+  ${NODES_DIR}/src/device_node.cpp
+  ${NODES_DIR}/src/joint_controller_node.cpp
+  ${NODES_DIR}/src/force_torque_node.cpp
+  ${NODES_DIR}/src/tactile_node.cpp)
+target_include_directories(fuzz_device_nodes PRIVATE ${NODES_DIR}/include ${NODES_DIR}/tests)
+target_link_libraries(fuzz_device_nodes PRIVATE canopen_codec_fuzzing)
+target_link_options(fuzz_device_nodes PRIVATE -fsanitize=fuzzer)
 
 # The seed corpus: the unit tests' golden frames, converted at build time. The converter checks
 # every seed against the codecs, built plainly here: it runs at build time, not under the fuzzer.

@@ -287,12 +287,12 @@ std::uint32_t DeviceNode::read_object(canopen::SdoMultiplexer multiplexer, std::
     length = static_cast<std::uint32_t>(e->default_text.size());
     return 0;
   }
-  std::int64_t value = e->default_value + (e->plus_node_id ? config_.node.value : 0);
-  if (is_communication_object(multiplexer.index)) {
-    read_communication_object(multiplexer, value);
-  } else {
-    read_profile_object(multiplexer, value);
-  }
+  // An object without a value of its own (a constant, a mapping entry) reads its default.
+  const std::int64_t default_value = e->default_value + (e->plus_node_id ? config_.node.value : 0);
+  std::int64_t value = default_value;
+  const bool own = is_communication_object(multiplexer.index) ? read_communication_object(multiplexer, value)
+                                                              : read_profile_object(multiplexer, value);
+  if (!own) value = default_value;
   const std::uint32_t size = canopen::fixed_size(e->entry.type);
   if (out.size() < size) return canopen::sdo_abort::general_error;
   store_integer(value, size, out);
