@@ -12,13 +12,15 @@
 #   record/    the run directory: CSV signals, events, summary.json, written so a kill leaves a record
 #   report/    `rig report` / `rig compare`: the paper's figures from a run (matplotlib)
 #   sweep/     `rig sweep`: a campaign of runs as tasks on Dask distributed
+#   canopen_tools/  `rig sdo`, `rig nmt`, `rig scan`: the CANopen tools for people
 #   experiments/  the shipped experiments (YAML)
 # rig/ links everything else and nothing links rig/.
 if(NOT (HANDRIG_WITH_CONTROLLERS AND HANDRIG_WITH_DRIVERS AND HANDRIG_WITH_PLANT_MODELS))
   message(STATUS "rig/ needs controllers, drivers and plant models: not built")
   return()
 endif()
-foreach(part support experiment loop resolve run emulate control virtual_bus record report sweep)
+foreach(part support experiment loop resolve run emulate control virtual_bus record report sweep
+    canopen_tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -83,3 +83,15 @@ if(TARGET rig AND TARGET handrig::rig_control)
   # a busy machine (another build, a second suite) makes it miss its budget.
   set_tests_properties(vcan_rig_realtime_test PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_LOCK handrig_vcan_bus RUN_SERIAL TRUE)
 endif()
+
+# `rig sdo`, `rig nmt`, `rig scan` against a test SDO server (vcan_canopen_test_server, two nodes
+# over BufferObjectDictionary, not the emulator's device nodes), in one boot.
+if(TARGET rig)
+  add_executable(vcan_canopen_test_server vcan_canopen_test_server.cpp)
+  target_link_libraries(vcan_canopen_test_server PRIVATE handrig::can handrig::canopen_codec handrig::build_options)
+  add_test(NAME vcan_canopen_tools_test
+           COMMAND ${HANDRIG_VCAN_RUNNER} --workdir ${CMAKE_CURRENT_BINARY_DIR} --
+                   ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/vcan_canopen_tools_test.py $<TARGET_FILE:rig>
+                   $<TARGET_FILE:vcan_canopen_test_server>)
+  set_tests_properties(vcan_canopen_tools_test PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_LOCK handrig_vcan_bus)
+endif()

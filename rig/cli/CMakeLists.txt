@@ -8,6 +8,7 @@ add_executable(rig
   run_command.cpp
   report_command.cpp
   sweep_command.cpp
+  canopen_command.cpp
   python_script.cpp)
 target_link_libraries(rig PRIVATE CLI11::CLI11 handrig::rig_record yaml-cpp handrig::build_options)
 # `rig report` / `rig compare` run the scripts of rig/report with Debian's Python (matplotlib),
@@ -25,3 +26,5 @@ target_link_libraries(rig PRIVATE handrig::rig_emulate)
 target_link_libraries(rig PRIVATE handrig::rig_run)
 # `rig control` (rig/control/).
 target_link_libraries(rig PRIVATE handrig::rig_control)
+# `rig sdo`, `rig nmt`, `rig scan` (rig/canopen_tools).
+target_link_libraries(rig PRIVATE handrig::rig_canopen_tools)

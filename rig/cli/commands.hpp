@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <string_view>
+
 namespace handrig::rig_cli {
 
 void add_emulate_command(CLI::App& app, int& exit_status);
@@ -15,5 +17,10 @@ void add_run_command(CLI::App& app, int& exit_status);
 void add_report_commands(CLI::App& app, int& exit_status);
 /// `rig sweep`.
 void add_sweep_command(CLI::App& app, int& exit_status);
+/// `rig sdo`, `rig nmt`, `rig scan`: the CANopen tools (rig/canopen_tools).
+void add_canopen_commands(CLI::App& app, int& exit_status);
+/// True for the names add_canopen_commands adds: their usage errors exit 2 (CLI11's own codes
+/// are 100 and above), as their documentation says.
+bool is_canopen_command(std::string_view name) noexcept;
 
 }  // namespace handrig::rig_cli
