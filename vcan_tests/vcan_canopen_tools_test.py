@@ -167,7 +167,9 @@ def run_nmt():
 
 
 def run_scan():
-    out, _ = rig("scan", IFACE, "--timeout-ms", "500")
+    # The scan waits the whole timeout for answers (it cannot know how many nodes there are);
+    # 2 s leaves a loaded machine's User-Mode Linux ample time to answer 127 requests.
+    out, _ = rig("scan", IFACE, "--timeout-ms", "2000")
     expected = "".join(
         f"node 0x{n:02X}: device type 0x00020192, vendor 0x00000A5A, product 0x{n:08X}, revision 0x00010002, "
         f"serial 0x{0x1000 + n:08X}, name \"handrig canopen test server node 0x{n:02X}\"\n" for n in (0x10, 0x11))

@@ -27,8 +27,9 @@ namespace handrig::nodes {
 /// `client_abort`), a timeout, a channel error.
 struct SdoResult {
   /// The SDO abort code, 0 if none. With client_abort false the server sent it; with
-  /// client_abort true this side aborted (the server answered something that does not fit the
-  /// transfer, or an upload did not fit the caller's buffer: length_too_high) and sent it.
+  /// client_abort true this side aborted: the server answered something that does not fit the
+  /// transfer (the abort frame was sent to it), or an upload completed on the bus but did not fit
+  /// the caller's `out` (length_too_high; nothing more is sent, the server is done already).
   std::uint32_t abort_code{0};
   bool client_abort{false};
   /// The server did not answer within the response timeout; the requester sent it an abort
