@@ -267,6 +267,20 @@ TEST_F(CanopenSdoClient, ServerAborts_EveryCodeTheServerSends_PassedOn) {
   expect_server_abort(client.on_response(response, request), 0x05040000);
 }
 
+TEST_F(CanopenSdoClient, ServerStillInAnOldTransfer_Aborts05040001_ThenServes) {
+  // A transfer some earlier client left in the middle: the server is in a segmented upload.
+  storage.blob_length = 20;
+  can::Frame response{};
+  ASSERT_EQ(server.on_request(request_of({0x40, 0x00, 0x20, 0x00, 0, 0, 0, 0}), response).outcome,
+            SdoOutcome::responded);
+  // A new initiate does not continue it: the server aborts (naming the old entry) and is idle.
+  const std::array<std::uint8_t, 2> value{0x2C, 0x01};
+  expect_server_abort(download({0x1017, 0}, value), 0x05040001);
+  // The client starts afresh and is served.
+  EXPECT_EQ(download({0x1017, 0}, value).outcome, SdoClientOutcome::completed);
+  EXPECT_EQ(storage.heartbeat[0], 0x2C);
+}
+
 TEST_F(CanopenSdoClient, ClientTimeoutAbort_EndsTheServersTransferToo) {
   storage.blob_length = 20;
   can::Frame request{};
