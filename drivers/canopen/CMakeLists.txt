@@ -22,6 +22,7 @@ set(HANDRIG_CANOPEN_CODEC_SOURCES
   src/sdo.cpp
   src/object_dictionary.cpp
   src/sdo_server.cpp
+  src/device_dictionary.cpp
   src/sdo_client.cpp)
 
 add_library(handrig_canopen_codec STATIC ${HANDRIG_CANOPEN_CODEC_SOURCES})
