@@ -85,6 +85,29 @@ add_test(NAME canopen_busload_one_bus_refused
          COMMAND handrig-busload ${CMAKE_CURRENT_SOURCE_DIR}/config/busload_one_bus.yaml)
 set_tests_properties(canopen_busload_one_bus_refused PROPERTIES WILL_FAIL TRUE)
 
+# ---- EDS files (CiA 306) ---------------------------------------------------------------------
+# The writer builds strings, so it is its own library, outside the codecs. `handrig-eds DIR`
+# writes docs/eds/*.eds; the tests below fail when the committed files are stale or wrong.
+add_library(handrig_canopen_eds STATIC src/eds.cpp)
+add_library(handrig::canopen_eds ALIAS handrig_canopen_eds)
+target_include_directories(handrig_canopen_eds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(handrig_canopen_eds PUBLIC handrig::canopen_codec PRIVATE handrig::build_options)
+
+add_executable(handrig-eds tools/handrig_eds_main.cpp)
+target_link_libraries(handrig-eds PRIVATE handrig::canopen_eds fmt::fmt CLI11::CLI11 handrig::build_options)
+
+if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
+  # The committed files parsed back (the test's own INI reader) and compared with the dictionaries.
+  handrig_add_gtest(canopen_test_eds SOURCES tests/test_eds.cpp LIBS handrig::canopen_eds)
+  target_compile_definitions(canopen_test_eds PRIVATE HANDRIG_EDS_DIR="${PROJECT_SOURCE_DIR}/docs/eds")
+  # A dictionary changed without `handrig-eds docs/eds` fails here.
+  add_test(NAME canopen_eds_up_to_date COMMAND handrig-eds --check ${PROJECT_SOURCE_DIR}/docs/eds)
+  # CiA 306's structure, read by Python's configparser (a parser that owes nothing to the writer).
+  add_test(NAME canopen_eds_configparser
+           COMMAND ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_eds_structure.py
+                   ${PROJECT_SOURCE_DIR}/docs/eds)
+endif()
+
 # ---- Fuzzing (clang++ and libFuzzer) --------------------------------------------------------
 # The main build uses g++; libFuzzer needs clang. When clang++ is found, fuzz/ is built as a
 # separate CMake project with it (ExternalProject, part of `all`) and each fuzzer becomes a
