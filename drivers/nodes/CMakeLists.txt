@@ -19,7 +19,7 @@ target_link_libraries(handrig_nodes PUBLIC handrig::can handrig::canopen_codec P
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   foreach(unit device_node joint_controller_node force_torque_node tactile_node
           joint_controller_proxy force_torque_proxy tactile_proxy bus_master hand_lockstep
-          fault_injection arrival_book staleness_budget node_sdo)
+          fault_injection arrival_book staleness_budget node_sdo node_power_on)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cpp)
       handrig_add_gtest(nodes_test_${unit} SOURCES tests/test_${unit}.cpp LIBS handrig::nodes)
       target_include_directories(nodes_test_${unit} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)

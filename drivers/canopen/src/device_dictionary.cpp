@@ -86,6 +86,14 @@ class Builder {
     return *this;
   }
 
+  /// Sub-index 0 of the object just opened is a count, not its highest sub-index (0x1003: the
+  /// number of errors recorded, CiA 301): its name, and its value at power-on.
+  Builder& counted_sub0(std::string_view name, std::int64_t value) {
+    entries_.back().name = name;
+    entries_.back().default_value = value;
+    return *this;
+  }
+
   /// The last entry's default is a COB-ID base: the node id is added ("$NODEID+..." in an EDS).
   Builder& plus_node_id() {
     entries_.back().plus_node_id = true;
@@ -142,7 +150,9 @@ void communication_profile(Builder& b, DeviceProfile profile, std::string_view d
   b.variable(object::device_type, "Device type", T::unsigned32, A::constant, device_type(profile));
   b.variable(object::error_register, "Error register", T::unsigned8, A::read_only, 0);
   // The newest error first (CiA 301); writing 0 to sub-index 0 clears the history.
-  b.open(object::pre_defined_error_field, "Pre-defined error field", ObjectCode::array, 8, A::read_write);
+  // Sub-index 0 is the number of errors recorded (0 at power-on), at most 8.
+  b.open(object::pre_defined_error_field, "Pre-defined error field", ObjectCode::array, 8, A::read_write)
+      .counted_sub0("Number of errors", 0);
   static constexpr std::string_view kErrorNames[] = {"Standard error field 1", "Standard error field 2",
                                                      "Standard error field 3", "Standard error field 4",
                                                      "Standard error field 5", "Standard error field 6",

@@ -386,6 +386,7 @@ TEST_P(EdsFile, CommunicationProfile_AsCiA301DefinesIt) {
   EXPECT_EQ(value("1001", "AccessType"), "ro");
   EXPECT_EQ(number("1003", "ObjectType"), 0x8);
   EXPECT_EQ(value("1003SUB0", "AccessType"), "rw");  // writing 0 clears the history
+  EXPECT_EQ(number("1003SUB0", "DefaultValue"), 0);  // the number of errors: none at power-on
   EXPECT_EQ(number("1003SUB1", "DataType"), 0x0007);
   EXPECT_EQ(number("1005", "DataType"), 0x0007);
   EXPECT_EQ(number("1005", "DefaultValue"), 0x80);
