@@ -62,6 +62,17 @@ if(TARGET rig AND TARGET handrig::emulator)
     DEPENDS vcan_emulator_test rig USES_TERMINAL)
 endif()
 
+# SDO on `rig emulate`'s nine devices with an independent client (python-can raw frames, not the
+# project's code): expedited and segmented transfers both ways, every abort code the servers give,
+# identity, PDO records and power-on values against the committed EDS files (configparser).
+if(TARGET rig AND TARGET handrig::emulator)
+  add_test(NAME vcan_sdo_python_test
+           COMMAND ${HANDRIG_VCAN_RUNNER} --workdir ${CMAKE_CURRENT_BINARY_DIR} --
+                   ${HANDRIG_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/vcan_sdo_python_test.py $<TARGET_FILE:rig>
+                   ${CMAKE_SOURCE_DIR}/docs/eds)
+  set_tests_properties(vcan_sdo_python_test PROPERTIES LABELS vcan TIMEOUT 600 RESOURCE_LOCK handrig_vcan_bus)
+endif()
+
 # `rig run` on the real bus: the bus runner starts `rig emulate`, `rig control` and candump as
 # processes on the interface and supervises them. The paper's lift within its limits, the bus log
 # replayed by canplayer, the two fault experiments' documented reaction, an emulator killed
