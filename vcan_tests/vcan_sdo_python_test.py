@@ -16,7 +16,9 @@ here from the standard's frame layouts (not the project's client), checks on its
   * every abort code the server gives, each provoked on a real device: 0x06020000, 0x06090011,
     0x06010002, 0x06010001, 0x06070012, 0x06070013, 0x06090031, 0x06090032, 0x06090030,
     0x05030000, 0x05040001, 0x05040000 (a segmented upload left waiting while SYNCs move the
-    lockstep emulator's clock 1 s, exactly at the 1000th SYNC of 1 ms), 0x08000022.
+    lockstep emulator's clock 1 s, exactly at the 1000th SYNC of 1 ms), 0x08000022;
+  * that the heartbeat times written by SDO act on the bus (heartbeats counted over 950 SYNCs),
+    and that no device sent an EMCY: every refusal was an SDO abort and nothing else.
 Nothing is paced by sleeps: each request waits for its answer (bus.recv with a guard of 10 s),
 and the emulator's readiness is its nine boot-up messages.
 """
@@ -77,6 +79,7 @@ class SdoClient:
     def __init__(self, bus):
         self.bus = bus
         self.others = []  # frames seen while waiting for an answer (heartbeats, TPDOs)
+        self.emergencies = []  # EMCY frames (0x080 + node) seen at any time
 
     def send(self, node, data):
         data = bytes(data) + bytes(8 - len(data))
@@ -90,6 +93,8 @@ class SdoClient:
                 raise TimeoutError(f"no SDO answer from node 0x{node:02X} within {GUARD_S} s")
             if message.is_error_frame:
                 continue
+            if 0x080 < message.arbitration_id < 0x100:
+                self.emergencies.append(message)
             if message.arbitration_id == 0x580 + node:
                 check(len(message.data) == 8 and not message.is_fd,
                       f"node 0x{node:02X}: SDO answer of {len(message.data)} bytes, fd {message.is_fd}")
@@ -408,6 +413,15 @@ def sdo_timeout(sdo, bus):
         sdo.read(0x20, 0x1000, 0, 0x0007)  # the batch is handled
         if not check(not aborts_seen(), f"SDO abort from 0x22 after {sent} SYNCs, before 1 s"):
             return
+        if sent == 950:
+            # The heartbeat times written by SDO in transfers() act on the bus (CiA 301: one
+            # heartbeat every 0x1017 ms; here 1 ms a SYNC). Each device's first heartbeat was
+            # scheduled at boot-up, 100 ms (its power-on 0x1017) after its boot-up message at
+            # time 0; then the period written: 0x20 50 ms (100, 150, ..., 950: 18 heartbeats by
+            # SYNC 950), 0x11 250 ms (100, 350, 600, 850: 4), 0x21 unchanged (100, ..., 900: 9).
+            beats = {n: sum(1 for m in sdo.others if m.arbitration_id == 0x700 + n and bytes(m.data) == b"\x7f")
+                     for n in (0x20, 0x11, 0x21)}
+            check(beats == {0x20: 18, 0x11: 4, 0x21: 9}, f"heartbeats in 950 SYNCs after the 0x1017 writes: {beats}")
     syncs(1)  # the 1000th: 1 s since the initiate
     a = sdo.answer(0x22)
     check(a[0] == 0x80 and struct.unpack_from("<HBI", a, 1) == (0x1008, 0, TIMED_OUT), f"timeout abort: {a.hex()}")
@@ -446,6 +460,9 @@ def main():
                         except (Aborted, TimeoutError) as error:
                             check(False, f"{name}: {error}")
                         print(f"{name}: {'ok' if len(failures) == before else 'FAILED'}", flush=True)
+                    # No device reported an error: every refusal above was an SDO abort only.
+                    check(not sdo.emergencies, "EMCY frames: " + ", ".join(
+                        f"{m.arbitration_id:03X}#{bytes(m.data).hex()}" for m in sdo.emergencies))
             finally:
                 emulator.send_signal(signal.SIGTERM)
                 output, _ = emulator.communicate(timeout=60)
