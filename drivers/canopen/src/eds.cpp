@@ -228,6 +228,10 @@ std::string write_eds(const DeviceDictionary& dictionary, const EdsFileInfo& inf
       "Bit rates: 1 Mbit/s arbitration; PDOs of more than 8 bytes are CAN FD frames with bit rate switch."};
   for (const PdoLayout& p : dictionary.receive_pdos()) comments.push_back(pdo_note(p, "RPDO1"));
   for (const PdoLayout& p : dictionary.transmit_pdos()) comments.push_back(pdo_note(p, "TPDO1"));
+  if (profile == DeviceProfile::tactile_array) {
+    comments.emplace_back("TPDO1 is multiplexed by its first byte, the frame index: frames 0..3 of a scan follow "
+                          "0x1A00, frame 4 (16 bytes) has its own layout (docs/protocol.md, tactile array).");
+  }
   comments.emplace_back("PDO mappings and communication parameters are fixed: a master reads them, it cannot change them.");
   comments.emplace_back("Numbers are hexadecimal (0x...), negative ones decimal; a line ';Unit: ...' gives the unit of one count.");
   t.section("Comments");
