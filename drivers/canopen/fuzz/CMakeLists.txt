@@ -30,7 +30,9 @@ add_library(canopen_codec_fuzzing STATIC
   ${CANOPEN_DIR}/src/tactile.cpp
   ${CANOPEN_DIR}/src/sdo.cpp
   ${CANOPEN_DIR}/src/object_dictionary.cpp
-  ${CANOPEN_DIR}/src/sdo_server.cpp)
+  ${CANOPEN_DIR}/src/sdo_server.cpp
+  ${CANOPEN_DIR}/src/sdo_client.cpp
+  ${CANOPEN_DIR}/src/device_dictionary.cpp)
 target_include_directories(canopen_codec_fuzzing PUBLIC ${CANOPEN_DIR}/include
                                                         ${CANOPEN_DIR}/../can/include)
 target_compile_options(canopen_codec_fuzzing PUBLIC ${SANITIZERS} -fsanitize=fuzzer-no-link
@@ -38,12 +40,24 @@ target_compile_options(canopen_codec_fuzzing PUBLIC ${SANITIZERS} -fsanitize=fuz
 target_link_options(canopen_codec_fuzzing PUBLIC -fsanitize=address,undefined)
 
 set(HANDRIG_CANOPEN_FUZZERS nmt heartbeat sync emcy joint_command joint_feedback
-    force_torque_sample force_torque_command tactile identify sdo sdo_server)
+    force_torque_sample force_torque_command tactile identify sdo sdo_server sdo_client)
 foreach(fuzzer ${HANDRIG_CANOPEN_FUZZERS})
   add_executable(fuzz_${fuzzer} fuzz_${fuzzer}.cpp)
   target_link_libraries(fuzz_${fuzzer} PRIVATE canopen_codec_fuzzing)
   target_link_options(fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The device nodes (drivers/nodes) over their dictionaries and SDO servers: the nodes' sources
+# on the instrumented codecs, the hardware doubles of the nodes' unit tests.
+set(NODES_DIR ${CANOPEN_DIR}/../nodes)
+add_executable(fuzz_device_nodes fuzz_device_nodes.cpp
+  ${NODES_DIR}/src/device_node.cpp
+  ${NODES_DIR}/src/joint_controller_node.cpp
+  ${NODES_DIR}/src/force_torque_node.cpp
+  ${NODES_DIR}/src/tactile_node.cpp)
+target_include_directories(fuzz_device_nodes PRIVATE ${NODES_DIR}/include ${NODES_DIR}/tests)
+target_link_libraries(fuzz_device_nodes PRIVATE canopen_codec_fuzzing)
+target_link_options(fuzz_device_nodes PRIVATE -fsanitize=fuzzer)
 
 # The seed corpus: the unit tests' golden frames, converted at build time. The converter checks
 # every seed against the codecs, built plainly here: it runs at build time, not under the fuzzer.
@@ -57,7 +71,8 @@ add_library(canopen_codec_plain STATIC
   ${CANOPEN_DIR}/src/tactile.cpp
   ${CANOPEN_DIR}/src/sdo.cpp
   ${CANOPEN_DIR}/src/object_dictionary.cpp
-  ${CANOPEN_DIR}/src/sdo_server.cpp)
+  ${CANOPEN_DIR}/src/sdo_server.cpp
+  ${CANOPEN_DIR}/src/sdo_client.cpp)
 target_include_directories(canopen_codec_plain PUBLIC ${CANOPEN_DIR}/include
                                                       ${CANOPEN_DIR}/../can/include)
 add_executable(make_seed_corpus make_seed_corpus.cpp)
