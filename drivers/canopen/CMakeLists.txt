@@ -49,6 +49,10 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
     handrig_add_gtest(canopen_test_sdo_client_alloc SOURCES tests/test_sdo_client_alloc.cpp
                       LIBS handrig::canopen_codec handrig::malloc_counter)
   endif()
+  # docs/handrig.dbc is generated from the dictionaries' EDS files (the PDO layouts) and is up to
+  # date: a changed mapping that is not regenerated fails here.
+  add_test(NAME canopen_dbc_up_to_date
+           COMMAND sh -c "${HANDRIG_PYTHON} '${CMAKE_CURRENT_SOURCE_DIR}/tools/generate_dbc.py' '${CMAKE_CURRENT_BINARY_DIR}/handrig.dbc' '${PROJECT_SOURCE_DIR}/docs/eds' && cmp '${CMAKE_CURRENT_BINARY_DIR}/handrig.dbc' '${PROJECT_SOURCE_DIR}/docs/handrig.dbc'")
   # docs/handrig.dbc against the codecs.
   handrig_add_gtest(canopen_test_dbc SOURCES tests/test_dbc.cpp LIBS handrig::canopen_codec)
   target_compile_definitions(canopen_test_dbc PRIVATE
