@@ -109,11 +109,17 @@ json wire_json(const ManipulationExperiment& e) {
                     : json("none: frames take no time");
 }
 
+/// `before_cycles`: the wire's counters when the first SYNC was due (the boot-up's frames), or
+/// null where the cycles' time includes them (real time).
 json bus_json(std::size_t b, const can::WireCounters& w, const can::ChannelCounters& c, const can::FaultCounters& f,
-              double elapsed_ns, bool wire) {
+              double elapsed_ns, bool wire, const can::WireCounters* before_cycles = nullptr) {
+  const std::int64_t boot_busy_ns = before_cycles != nullptr ? before_cycles->busy_ns : 0;
   return {{"name", "virtual" + std::to_string(b)},
           {"frames_on_wire", w.frames},
-          {"utilization", wire ? json(static_cast<double>(w.busy_ns) / elapsed_ns) : json(nullptr)},
+          // Over the cycles' time: the boot-up before the first SYNC is reported apart.
+          {"utilization", wire ? json(static_cast<double>(w.busy_ns - boot_busy_ns) / elapsed_ns) : json(nullptr)},
+          {"boot_up_frames", before_cycles != nullptr ? json(before_cycles->frames) : json(nullptr)},
+          {"boot_up_wire_us", before_cycles != nullptr && wire ? json(us(boot_busy_ns)) : json(nullptr)},
           {"stuff_bits", w.stuff_bits},
           {"max_queueing_us", us(w.max_queueing_ns)},
           {"controller_frames_sent", c.frames_sent},
@@ -154,7 +160,7 @@ InProcessResult record_on_virtual_bus(const ManipulationExperiment& e, rig_virtu
   for (std::size_t b = 0; b < r.bus_count(); ++b) {
     timing["buses"].push_back(bus_json(b, r.bus(b).wire_counters(), r.controller_channel(b).counters(),
                                        r.bus(b).fault_counters(), static_cast<double>(r.now_ns() - r.start_ns()),
-                                       e.bus_wire.has_value()));
+                                       e.bus_wire.has_value(), &r.wire_before_cycles(b)));
   }
   done["timing"] = timing;
   done["deadline_rule"] = "see timing.deadline_misses";

@@ -133,6 +133,7 @@ VirtualBusRun::VirtualBusRun(const VirtualBusRunConfig& config)
   // The cycles start when the boot-up's transfers are over, on the bus's clock.
   start_ns_ = now_ns();
   cycle_due_ns_ = start_ns_;
+  for (const auto& bus : buses_) wire_before_cycles_.push_back(bus->wire_counters());
   loop_->start(loop_time(start_ns_));
 }
 

@@ -69,8 +69,10 @@ double worst_average_load_per_finger() {
   return canopen::busload::compute_bus_load(canopen::busload::parse_schedules_yaml(text).at(0)).average_load;
 }
 
+/// Over the cycles' time, without the boot-up before the first SYNC.
 double utilization(const VirtualBusRun& r, std::size_t b) {
-  return static_cast<double>(r.bus(b).wire_counters().busy_ns) / static_cast<double>(r.now_ns() - r.start_ns());
+  return static_cast<double>(r.bus(b).wire_counters().busy_ns - r.wire_before_cycles(b).busy_ns) /
+         static_cast<double>(r.now_ns() - r.start_ns());
 }
 
 // Bus per finger at 1 kHz: handrig-busload puts each bus at 49.9 % (worst-case stuffing) and

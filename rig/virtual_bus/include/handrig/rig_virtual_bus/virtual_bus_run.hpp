@@ -120,6 +120,11 @@ class VirtualBusRun final : public rig_loop::TruthSource {
   [[nodiscard]] const emulator::HandEmulator& emulator() const noexcept { return *emulator_; }
   [[nodiscard]] std::size_t bus_count() const noexcept { return buses_.size(); }
   [[nodiscard]] const can::VirtualBus& bus(std::size_t b) const noexcept { return *buses_[b]; }
+  /// Bus b's wire counters when the cycles began: the boot-up's frames (boot-up messages, the
+  /// master's SDO boot of the devices), before the first SYNC.
+  [[nodiscard]] const can::WireCounters& wire_before_cycles(std::size_t b) const noexcept {
+    return wire_before_cycles_[b];
+  }
   /// The controller's channel on bus b (its counters: frames sent, unsent, drops).
   [[nodiscard]] const can::VirtualChannel& controller_channel(std::size_t b) const noexcept;
 
@@ -147,6 +152,7 @@ class VirtualBusRun final : public rig_loop::TruthSource {
   VirtualBusRunConfig config_{};
   std::chrono::microseconds period_{1000};
   std::int64_t start_ns_{0};
+  std::vector<can::WireCounters> wire_before_cycles_{};
   std::vector<std::unique_ptr<can::VirtualBus>> buses_{};
   std::vector<std::unique_ptr<PumpedChannel>> controller_channels_{};
   std::vector<const can::VirtualChannel*> controller_inner_{};  ///< their bus ends, for the delivery book
