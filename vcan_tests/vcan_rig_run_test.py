@@ -426,17 +426,24 @@ def bus_per_finger(tmp):
           f"force error max {force:.3f} N", flush=True)
 
 
+def emulator_yaml_of(out, guard_s=60):
+    """A --no-emulator run's directory and the emulator.yaml the runner writes into it (None
+    for what did not come within the guard)."""
+    run_dir = new_run_dir(out)
+    config = os.path.join(run_dir, "emulator.yaml") if run_dir else None
+    deadline = time.monotonic() + guard_s
+    while config and not os.path.exists(config) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return run_dir, config if config and os.path.exists(config) else None
+
+
 def emulator_started_by_hand(tmp):
     """--no-emulator: the runner starts the controller and the log only; the devices here are a
     `rig emulate` this test starts itself from the run's emulator.yaml, as a lab would a hand."""
     out = os.path.join(tmp, "by-hand")
     runner = start_run(short_lift(tmp, "by-hand"), out, "--no-emulator")
-    run_dir = new_run_dir(out)
-    config = os.path.join(run_dir, "emulator.yaml") if run_dir else ""
-    deadline = time.monotonic() + 60
-    while run_dir and not os.path.exists(config) and time.monotonic() < deadline:
-        time.sleep(0.02)
-    check(run_dir is not None and os.path.exists(config), "--no-emulator: no emulator.yaml in the run directory")
+    run_dir, config = emulator_yaml_of(out)
+    check(config is not None, "--no-emulator: no emulator.yaml in the run directory")
     emulator = subprocess.Popen([RIG, "emulate", config, "--iface", IFACE, "--lockstep", "--control", ""],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     finish(runner, "--no-emulator", 0)
@@ -456,12 +463,8 @@ def wrong_device_refused(tmp):
     import yaml
     out = os.path.join(tmp, "wrong-device")
     runner = start_run(short_lift(tmp, "wrong-device"), out, "--no-emulator")
-    run_dir = new_run_dir(out)
-    config = os.path.join(run_dir, "emulator.yaml") if run_dir else ""
-    deadline = time.monotonic() + 60
-    while run_dir and not os.path.exists(config) and time.monotonic() < deadline:
-        time.sleep(0.02)
-    if not check(run_dir is not None and os.path.exists(config), "wrong device: no emulator.yaml"):
+    run_dir, config = emulator_yaml_of(out)
+    if not check(config is not None, "wrong device: no emulator.yaml"):
         runner.kill()
         return
     with open(config, encoding="utf-8") as f:

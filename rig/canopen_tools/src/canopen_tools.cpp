@@ -82,6 +82,21 @@ std::string channel_failure(const can::Channel& channel, const std::error_code& 
   return "CAN channel " + std::string{channel.name()} + ": " + error.message();
 }
 
+/// Receives until `deadline`, handing each frame or bus event to `on_received`, which returns
+/// true to stop. A timeout is the normal end ({}); a channel error is returned.
+template <typename OnReceived>
+std::error_code receive_until(can::Channel& channel, Clock::time_point deadline, OnReceived&& on_received) {
+  for (;;) {
+    const auto remaining = std::chrono::nanoseconds{deadline - Clock::now()};
+    if (remaining <= std::chrono::nanoseconds::zero()) return {};
+    can::Received received{};
+    const std::error_code error = channel.receive(received, remaining);
+    if (error == std::errc::timed_out) return {};
+    if (error) return error;
+    if (on_received(received)) return {};
+  }
+}
+
 }  // namespace
 
 // ---- Arguments ---------------------------------------------------------------------------
@@ -364,29 +379,26 @@ int nmt(can::Channel& channel, NmtAction action, std::uint8_t node, std::chrono:
   }
   const canopen::NmtState expected = expected_state(action);
   std::optional<canopen::NmtState> last_seen;
-  const Clock::time_point deadline = Clock::now() + timeout;
-  for (;;) {
-    const auto remaining = std::chrono::nanoseconds{deadline - Clock::now()};
-    if (remaining <= std::chrono::nanoseconds::zero()) break;
-    can::Received received{};
-    const std::error_code error = channel.receive(received, remaining);
-    if (error == std::errc::timed_out) break;
-    if (error) {
-      err << "rig nmt: " << channel_failure(channel, error) << "\n";
-      return kExitFailed;
-    }
+  bool confirmed = false;
+  const std::error_code error = receive_until(channel, Clock::now() + timeout, [&](const can::Received& received) {
     canopen::HeartbeatMessage heartbeat{};
     if (received.kind != can::Received::Kind::frame ||
         canopen::decode_heartbeat(received.frame, heartbeat) != canopen::CodecStatus::ok ||
         heartbeat.producer.value != node) {
-      continue;
+      return false;
     }
     last_seen = heartbeat.state;
     // A heartbeat sent before the node acted still shows the old state: wait on.
-    if (heartbeat.state == expected) {
-      out << "node " << format_node(node) << ": " << format_nmt_state(heartbeat.state) << "\n";
-      return kExitOk;
-    }
+    confirmed = heartbeat.state == expected;
+    return confirmed;
+  });
+  if (error) {
+    err << "rig nmt: " << channel_failure(channel, error) << "\n";
+    return kExitFailed;
+  }
+  if (confirmed) {
+    out << "node " << format_node(node) << ": " << format_nmt_state(expected) << "\n";
+    return kExitOk;
   }
   err << "rig nmt: node " << format_node(node) << ": no "
       << (expected == canopen::NmtState::boot_up ? "boot-up message"
@@ -413,32 +425,27 @@ int scan(can::Channel& channel, std::chrono::milliseconds timeout, std::ostream&
     }
   }
   std::array<std::optional<ScanEntry>, canopen::kMaxNodeId + 1> answered{};
-  const Clock::time_point deadline = Clock::now() + timeout;
-  for (;;) {
-    const auto remaining = std::chrono::nanoseconds{deadline - Clock::now()};
-    if (remaining <= std::chrono::nanoseconds::zero()) break;
-    can::Received received{};
-    const std::error_code error = channel.receive(received, remaining);
-    if (error == std::errc::timed_out) break;
-    if (error) {
-      err << "rig scan: " << channel_failure(channel, error) << "\n";
-      return kExitFailed;
-    }
-    if (received.kind != can::Received::Kind::frame || received.frame.extended) continue;
+  const std::error_code error = receive_until(channel, Clock::now() + timeout, [&](const can::Received& received) {
+    if (received.kind != can::Received::Kind::frame || received.frame.extended) return false;
     const std::uint32_t id = received.frame.id;
-    if ((id & canopen::kFunctionCodeMask) != static_cast<std::uint32_t>(canopen::FunctionCode::sdo_tx)) continue;
+    if ((id & canopen::kFunctionCodeMask) != static_cast<std::uint32_t>(canopen::FunctionCode::sdo_tx)) return false;
     const auto node = static_cast<std::uint8_t>(id & canopen::kNodeIdMask);
-    if (node == 0) continue;
+    if (node == 0) return false;
     canopen::SdoClient& client = clients[node - 1U];
     can::Frame request{};
     const canopen::SdoClientStep step = client.on_response(received.frame, request);
-    if (step.outcome == canopen::SdoClientOutcome::ignored) continue;
+    if (step.outcome == canopen::SdoClientOutcome::ignored) return false;
     // Any answer, an abort included, says a node is there.
     ScanEntry entry{};
     entry.node = node;
     if (step.outcome == canopen::SdoClientOutcome::completed) entry.device_type = little_endian(client.value());
     if (step.has_request()) (void)channel.send(request);  // the client's abort
     answered[node] = entry;
+    return false;  // every answer within the timeout counts
+  });
+  if (error) {
+    err << "rig scan: " << channel_failure(channel, error) << "\n";
+    return kExitFailed;
   }
   for (canopen::SdoClient& client : clients) client.reset();  // nodes that are not there
 
