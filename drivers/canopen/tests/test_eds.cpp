@@ -11,7 +11,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -120,6 +119,26 @@ std::string hex4(unsigned value) {
   return text;
 }
 
+/// "hh:mmAM" / "hh:mmPM", hh 01..12, mm 00..59.
+bool is_cia306_time(const std::string& t) {
+  const auto digits = [&](std::size_t at) { return std::isdigit(static_cast<unsigned char>(t[at])) != 0; };
+  if (t.size() != 7 || !digits(0) || !digits(1) || t[2] != ':' || !digits(3) || !digits(4)) return false;
+  const int hours = std::stoi(t.substr(0, 2));
+  const int minutes = std::stoi(t.substr(3, 2));
+  return hours >= 1 && hours <= 12 && minutes <= 59 && (t.substr(5) == "AM" || t.substr(5) == "PM");
+}
+
+/// "mm-dd-yyyy", mm 01..12, dd 01..31.
+bool is_cia306_date(const std::string& d) {
+  if (d.size() != 10 || d[2] != '-' || d[5] != '-') return false;
+  for (const std::size_t at : {0U, 1U, 3U, 4U, 6U, 7U, 8U, 9U}) {
+    if (std::isdigit(static_cast<unsigned char>(d[at])) == 0) return false;
+  }
+  const int month = std::stoi(d.substr(0, 2));
+  const int day = std::stoi(d.substr(3, 2));
+  return month >= 1 && month <= 12 && day >= 1 && day <= 31;
+}
+
 std::string sub_section(std::uint16_t index, std::uint8_t sub) {
   char text[16];
   std::snprintf(text, sizeof text, "%04XSUB%X", static_cast<unsigned>(index), static_cast<unsigned>(sub));
@@ -201,14 +220,13 @@ TEST_P(EdsFile, FileInfo_NamesTheFileWithFixedDates) {
   EXPECT_EQ(value("FILEINFO", "EDSVersion"), "4.0");
   EXPECT_TRUE(number("FILEINFO", "FileVersion").has_value());
   EXPECT_TRUE(number("FILEINFO", "FileRevision").has_value());
-  // CiA 306 formats: time hh:mm(AM|PM), date mm-dd-yyyy.
-  const std::regex time{R"((0[1-9]|1[0-2]):[0-5][0-9](AM|PM))"};
-  const std::regex date{R"((0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])-[0-9]{4})"};
+  // CiA 306 formats: time hh:mm(AM|PM), date mm-dd-yyyy. (Checked by hand, not by std::regex,
+  // whose std::function internals GCC 12 warns about at -O1 under the sanitizers.)
   for (const char* key : {"CreationTime", "ModificationTime"}) {
-    EXPECT_TRUE(std::regex_match(value("FILEINFO", key), time)) << key << " = " << value("FILEINFO", key);
+    EXPECT_TRUE(is_cia306_time(value("FILEINFO", key))) << key << " = " << value("FILEINFO", key);
   }
   for (const char* key : {"CreationDate", "ModificationDate"}) {
-    EXPECT_TRUE(std::regex_match(value("FILEINFO", key), date)) << key << " = " << value("FILEINFO", key);
+    EXPECT_TRUE(is_cia306_date(value("FILEINFO", key))) << key << " = " << value("FILEINFO", key);
   }
 }
 
