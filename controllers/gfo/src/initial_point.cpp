@@ -168,6 +168,53 @@ struct HanTerms {
   double gradient_s{0.0};  // d/ds
   double hessian_ss{0.0};  // d2/ds2
 };
+// An HHM block's shifted barrier in closed form. The identity lies in the span of the block's
+// cone map: P(x_I) = I for x_I = J^-1 t, t the gradient of the half trace (h00 + h11) / 2 (in
+// the Lorentz coordinates of hermitian_pencil_eigenvalues, t^T J^-1 t = 1). So
+// P(x) + s I = P(y), y = x + s x_I, and the block's term -w log det(P + s I) is -log q(y),
+// q = y^T J y: the unshifted barrier of evaluate_hermitian_contact at y, whose derivatives in
+// (x, s) follow by the chain rule (dy/ds = x_I):
+//   g_x = -2 J y / q,   H_xx = (2 / q^2)(2 (J y)(J y)^T - q J),   h_xs = H_xx x_I,
+//   d/ds = x_I . g_x,   d2/ds2 = x_I^T H_xx x_I,   and H_xx^-1 = y y^T - (q / 2) J^-1
+// (into the block's slots of w.hessian_inverse). No Cholesky factor.
+template <int N, int L>
+bool han_evaluate_hermitian(const ContactBlock& block, const double* x, double s, double* P,
+                            double& log_det, double* gradient, double* hessian,
+                            double* hessian_inverse, double* mixed, double& gradient_s,
+                            double& hessian_ss, bool& closed_form) {
+  using VecL = Eigen::Matrix<double, L, 1>;
+  using MatL = Eigen::Matrix<double, L, L>;
+  const ConeMap<N, L> A(block.A.data());
+  const auto J = block.determinant_form.template topLeftCorner<L, L>();
+  const auto J_inverse = block.determinant_form_inverse.template topLeftCorner<L, L>();
+  const VecL half_trace = 0.5 * (A.row(0) + A.row(1 + N)).transpose();
+  const VecL x_identity = J_inverse * half_trace;
+  const VecL y = Eigen::Map<const VecL>(x) + s * x_identity;
+  Eigen::Map<Eigen::Matrix<double, N * N, 1>>(P).noalias() = A * y;
+  bool positive_definite = false;
+  const double q = hermitian_2x2_det<N>(P, positive_definite);
+  if (!positive_definite) return false;
+  // Near the cone's boundary relative to the forces' size (the repro whose admissible forces are
+  // unbounded drives them to 1e10 N), y y^T and (q / 2) J^-1 cancel in H^-1: there the block
+  // takes the Cholesky kernel (false with `closed_form`, and the caller evaluates it so).
+  closed_form = q > 1e-6 * y.dot(J.cwiseAbs() * y);
+  if (!closed_form) return true;
+  log_det = 0.5 * N * std::log(q);
+  if (hessian == nullptr) return true;
+  const VecL jy = J * y;
+  Eigen::Map<VecL> g(gradient);
+  g = (-2.0 / q) * jy;
+  Eigen::Map<MatL> h(hessian);
+  h = (4.0 / (q * q)) * (jy * jy.transpose()) - (2.0 / q) * J;
+  Eigen::Map<MatL> h_inverse(hessian_inverse);
+  h_inverse = y * y.transpose() - (0.5 * q) * J_inverse;
+  Eigen::Map<VecL> h_xs(mixed);
+  h_xs.noalias() = h * x_identity;
+  gradient_s = x_identity.dot(g);
+  hessian_ss = x_identity.dot(h_xs);
+  return true;
+}
+
 bool han_evaluate(const Formulation& f, Workspace::Data& w, const Eigen::VectorXd& x, double s,
                   double t, bool derivatives, HanTerms& terms) {
   terms = HanTerms{t * s, t, 0.0};
@@ -179,6 +226,28 @@ bool han_evaluate(const Formulation& f, Workspace::Data& w, const Eigen::VectorX
     const bool ok = with_block_shape(block, [&](auto n_const, auto l_const) {
       constexpr int N = decltype(n_const)::value;
       constexpr int L = decltype(l_const)::value;
+      w.han_closed_form[static_cast<std::size_t>(index)] = 0;
+      if constexpr (N != 3) {
+        if (block.hermitian_2x2 && w.han_closed_form_allowed) {
+          double gradient_s = 0.0;
+          double hessian_ss = 0.0;
+          bool closed_form = false;
+          if (!han_evaluate_hermitian<N, L>(block, x.data() + block.x_offset, s, w.P.data() + block.flat_offset,
+                                            log_det, g_x.data() + block.x_offset,
+                                            derivatives ? w.hessian.data() + 16 * index : nullptr,
+                                            w.hessian_inverse.data() + 16 * index,
+                                            h_xs.data() + block.x_offset, gradient_s, hessian_ss,
+                                            closed_form)) {
+            return false;
+          }
+          if (closed_form) {
+            w.han_closed_form[static_cast<std::size_t>(index)] = 1;
+            terms.gradient_s += gradient_s;
+            terms.hessian_ss += hessian_ss;
+            return true;
+          }
+        }
+      }
       if (!evaluate_contact<N, L>(block, x.data() + block.x_offset, w.P.data() + block.flat_offset,
                                   w.P_inv.data() + block.flat_offset,
                                   w.chol_inverse.data() + block.flat_offset, log_det,
@@ -293,16 +362,32 @@ bool han_step_blocks(const Formulation& f, Workspace::Data& w, const HanTerms& t
   for (const ContactBlock& block : f.blocks()) {
     const bool ok = with_block_shape(block, [&](auto, auto l_const) {
       constexpr int L = decltype(l_const)::value;
-      const Eigen::Map<const Eigen::Matrix<double, L, L>> h(w.hessian.data() + 16 * index);
-      const Eigen::LLT<Eigen::Matrix<double, L, L>> llt(h);
-      if (llt.info() != Eigen::Success) return false;
+      using MatL = Eigen::Matrix<double, L, L>;
+      // H_i^-1: in closed form for an HHM block (han_evaluate_hermitian), unless an inequality of
+      // this contact is folded into its Hessian or the block is too near its cone's boundary;
+      // otherwise solves with the Cholesky factor of H_i.
+      bool closed_form = w.han_closed_form[static_cast<std::size_t>(index)] != 0;
+      for (const ForceInequality& inequality : w.inequalities) closed_form = closed_form && inequality.contact != index;
       const auto rows = f.wrench_rows().template middleCols<L>(block.x_offset);
       const auto mixed = w.euclid_dir.segment<L>(block.x_offset);
       auto u_i = u.segment<L>(block.x_offset);
       auto v_i = v.segment<L>(block.x_offset);
-      u_i = llt.solve(w.gradient.segment<L>(block.x_offset));
-      v_i = llt.solve(mixed);
-      const Eigen::Matrix<double, L, 6> m = llt.solve(rows.transpose());
+      Eigen::Matrix<double, L, 6> m;
+      if (closed_form) {
+        const Eigen::Map<const MatL> h_inverse(w.hessian_inverse.data() + 16 * index);
+        // (-y and x_I in exact arithmetic, but the products keep u and v consistent with the
+        // rounded H^-1 that Gamma is built from: the exact values lost the 163x repro's optimum.)
+        u_i.noalias() = h_inverse * w.gradient.segment<L>(block.x_offset);
+        v_i.noalias() = h_inverse * mixed;
+        m.noalias() = h_inverse * rows.transpose();
+      } else {
+        const Eigen::Map<const MatL> h(w.hessian.data() + 16 * index);
+        const Eigen::LLT<MatL> llt(h);
+        if (llt.info() != Eigen::Success) return false;
+        u_i = llt.solve(w.gradient.segment<L>(block.x_offset));
+        v_i = llt.solve(mixed);
+        m = llt.solve(rows.transpose());
+      }
       w.hinv_rows.template middleRows<L>(block.x_offset) = m;
       w.gamma.noalias() += rows * m;
       a.noalias() += rows * v_i;
@@ -471,7 +556,10 @@ constexpr double kCentralEnough = 0.03;
 // thousands; along the path every step is in Newton's fast region. Each step is a Newton step
 // of the block-diagonal problem through the 6x6 Schur complement: O(k). The iterate stays
 // strictly admissible and on G x = w. Returns the Newton steps taken.
-int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
+// `touched` says whether it changed the evaluation held in w (it does not where it returns
+// before its first centring).
+int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget, bool& touched) {
+  touched = false;
   if (!w.inequalities.empty()) return 0;  // the interior point method keeps its own barrier
   double linear = 0.0;
   for (const ContactBlock& block : f.blocks()) {
@@ -485,6 +573,7 @@ int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
   // initial point and the solve together, 12.9 / 12.7 / 12.1 with the path from t < 0.5, and
   // 12.0 / 11.2 / 10.2 from t < 0.03; below 0.01 the far starts cost more than they save.
   if (!(t < kCentralEnough)) return 0;
+  touched = true;
   // Already in Newton's quadratic region of the problem itself (the centre ray often is).
   if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w) || w.decrement < 0.5) return 0;
   t = std::max(t, 1e-12);
@@ -505,6 +594,12 @@ int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
       compute_step_eigenvalues(f, w, delta);
       line.slope0 = w.gradient.dot(delta);
       double alpha = line.minimize(std::numeric_limits<double>::infinity());
+      // At small t the path's objective is nearly flat far along an unbounded (squeezing)
+      // direction: its slope there, t c.delta, is lost in rounding and the search can run off to
+      // alpha = infinity, from which no halving comes back (the path then stopped after one step,
+      // its point far from central, and the solve failed: two of gfo bench's random grasps). The
+      // damped Newton step 1 / (1 + d2) decreases a self-concordant function.
+      if (!std::isfinite(alpha)) alpha = 1.0 / (1.0 + w.decrement);
       bool accepted = false;
       for (int halving = 0; halving < 30 && !accepted && alpha > 0.0; ++halving) {
         w.x_trial = w.x + alpha * delta;
@@ -524,6 +619,9 @@ int follow_cost_path(const Formulation& f, Workspace::Data& w, int budget) {
 }  // namespace
 
 namespace {
+// Han's phase I with the closed-form HHM kernel: the steps it may take before the Cholesky
+// kernel takes over (the random grasps of gfo bench need 5 on average).
+constexpr int kHanClosedFormBudget = 40;
 InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSettings& s, Workspace::Data& w);
 }  // namespace
 
@@ -531,9 +629,15 @@ InitialPointOutcome find_initial_point(const Formulation& f, const SolverSetting
                                        Workspace::Data& w) {
   InitialPointOutcome outcome = find_admissible_point(f, s, w);
   if (outcome.found && s.initial_point == InitialPointMethod::automatic) {
-    outcome.iterations += follow_cost_path(f, w, std::max(0, s.max_initial_iterations));
-    // The path's last iterate: admissible by construction, checked as every initial point is.
-    outcome.found = evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
+    bool touched = false;
+    outcome.iterations += follow_cost_path(f, w, std::max(0, s.max_initial_iterations), touched);
+    // The centre ray leaves w evaluated at its point (with the Hessian); so does the path where
+    // it returns before its first centring. Otherwise the path's last iterate is evaluated here:
+    // admissible by construction, checked as every initial point is.
+    if (touched || outcome.method != InitialPointMethod::centre_ray) {
+      outcome.found = evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
+    }
+    outcome.evaluated = outcome.found;
   }
   return outcome;
 }
@@ -556,7 +660,21 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
   if (s.initial_point == InitialPointMethod::automatic || s.initial_point == InitialPointMethod::han_blocks) {
     bool certified = false;
     outcome.method = InitialPointMethod::han_blocks;
-    outcome.found = han_method(f, w, s.max_initial_iterations, true, outcome.iterations, certified);
+    // HHM blocks in closed form first, with a budget far above the few steps a grasp needs; where
+    // that neither finds a point nor proves there is none, the Cholesky kernel of every block
+    // decides with the rest of the budget: on the repro whose admissible forces are unbounded
+    // (gravity-3contacts-primal-numerical-failure) the two kernels' rounding of Hessians at 1e10 N
+    // differ, and only the Cholesky one reaches s < 0 within the budget.
+    w.han_closed_form_allowed = true;
+    const int budget = std::max(0, s.max_initial_iterations);
+    outcome.found = han_method(f, w, std::min(budget, kHanClosedFormBudget), true, outcome.iterations, certified);
+    if (!outcome.found && !certified && budget > outcome.iterations) {
+      w.han_closed_form_allowed = false;
+      int more = 0;
+      outcome.found = han_method(f, w, budget - outcome.iterations, true, more, certified);
+      outcome.iterations += more;
+      w.han_closed_form_allowed = true;
+    }
     outcome.certified_infeasible = certified;
     return outcome;
   }

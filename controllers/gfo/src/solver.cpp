@@ -161,6 +161,7 @@ Workspace::Data::Data(const Formulation& f, int capacity, int inequality_capacit
   history.reserve(static_cast<std::size_t>(std::max(capacity, 0)));
   if (capacity > 0) step_recursion.reserve(static_cast<std::size_t>(Workspace::kStepRecursionCapacity));
   solution_frames.assign(static_cast<std::size_t>(k), Eigen::Matrix3d::Identity());
+  han_closed_form.assign(static_cast<std::size_t>(k), 0);
 }
 
 void store_solution(const Formulation& f, Workspace::Data& w) {
@@ -445,15 +446,30 @@ bool gap_certifies(const Formulation& f, const SolverSettings& s, const Workspac
 namespace {
 
 // v += M^-1 G~^T s per contact: the change of x, in the metric of the B_i, that changes G~ x
-// by s (G~ M^-1 G~^T = I). Shared by both projections and the Euclidean gradient.
+// by s (G~ M^-1 G~^T = I). Shared by both projections and the Euclidean gradient. Fixed-size
+// per block: these projections run twice per iteration of every primal algorithm.
 void add_metric_correction(const Formulation& f, const Eigen::Matrix<double, 6, 1>& s,
                            Eigen::VectorXd& v) {
   for (const ContactBlock& block : f.blocks()) {
-    const int l = block.force_dim;
-    Eigen::Vector4d rows_t_s = Eigen::Vector4d::Zero();
-    rows_t_s.head(l).noalias() = f.wrench_rows().middleCols(block.x_offset, l).transpose() * s;
-    v.segment(block.x_offset, l).noalias() += block.metric_inverse.topLeftCorner(l, l) * rows_t_s.head(l);
+    with_block_shape(block, [&](auto, auto l_const) {
+      constexpr int L = decltype(l_const)::value;
+      const Eigen::Matrix<double, L, 1> rows_t_s =
+          f.wrench_rows().template middleCols<L>(block.x_offset).transpose() * s;
+      v.segment<L>(block.x_offset).noalias() += block.metric_inverse.template topLeftCorner<L, L>() * rows_t_s;
+    });
   }
+}
+
+// G~ v, block by block at fixed sizes.
+Eigen::Matrix<double, 6, 1> wrench_rows_times(const Formulation& f, const Eigen::VectorXd& v) {
+  Eigen::Matrix<double, 6, 1> product = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const ContactBlock& block : f.blocks()) {
+    with_block_shape(block, [&](auto, auto l_const) {
+      constexpr int L = decltype(l_const)::value;
+      product.noalias() += f.wrench_rows().template middleCols<L>(block.x_offset) * v.segment<L>(block.x_offset);
+    });
+  }
+  return product;
 }
 
 }  // namespace
@@ -462,14 +478,13 @@ void add_metric_correction(const Formulation& f, const Eigen::Matrix<double, 6, 
 // optimum a direction is the small difference of large terms; its rounding error off the
 // constraint manifold would otherwise meet an O(1) gradient and mislead the line search.
 void project_onto_null_space(const Formulation& f, Eigen::VectorXd& v) {
-  const Eigen::Matrix<double, 6, 1> violation = -(f.wrench_rows() * v);
+  const Eigen::Matrix<double, 6, 1> violation = -wrench_rows_times(f, v);
   add_metric_correction(f, violation, v);
 }
 
 // Moves x onto G x = w along the metric of the B_i (the smallest such change).
 void project_onto_constraints(const Formulation& f, Eigen::VectorXd& x) {
-  Eigen::Matrix<double, 6, 1> violation = f.wrench_rhs();
-  violation.noalias() -= f.wrench_rows() * x;
+  const Eigen::Matrix<double, 6, 1> violation = f.wrench_rhs() - wrench_rows_times(f, x);
   add_metric_correction(f, violation, x);
 }
 
@@ -630,7 +645,9 @@ SolveResult run_primal(const Formulation& f, const SolverSettings& s, Workspace:
     }
     if (!compute_newton_direction(f, w)) return fail(SolveReason::singular_system, k);
     std::swap(w.x, w.x_trial);
-    const double delta_p2 = alpha * alpha * matrix_norm2(f, delta);
+    // Tr((P(k+1) - P(k))^2): for the record and the paper's rule only.
+    const double delta_p2 =
+        (w.record || s.stopping == StoppingRule::paper) ? alpha * alpha * matrix_norm2(f, delta) : 0.0;
     w.push_history({phi_before, alpha, delta_p2, d2_before});
     // Neither Phi nor d2 falls any more (Theorem 3 says Phi must, in exact arithmetic): with
     // large forces d2 has a rounding floor above the tight tolerance, and there the certificate
@@ -726,7 +743,7 @@ SolveResult solve(const Formulation& f, const SolverSettings& s, Workspace& work
                                                  : SolveReason::initial_point_not_found;
     return result;
   }
-  if (!evaluate_all(f, w, w.x, true)) {
+  if (!initial.evaluated && !evaluate_all(f, w, w.x, true)) {
     SolveResult result;
     result.algorithm = s.algorithm;
     result.status = SolveStatus::numerical_failure;

@@ -53,6 +53,11 @@ struct Workspace::Data {
   Eigen::MatrixXd y_hessian;               // (kl + 1)^2, leading block used
   Eigen::MatrixXd hv;                      // H V (kl x (kl + 1))
 
+  // Per contact: whether Han's phase I took the block's closed-form kernel at the last evaluation
+  // with derivatives (HHM blocks not too near their cone's boundary).
+  std::vector<unsigned char> han_closed_form;
+  bool han_closed_form_allowed{true};
+
   // Extra inequalities a^T x <= b for the interior point (capacity max_inequalities).
   std::vector<ForceInequality> inequalities;
   int ineq_count() const { return static_cast<int>(inequalities.size()); }
@@ -429,6 +434,7 @@ struct InitialPointOutcome {
   bool certified_infeasible{false};
   InitialPointMethod method{InitialPointMethod::han};
   int iterations{0};
+  bool evaluated{false};  // w holds the evaluation of w.x with its Hessian
 };
 InitialPointOutcome find_initial_point(const Formulation& f, const SolverSettings& s,
                                        Workspace::Data& w);
