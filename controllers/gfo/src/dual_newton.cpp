@@ -121,6 +121,121 @@ bool dual_newton_step(const Formulation& f, Workspace::Data& w, double& decremen
   return true;
 }
 
+// The dual of an HHM formulation in closed form. There Phi = sum_b c_b.x_b - log q_b(x_b) with
+// q_b = x_b^T J_b x_b (the weighted log det of a 2x2 real or Hermitian block), so the
+// Lagrangian's minimum over one contact's forces is that of a Lorentz cone's barrier: with the
+// slack s_b = c_b - G~_b^T a (in the coordinates dual to x_b),
+//   min_x s.x - log(x^T J x) = 2 - log 4 + log r,   r = s^T J^-1 s,   at x_b(a) = 2 J^-1 s / r,
+// for s strictly inside the dual cone (r > 0, its normal component positive). Hence
+//   D(a) = n + a.w~ + sum_b log(r_b / 4)          (n = 2 per contact, as in the matrix form),
+//   grad D = w~ - G~ x(a),   -Hess D = Gamma = sum_b G~_b H_b^-1 G~_b^T
+//          = sum_b (G~_b x_b)(G~_b x_b)^T - (2 / r_b) G~_b J_b^-1 G~_b^T,
+// H_b^-1 = x x^T - (q / 2) J^-1 the primal's closed form (q = 4 / r), the last term fixed for the
+// solve. Along a step, s_b moves by -G~_b^T da and r_b(t) / r_b is the quadratic of
+// lorentz_pencil_roots in the Lorentz coordinates of s. J^-1 is diagonal for the cone maps (7)
+// and (8), its normal component the time axis. No matrix is formed and nothing is factorized but
+// the 6x6 Gamma: about a fifth of a primal Newton step's work per contact.
+void prepare_hhm_dual(const Formulation& f, Workspace::Data& w) {
+  int index = 0;
+  for (const ContactBlock& block : f.blocks()) {
+    with_block_shape(block, [&](auto, auto l_const) {
+      constexpr int L = decltype(l_const)::value;
+      const Eigen::Matrix<double, L, 1> j_inverse =
+          block.determinant_form_inverse.diagonal().template head<L>();
+      auto scale = w.dual_scale.segment<4>(4 * index);
+      scale.setZero();
+      scale.template head<L>() = j_inverse.cwiseAbs().cwiseSqrt();
+      const auto rows = f.wrench_rows().template middleCols<L>(block.x_offset);
+      const Eigen::Matrix<double, 6, L> scaled = rows * j_inverse.asDiagonal();
+      w.dual_forms.block<6, 6>(6 * index, 0).noalias() = scaled * rows.transpose();
+    });
+    ++index;
+  }
+}
+
+// Lorentz coordinates (time first) of a vector in the coordinates dual to a contact's forces.
+template <int L>
+Eigen::Vector4d dual_lorentz(const double* scale, const Eigen::Matrix<double, L, 1>& s) {
+  Eigen::Vector4d u(scale[2] * s(2), scale[0] * s(0), scale[1] * s(1), 0.0);
+  if constexpr (L == 4) u(3) = scale[3] * s(3);
+  return u;
+}
+
+// D(a), and per contact s_b, r_b and the forces x_b(a) into w.x. False when some s_b is not
+// strictly inside its dual cone.
+bool evaluate_hhm_dual(const Formulation& f, Workspace::Data& w, double& dual_value) {
+  double value = f.weighted_dim() + w.dual_a.dot(f.wrench_rhs());
+  int index = 0;
+  for (const ContactBlock& block : f.blocks()) {
+    const bool inside = with_block_shape(block, [&](auto, auto l_const) {
+      constexpr int L = decltype(l_const)::value;
+      const auto rows = f.wrench_rows().template middleCols<L>(block.x_offset);
+      Eigen::Matrix<double, L, 1> s = block.linear_cost.template head<L>();
+      s.noalias() -= rows.transpose() * w.dual_a;
+      const Eigen::Vector4d u = dual_lorentz<L>(w.dual_scale.data() + 4 * index, s);
+      // Rounded like det H = h00 h11 - |h01|^2 of the matrix form.
+      const double r = (u(0) + u(1)) * (u(0) - u(1)) - u(2) * u(2) - u(3) * u(3);
+      if (!(r > 0.0) || !(u(0) > 0.0)) return false;
+      w.dual_slack.segment<L>(block.x_offset) = s;
+      w.dual_r(index) = r;
+      w.x.segment<L>(block.x_offset) =
+          (2.0 / r) * block.determinant_form_inverse.diagonal().template head<L>().cwiseProduct(s);
+      value += std::log(0.25 * r);
+      return true;
+    });
+    if (!inside) return false;
+    ++index;
+  }
+  dual_value = value;
+  return true;
+}
+
+// The dual Newton step da = Gamma^-1 grad D at the evaluated a; its squared decrement.
+bool hhm_dual_newton_step(const Formulation& f, Workspace::Data& w, double& decrement2) {
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  Matrix6 gamma = Matrix6::Zero();
+  Eigen::Matrix<double, 6, 1> gradient = f.wrench_rhs();
+  int index = 0;
+  for (const ContactBlock& block : f.blocks()) {
+    with_block_shape(block, [&](auto, auto l_const) {
+      constexpr int L = decltype(l_const)::value;
+      const auto rows = f.wrench_rows().template middleCols<L>(block.x_offset);
+      Eigen::Matrix<double, 6, 1> exerted;
+      exerted.noalias() = rows * w.x.segment<L>(block.x_offset);
+      gradient -= exerted;
+      gamma.noalias() += exerted * exerted.transpose();
+      gamma.noalias() -= (2.0 / w.dual_r(index)) * w.dual_forms.block<6, 6>(6 * index, 0);
+    });
+    ++index;
+  }
+  for (int q = f.wrench_rank(); q < 6; ++q) gamma(q, q) = 1.0;
+  const Eigen::LLT<Matrix6> llt(gamma);
+  if (llt.info() != Eigen::Success) return false;
+  w.dual_da = llt.solve(gradient);
+  decrement2 = gradient.dot(w.dual_da);
+  return true;
+}
+
+// The roots nu of r_b(a + t da) / r_b = (1 + t nu_1)(1 + t nu_2) per contact, into w.eig_values
+// (each block_dim / 2 times, matching w.eig_weights): log det of the dual's S along the step.
+void hhm_dual_step_eigenvalues(const Formulation& f, Workspace::Data& w) {
+  int index = 0;
+  for (const ContactBlock& block : f.blocks()) {
+    with_block_shape(block, [&](auto n_const, auto l_const) {
+      constexpr int N = decltype(n_const)::value;
+      constexpr int L = decltype(l_const)::value;
+      const auto rows = f.wrench_rows().template middleCols<L>(block.x_offset);
+      Eigen::Matrix<double, L, 1> ds;
+      ds.noalias() = -(rows.transpose() * w.dual_da);
+      const double* scale = w.dual_scale.data() + 4 * index;
+      const Eigen::Matrix<double, L, 1> s = w.dual_slack.segment<L>(block.x_offset);
+      lorentz_pencil_roots(dual_lorentz<L>(scale, s), dual_lorentz<L>(scale, ds), w.dual_r(index), N / 2,
+                           w.eig_values.data() + block.eig_offset);
+    });
+    ++index;
+  }
+}
+
 // Is (d_a, d_sigma) a recession direction of the dual, a Farkas certificate that no P > 0
 // meets the constraints? That needs M = -(sum d_a B + sum d_sigma S) >= 0 and d_a . f > 0:
 // then <M, P> >= 0 for every P > 0, while <M, P> = -d_a . f < 0 for every feasible P. Checked
@@ -174,8 +289,55 @@ void report_certificate(const Formulation& f, const Eigen::Matrix<double, 6, 1>&
 }  // namespace
 
 bool dual_multipliers_admissible(const Formulation& f, Workspace::Data& w) {
+  if (!w.has_dual_multipliers) return false;
   double value = 0.0;
-  return w.has_dual_multipliers && evaluate_dual(f, w, value);
+  if (f.representation() == Representation::hhm) {
+    prepare_hhm_dual(f, w);
+    return evaluate_hhm_dual(f, w, value);
+  }
+  return evaluate_dual(f, w, value);
+}
+
+bool dual_initial_point(const Formulation& f, Workspace::Data& w, double tolerance, int budget,
+                        int stall_iteration, int& iterations) {
+  iterations = 0;
+  if (f.representation() != Representation::hhm || !w.inequalities.empty()) return false;
+  // The multipliers are this start's, no longer those of the last dual solve.
+  w.has_dual_multipliers = false;
+  prepare_hhm_dual(f, w);
+  w.dual_a.setZero();
+  double value = 0.0;
+  if (!evaluate_hhm_dual(f, w, value)) return false;
+  LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
+  for (;;) {
+    double decrement2 = 0.0;
+    if (!hhm_dual_newton_step(f, w, decrement2)) return false;
+    // Converged; or out of budget, or stalled: the point the dual has reached may still serve.
+    if (decrement2 < tolerance * tolerance || iterations >= budget ||
+        (iterations >= stall_iteration && decrement2 >= 1.0)) {
+      break;
+    }
+    hhm_dual_step_eigenvalues(f, w);
+    line.slope0 = -decrement2;
+    double alpha = line.minimize_from(1.0, 1e30);
+    // An unbounded dual ray (no admissible force) or no ascent: the primal methods decide.
+    if (!(alpha > 0.0) || !(alpha < 1e30)) return false;
+    bool accepted = false;
+    for (int halving = 0; halving < 60 && !accepted; ++halving) {
+      w.dual_a += alpha * w.dual_da;
+      accepted = evaluate_hhm_dual(f, w, value);
+      if (!accepted) {
+        w.dual_a -= alpha * w.dual_da;
+        alpha *= 0.5;
+      }
+    }
+    if (!accepted) return false;
+    ++iterations;
+  }
+  // x(a) exerts w~ only as closely as the dual has converged; moved onto G x = w it must still
+  // be strictly inside every cone (it is where the dual converged: the move is then tiny).
+  project_onto_constraints(f, w.x);
+  return evaluate_all(f, w, w.x, true);
 }
 
 namespace {
@@ -231,7 +393,10 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   // filled) when it proves the grasp infeasible; otherwise `result` says numerical failure.
   auto arbitrate = [&](int iterations) {
     result.iterations = iterations;
-    const InitialPointOutcome phase_one = find_initial_point(f, SolverSettings{}, w);
+    // Han's phase I in the block structure itself: `auto` would start with the dual again.
+    SolverSettings judge;
+    judge.initial_point = InitialPointMethod::han_blocks;
+    const InitialPointOutcome phase_one = find_initial_point(f, judge, w);
     if (!phase_one.found && phase_one.certified_infeasible) {
       result.status = SolveStatus::infeasible;
       result.reason = SolveReason::no_admissible_force;

@@ -622,6 +622,14 @@ namespace {
 // Han's phase I with the closed-form HHM kernel: the steps it may take before the Cholesky
 // kernel takes over (the random grasps of gfo bench need 5 on average).
 constexpr int kHanClosedFormBudget = 40;
+// The dual start: its decrement at which the primal algorithm takes over (one Newton step of
+// the algorithm then reaches the tight tolerance), the iterations it may take, and the
+// iteration after which a decrement still above 1 means a far-off optimum. Chosen on gfo bench's
+// random grasps (docs/gfo.md, "Initial points"): budgets of 8 to 30 and stall tests from 6 to 10
+// were measured, and larger budgets cost the grasps that never converge more than they save.
+constexpr double kDualStartTolerance = 1e-6;
+constexpr int kDualStartBudget = 20;
+constexpr int kDualStartStall = 10;
 InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSettings& s, Workspace::Data& w);
 }  // namespace
 
@@ -634,7 +642,7 @@ InitialPointOutcome find_initial_point(const Formulation& f, const SolverSetting
     // The centre ray leaves w evaluated at its point (with the Hessian); so does the path where
     // it returns before its first centring. Otherwise the path's last iterate is evaluated here:
     // admissible by construction, checked as every initial point is.
-    if (touched || outcome.method != InitialPointMethod::centre_ray) {
+    if (touched || (outcome.method != InitialPointMethod::centre_ray && outcome.method != InitialPointMethod::dual)) {
       outcome.found = evaluate_all(f, w, w.x, true) && strictly_inside_inequalities(f, w, w.x);
     }
     outcome.evaluated = outcome.found;
@@ -648,8 +656,24 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
                                           Workspace::Data& w) {
   InitialPointOutcome outcome;
   int iterations = 0;
+  if (s.initial_point == InitialPointMethod::dual || s.initial_point == InitialPointMethod::automatic) {
+    outcome.method = InitialPointMethod::dual;
+    int dual_iterations = 0;
+    if (dual_initial_point(f, w, kDualStartTolerance, std::min(std::max(0, s.max_initial_iterations), kDualStartBudget),
+                           kDualStartStall, dual_iterations)) {
+      outcome.found = true;
+      outcome.iterations = dual_iterations;
+      return outcome;
+    }
+    iterations += dual_iterations;
+    if (s.initial_point == InitialPointMethod::dual) {
+      outcome.iterations = dual_iterations;
+      return outcome;
+    }
+  }
   if (s.initial_point == InitialPointMethod::centre_ray || s.initial_point == InitialPointMethod::automatic) {
     outcome.method = InitialPointMethod::centre_ray;
+    outcome.iterations = iterations;  // those of a dual start that did not get there, if any
     if (centre_ray(f, w)) {
       outcome.found = true;
       return outcome;
@@ -675,6 +699,7 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
       outcome.iterations += more;
       w.han_closed_form_allowed = true;
     }
+    outcome.iterations += iterations;
     outcome.certified_infeasible = certified;
     return outcome;
   }

@@ -32,6 +32,7 @@ std::string_view to_string(InitialPointMethod method) {
     case InitialPointMethod::gradient: return "gradient";
     case InitialPointMethod::centre_ray: return "centre-ray";
     case InitialPointMethod::han_blocks: return "han-blocks";
+    case InitialPointMethod::dual: return "dual";
   }
   return "unknown";
 }
@@ -87,6 +88,9 @@ std::string_view describe(SolveReason reason) {
     case SolveReason::dual_diverged:
       return "the dual iterates diverged without reaching an optimum or a certificate of "
              "infeasibility";
+    case SolveReason::unsupported_initial_point:
+      return "the dual initial point is defined for the HHM representation without force "
+             "inequalities only";
   }
   return "unknown";
 }
@@ -158,6 +162,10 @@ Workspace::Data::Data(const Formulation& f, int capacity, int inequality_capacit
   dual_sigma = Eigen::VectorXd::Zero(6 * k);
   dual_dsigma = Eigen::VectorXd::Zero(6 * k);
   dual_cross = Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(6 * k, 6);
+  dual_slack = Eigen::VectorXd::Zero(kl);
+  dual_r = Eigen::VectorXd::Zero(k);
+  dual_scale = Eigen::VectorXd::Zero(4 * k);
+  dual_forms = Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(6 * k, 6);
   history.reserve(static_cast<std::size_t>(std::max(capacity, 0)));
   if (capacity > 0) step_recursion.reserve(static_cast<std::size_t>(Workspace::kStepRecursionCapacity));
   solution_frames.assign(static_cast<std::size_t>(k), Eigen::Matrix3d::Identity());
@@ -212,6 +220,31 @@ double LineFunction::minimize(double upper) const {
     if (std::abs(next - alpha) <= 1e-15 * std::max(1.0, std::abs(alpha)) || hi - lo < 1e-16) {
       return next;
     }
+    alpha = next;
+  }
+  return alpha;
+}
+
+double LineFunction::minimize_from(double start, double upper) const {
+  const double pole = max_step();
+  double hi = std::min(upper, std::isfinite(pole) ? pole * (1.0 - 1e-12) : upper);
+  if (!(hi > 0.0) || !(slope0 < 0.0)) return 0.0;
+  double lo = 0.0;
+  double alpha = std::min(start, 0.5 * hi);
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    double d1 = slope0;
+    double d2 = 0.0;
+    for (int e = 0; e < count; ++e) {
+      const double n = (*nu)(e);
+      const double r = n / (1.0 + alpha * n);
+      const double weighted = (*weights)(e) * r;
+      d1 += weighted * alpha * n;
+      d2 += weighted * r;
+    }
+    if (d1 < 0.0) lo = alpha; else hi = alpha;
+    double next = d2 > 0.0 ? alpha - d1 / d2 : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2.0 * lo;
+    if (std::abs(next - alpha) <= 1e-3 * alpha) return next;
     alpha = next;
   }
   return alpha;
@@ -703,6 +736,12 @@ SolveResult begin(const Formulation& f, const SolverSettings& s, Workspace::Data
   if (static_cast<int>(inequalities.size()) > w.max_inequalities) {
     result.status = SolveStatus::invalid_input;
     result.reason = SolveReason::unsupported_constraint;
+    return result;
+  }
+  if (s.initial_point == InitialPointMethod::dual && s.algorithm != Algorithm::dual_newton &&
+      (f.representation() != Representation::hhm || !inequalities.empty())) {
+    result.status = SolveStatus::invalid_input;
+    result.reason = SolveReason::unsupported_initial_point;
     return result;
   }
   if (!check_inequalities(f, inequalities)) {

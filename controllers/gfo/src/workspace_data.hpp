@@ -72,6 +72,11 @@ struct Workspace::Data {
   bool has_dual_multipliers{false};         // dual_a/dual_sigma hold the last dual optimum
   Eigen::VectorXd dual_S;                   // flat C - sum a B - sum sigma S
   Eigen::Matrix<double, Eigen::Dynamic, 6> dual_cross;  // per block: 6 x r coupling rows
+  // The dual of an HHM formulation in closed form (dual_newton.cpp): per contact the slack
+  // s_b = c_b - G~_b^T a in the coordinates dual to x_b (kl entries), r_b = s_b^T J_b^-1 s_b (k),
+  // the Lorentz scales sqrt|(J_b^-1)_jj| (4 per contact) and G~_b J_b^-1 G~_b^T (6 x 6 per contact).
+  Eigen::VectorXd dual_slack, dual_r, dual_scale;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> dual_forms;
 
   // The contact frames the last solution's components are expressed in, for warm starts.
   std::vector<Eigen::Matrix3d> solution_frames;
@@ -239,20 +244,15 @@ bool evaluate_hermitian_contact(const ContactBlock& block, const double* x, doub
 /// exactly for D = c P rather than by cancellation, so the roots keep full precision where they
 /// are close. The larger root in magnitude from the quadratic formula, the other from the
 /// product.
-template <int N>
-void hermitian_pencil_eigenvalues(const double* p, const Eigen::Matrix<double, N, N>& d,
-                                  double* eigenvalues) {
-  auto lorentz = [](const double* flat) {
-    const double h00 = flat[0];
-    const double h11 = flat[1 + N];
-    double im01 = 0.0;
-    if constexpr (N == 4) im01 = flat[2 + N];
-    return Eigen::Vector4d(0.5 * (h00 + h11), 0.5 * (h00 - h11), flat[N], im01);
-  };
-  const Eigen::Vector4d u = lorentz(p);
-  const Eigen::Vector4d v = lorentz(d.data());
-  bool p_definite = false;
-  const double q = hermitian_2x2_det<N>(p, p_definite);
+/// The roots nu of det(P + alpha D) / det P = 1 + 2 alpha <u, v> / q + alpha^2 <v, v> / q
+/// = (1 + alpha nu_1)(1 + alpha nu_2) for Lorentz coordinates u of P and v of D (time first,
+/// <u, v> = u_0 v_0 - u_s . v_s) and q = <u, u> > 0, each written `copies` times (an embedded
+/// Hermitian block has every eigenvalue twice). The discriminant <u, v>^2 - <u, u><v, v> is
+/// formed as |u_0 v_s - v_0 u_s|^2 - |u_s x v_s|^2 (Lagrange's identity), which vanishes exactly
+/// for v = c u rather than by cancellation, so the roots keep full precision where they are
+/// close. The larger root in magnitude from the quadratic formula, the other from the product.
+inline void lorentz_pencil_roots(const Eigen::Vector4d& u, const Eigen::Vector4d& v, double q, int copies,
+                                 double* eigenvalues) {
   const Eigen::Vector3d u_s = u.tail<3>();
   const Eigen::Vector3d v_s = v.tail<3>();
   const double inner = u(0) * v(0) - u_s.dot(v_s);
@@ -263,10 +263,29 @@ void hermitian_pencil_eigenvalues(const double* p, const Eigen::Matrix<double, N
   const double root = std::sqrt(std::max(0.0, discriminant)) / q;
   const double larger = half_sum + std::copysign(root, half_sum);
   const double smaller = larger != 0.0 ? product / larger : 0.0;
-  for (int k = 0; k < N / 2; ++k) {
+  for (int k = 0; k < copies; ++k) {
     eigenvalues[k] = larger;
-    eigenvalues[N / 2 + k] = smaller;
+    eigenvalues[copies + k] = smaller;
   }
+}
+
+/// Generalized eigenvalues of the pencil (D, P) of an HHM block, flat as in hermitian_2x2_det.
+/// In the Lorentz coordinates of a 2x2 Hermitian matrix, u = (a, b, c, d) with
+/// H = [[a + b, c + i d], [c - i d, a - b]] and <u, v> = a a' - b b' - c c' - d d' (so
+/// det H = <u, u>): lorentz_pencil_roots, each nu repeated N / 2 times.
+template <int N>
+void hermitian_pencil_eigenvalues(const double* p, const Eigen::Matrix<double, N, N>& d,
+                                  double* eigenvalues) {
+  auto lorentz = [](const double* flat) {
+    const double h00 = flat[0];
+    const double h11 = flat[1 + N];
+    double im01 = 0.0;
+    if constexpr (N == 4) im01 = flat[2 + N];
+    return Eigen::Vector4d(0.5 * (h00 + h11), 0.5 * (h00 - h11), flat[N], im01);
+  };
+  bool p_definite = false;
+  const double q = hermitian_2x2_det<N>(p, p_definite);
+  lorentz_pencil_roots(lorentz(p), lorentz(d.data()), q, N / 2, eigenvalues);
 }
 
 /// Generalized eigenvalues nu of (D_i, P_i), D_i = A delta_i, i.e. the eigenvalues of
@@ -374,6 +393,12 @@ struct LineFunction {
   }
   /// argmin over [0, upper] of the convex function, by safeguarded Newton on its derivative.
   double minimize(double upper) const;
+  /// The same argmin to 1e-3 relative, by safeguarded Newton from `start` (1 for a Newton
+  /// direction, whose minimizer is near 1 once the iterates are close) with both derivatives from
+  /// one division per eigenvalue: for a Newton method's step, where the exact minimizer buys
+  /// nothing (on gfo bench's random grasps the dual start took the same iterations as with
+  /// 1e-10, in 3.5 to 5.4 passes per search instead of 7.9 to 10.9).
+  double minimize_from(double start, double upper) const;
 };
 
 /// Damped Newton step of Nesterov-Nemirovski, as in (39): 2 / (1 + 2 lambda + sqrt(1 + 4 lambda)),
@@ -444,6 +469,15 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
 /// Where the dual starts: a = 0, the multipliers of P(w.x) (previous forces, already evaluated),
 /// or the multipliers the last dual solve ended with (kept in w).
 enum class DualStart : std::uint8_t { zero, from_forces, from_multipliers };
+/// An initial point from the dual of an HHM formulation (no force inequalities), in closed form:
+/// Newton with an exact line search on the multipliers a from a = 0, until its decrement is
+/// below `tolerance`, or `budget` iterations ran, or it is still above 1 after `stall_iteration`
+/// (the far-off optimum of a grasp whose forces must be huge, which the dual approaches by a
+/// constant factor per step); then x(a) moved onto G x = w. True with w.x strictly admissible
+/// and evaluated with its Hessian; false (w.x undefined) where that point leaves a cone or the
+/// dual cannot step.
+bool dual_initial_point(const Formulation& f, Workspace::Data& w, double tolerance, int budget,
+                        int stall_iteration, int& iterations);
 /// Whether the multipliers kept from the last dual solve are dual feasible for this formulation.
 bool dual_multipliers_admissible(const Formulation& f, Workspace::Data& w);
 SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Workspace::Data& w,

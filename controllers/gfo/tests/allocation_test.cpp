@@ -62,8 +62,9 @@ TEST_P(NoAllocation, ColdSolve_AllocatesNothing) {
   EXPECT_EQ(count, 0);
 }
 
-// A grasp that is not symmetric, where the default initial point takes every branch: the centre
-// ray fails (the squeeze leaves a cone), Han's phase I in the block structure finds a point far
+// A grasp that is not symmetric, where the default initial point takes every branch: in HHM the
+// dual start does not get there (its optimum lies far out), the centre ray fails (the squeeze
+// leaves a cone), Han's phase I in the block structure finds a point far
 // above the optimum, and the cost-weight path brings it down
 // (../shared/repro/gfo/gravity-3contacts-...json). The paper's dense Han allocates nothing either.
 TEST_P(NoAllocation, ColdSolveOfAnAsymmetricGrasp_AllocatesNothing) {

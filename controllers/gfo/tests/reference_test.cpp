@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -95,7 +97,8 @@ TEST(ReferenceCases, InitialPointMethods_AllFindTheSameOptimum) {
     if (c.expected["hhm"]["status"] != "optimal") continue;
     SCOPED_TRACE(c.name);
     for (const gfo::InitialPointMethod method :
-         {gfo::InitialPointMethod::han, gfo::InitialPointMethod::han_blocks, gfo::InitialPointMethod::gradient}) {
+         {gfo::InitialPointMethod::han, gfo::InitialPointMethod::han_blocks, gfo::InitialPointMethod::gradient,
+          gfo::InitialPointMethod::dual}) {
       gfo::Formulation formulation(gfo_json::models_of(c.problem), gfo::Representation::hhm);
       ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
       gfo::Workspace workspace(formulation);
@@ -107,6 +110,73 @@ TEST(ReferenceCases, InitialPointMethods_AllFindTheSameOptimum) {
       const double objective = c.expected["hhm"]["objective"];
       EXPECT_NEAR(result.objective, objective, 1e-9 * std::abs(objective));
     }
+  }
+}
+
+// The dual start is the dual's optimum in closed form (x_b = 2 J^-1 s_b / r_b per contact): run
+// to its tolerance (decrement 1e-6) and moved onto G x = w, its forces are the reference's
+// (cvxopt's) optimum before the algorithm takes a step, wherever the dual converges within its
+// budget; the Newton steps the algorithm then needs are at most one. Where it does not converge
+// (a far-off optimum), auto's ray or Han's phase I decide; such cases are counted, not hidden.
+TEST(ReferenceCases, DualStart_IsTheReferenceOptimum_BeforeAnyStep) {
+  int converged = 0;
+  int optimal_cases = 0;
+  for (const Case& c : cases()) {
+    if (c.expected["hhm"]["status"] != "optimal") continue;
+    ++optimal_cases;
+    SCOPED_TRACE(c.name);
+    gfo::Formulation formulation(gfo_json::models_of(c.problem), gfo::Representation::hhm);
+    ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
+    gfo::Workspace workspace(formulation);
+    gfo::SolverSettings settings;
+    settings.initial_point = gfo::InitialPointMethod::dual;
+    settings.max_iterations = 0;  // the initial point alone
+    const gfo::SolveResult start = gfo::solve(formulation, settings, workspace);
+    if (!gfo::has_forces(start)) continue;
+    ASSERT_EQ(start.initial_point_method, gfo::InitialPointMethod::dual);
+    ASSERT_LT(start.initial_point_iterations, 20);  // below the budget: the dual converged
+    ++converged;
+    double scale = 0.0;
+    for (std::size_t i = 0; i < c.problem.contacts.size(); ++i) {
+      for (const double component : c.expected["hhm"]["contacts"][i]["x"]) scale = std::max(scale, std::abs(double(component)));
+    }
+    for (std::size_t i = 0; i < c.problem.contacts.size(); ++i) {
+      const gfo::ContactBlock& block = formulation.blocks()[i];
+      const std::vector<double> xi = c.expected["hhm"]["contacts"][i]["x"];
+      for (int j = 0; j < block.force_dim; ++j) {
+        EXPECT_NEAR(workspace.forces()(block.x_offset + j), xi[static_cast<std::size_t>(j)], 1e-5 * scale)
+            << "contact " << i << " component " << j;
+      }
+    }
+    settings.max_iterations = 200;
+    const gfo::SolveResult solved = gfo::solve(formulation, settings, workspace);
+    ASSERT_EQ(solved.status, gfo::SolveStatus::optimal);
+    EXPECT_LE(solved.iterations, 1);
+  }
+  // Most reference grasps: every one but those whose optimum lies far out.
+  EXPECT_GE(converged, optimal_cases * 3 / 4) << converged << " of " << optimal_cases;
+}
+
+// The dual start is defined for HHM without force inequalities: asked for elsewhere it is
+// refused, with its own reason, before anything runs.
+TEST(ReferenceCases, DualStart_BhmOrForceLimits_Refused) {
+  const std::vector<Case> all = cases();
+  const auto optimal = std::find_if(all.begin(), all.end(), [](const Case& c) { return c.expected["hhm"]["status"] == "optimal"; });
+  ASSERT_NE(optimal, all.end());
+  const Case& c = *optimal;
+  for (const gfo::Representation representation : {gfo::Representation::hhm, gfo::Representation::bhm}) {
+    gfo::Formulation formulation(gfo_json::models_of(c.problem), representation);
+    ASSERT_TRUE(formulation.update(c.problem.contacts, c.problem.wrench));
+    gfo::Workspace workspace(formulation, 0, 4);
+    gfo::SolverSettings settings;
+    settings.initial_point = gfo::InitialPointMethod::dual;
+    settings.algorithm = gfo::Algorithm::interior_point;
+    const std::vector<gfo::ForceInequality> limits{gfo::normal_force_limit(0, 1000.0)};
+    const bool bhm = representation == gfo::Representation::bhm;
+    const gfo::SolveResult result =
+        bhm ? gfo::solve(formulation, settings, workspace) : gfo::solve(formulation, settings, workspace, limits);
+    EXPECT_EQ(result.status, gfo::SolveStatus::invalid_input);
+    EXPECT_EQ(result.reason, gfo::SolveReason::unsupported_initial_point);
   }
 }
 

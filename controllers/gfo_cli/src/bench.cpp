@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -248,8 +249,11 @@ json random_cold_table(std::uint64_t seed) {
       wrenches.push_back(w);
     }
     json entry = {{"contacts", k}, {"grasps", grasps}, {"repeats_per_grasp", reps}};
+    // Which initial-point method found the point, per grasp (auto: dual, centre-ray or han-blocks).
+    std::map<std::string, int> methods_ran;
     auto time_cold = [&](const gfo::SolverSettings& s, std::vector<double>& medians, int& optimal, double& iterations,
                          double& initial_iterations, double& inner_iterations) {
+      methods_ran.clear();
       for (int g = 0; g < grasps; ++g) {
         std::vector<gfo::ContactModel> models;
         for (const gfo::Contact& c : sample[static_cast<std::size_t>(g)]) models.push_back(c.model);
@@ -262,6 +266,7 @@ json random_cold_table(std::uint64_t seed) {
           const auto start = Clock::now();
           r = gfo::solve(f, s, ws);
           times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+          if (rep == 0 && r.initial_point_method.has_value()) ++methods_ran[std::string(gfo::to_string(*r.initial_point_method))];
         }
         medians.push_back(percentile(times, 0.5));
         optimal += r.status == gfo::SolveStatus::optimal ? 1 : 0;
@@ -284,8 +289,8 @@ json random_cold_table(std::uint64_t seed) {
           {"optimal_share", static_cast<double>(optimal) / grasps}, {"mean_iterations", iterations},
           {"mean_inner_iterations", inner_iterations}, {"mean_initial_iterations", initial_iterations}};
     }
-    for (const gfo::InitialPointMethod method :
-         {gfo::InitialPointMethod::automatic, gfo::InitialPointMethod::han_blocks, gfo::InitialPointMethod::han}) {
+    for (const gfo::InitialPointMethod method : {gfo::InitialPointMethod::automatic, gfo::InitialPointMethod::dual,
+                                                 gfo::InitialPointMethod::han_blocks, gfo::InitialPointMethod::han}) {
       gfo::SolverSettings s;
       s.initial_point = method;
       s.max_iterations = 0;
@@ -293,9 +298,11 @@ json random_cold_table(std::uint64_t seed) {
       int optimal = 0;
       double iterations = 0.0, initial_iterations = 0.0, inner_iterations = 0.0;
       time_cold(s, medians, optimal, iterations, initial_iterations, inner_iterations);
-      entry["initial_point_" + std::string(gfo::to_string(method))] = {
-          {"p50_us", percentile(medians, 0.5)}, {"p99_us", percentile(medians, 0.99)},
-          {"mean_iterations", initial_iterations}};
+      json& point = entry["initial_point_" + std::string(gfo::to_string(method))];
+      point = {{"p50_us", percentile(medians, 0.5)}, {"p99_us", percentile(medians, 0.99)},
+               {"mean_iterations", initial_iterations}};
+      // Those of `dual` and `han-blocks` count the grasps where the method alone found a point.
+      point["found_by"] = methods_ran;
     }
     table.push_back(entry);
   }
@@ -463,7 +470,7 @@ int run_bench(const BenchOptions& options) {
               static_cast<unsigned long long>(options.seed));
   std::printf("%-4s %-7s", "k", "grasps");
   for (const gfo::Algorithm a : gfo::kAllAlgorithms) std::printf(" %27s", std::string(gfo::to_string(a)).c_str());
-  for (const char* m : {"auto", "han-blocks", "han"}) std::printf(" %26s", (std::string("init ") + m + " p50/p99 (iter)").c_str());
+  for (const char* m : {"auto", "dual", "han-blocks", "han"}) std::printf(" %26s", (std::string("init ") + m + " p50/p99 (iter)").c_str());
   std::printf(" %10s\n", "ip newton");
   for (const json& e : out["random_cold"]) {
     std::printf("%-4d %-7d", e["contacts"].get<int>(), e["grasps"].get<int>());
@@ -472,12 +479,16 @@ int run_bench(const BenchOptions& options) {
       std::printf(" %7.1f / %7.1f %3.0f%% %4.0f", v["p50_us"].get<double>(), v["p99_us"].get<double>(),
                   100.0 * v["optimal_share"].get<double>(), v["mean_iterations"].get<double>());
     }
-    for (const char* m : {"initial_point_auto", "initial_point_han-blocks", "initial_point_han"}) {
+    for (const char* m : {"initial_point_auto", "initial_point_dual", "initial_point_han-blocks", "initial_point_han"}) {
       const json& v = e[m];
       std::printf(" %9.1f / %7.1f (%5.1f)", v["p50_us"].get<double>(), v["p99_us"].get<double>(),
                   v["mean_iterations"].get<double>());
     }
     std::printf(" %10.1f", e["interior-point"]["mean_inner_iterations"].get<double>());
+    std::printf("   auto found by:");
+    for (const auto& [method, count] : e["initial_point_auto"]["found_by"].items()) {
+      std::printf(" %s %d", method.c_str(), count.get<int>());
+    }
     std::printf("\n");
   }
   if (options.compare_cvxopt && out["cvxopt"].is_object()) {

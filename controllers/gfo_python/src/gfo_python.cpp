@@ -248,6 +248,7 @@ gfo::SolverSettings settings_of(py::handle algorithm, py::handle tolerance, py::
   settings.initial_point = choice(
       initial, "initial",
       std::array{std::pair{gfo::to_string(InitialPointMethod::automatic), InitialPointMethod::automatic},
+                 std::pair{gfo::to_string(InitialPointMethod::dual), InitialPointMethod::dual},
                  std::pair{gfo::to_string(InitialPointMethod::centre_ray), InitialPointMethod::centre_ray},
                  std::pair{gfo::to_string(InitialPointMethod::han_blocks), InitialPointMethod::han_blocks},
                  std::pair{gfo::to_string(InitialPointMethod::han), InitialPointMethod::han},
@@ -417,11 +418,16 @@ class Solver {
            "settings, workspace) takes none); pass previous= forces, or solve cold");
     }
     if (out.result.status == gfo::SolveStatus::invalid_input) {
-      // gfo solve: exit 1 with the field named. The library's one invalid-input verdict is about
-      // the force limits (given to an algorithm other than interior-point).
-      fail(out.first_limit_contact >= 0 ? "contacts[" + std::to_string(out.first_limit_contact) + "].max_normal_force"
-                                        : std::string("algorithm"),
-           gfo::describe(out.result.reason));
+      // gfo solve: exit 1 with the field named. The library's invalid-input verdicts are about
+      // the force limits (given to an algorithm other than interior-point) and the dual initial
+      // point (asked for a BHM problem or one with force limits).
+      std::string field = "algorithm";
+      if (out.result.reason == gfo::SolveReason::unsupported_initial_point) {
+        field = "initial";
+      } else if (out.first_limit_contact >= 0) {
+        field = "contacts[" + std::to_string(out.first_limit_contact) + "].max_normal_force";
+      }
+      fail(field, gfo::describe(out.result.reason));
     }
     return result_of(out, formulation_.representation());
   }
@@ -496,7 +502,7 @@ std::optional<Grasp> optional_grasp(py::handle contacts) {
 constexpr const char* kSettingsDoc = R"(
     algorithm: one of ALGORITHMS, default "newton-recursive" (gfo solve --algorithm)
     tolerance: "tight" (d2 < 1e-10, certified duality gap <= 1e-9) or "paper" (Table II's rules)
-    initial: initial-point method "auto", "centre-ray", "han-blocks", "han" or "gradient"
+    initial: initial-point method "auto", "dual", "centre-ray", "han-blocks", "han" or "gradient"
     dikin_norm: "g" or "spectral" (Remark 1; Algorithms 1-2)
     max_iterations: None for gfo solve's default (200; 5000 for dikin-euclidean), or an int > 0
     history: also return the per-iteration history (phi, step, delta_p2, d2 arrays))";
@@ -531,7 +537,7 @@ PYBIND11_MODULE(handrig_gfo, m) {
       .def_readonly("inner_iterations", &Result::inner_iterations,
                     "interior-point: the Newton steps of all its centrings; 0 for the other algorithms")
       .def_readonly("initial_point", &Result::initial_point,
-                    "the initial-point method that ran (centre-ray, han, gradient), or warm, or none")
+                    "the initial-point method that ran (dual, centre-ray, han-blocks, han, gradient), or warm, or none")
       .def_readonly("initial_point_iterations", &Result::initial_point_iterations)
       .def_readonly("warm_started", &Result::warm_started)
       .def_readonly("objective", &Result::objective, "Phi at the forces (dimensionless)")

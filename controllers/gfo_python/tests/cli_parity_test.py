@@ -110,7 +110,7 @@ class CliParityTest(unittest.TestCase):
         for path in (paper, mixed):
             for options in ({"tolerance": "paper"}, {"tolerance": "paper", "algorithm": "interior-point"},
                             {"initial": "han"}, {"initial": "han-blocks"}, {"initial": "gradient"},
-                            {"initial": "centre-ray"},
+                            {"initial": "centre-ray"}, {"initial": "dual"},
                             {"initial": "gradient", "algorithm": "dikin-euclidean", "dikin_norm": "spectral"},
                             {"initial": "gradient", "algorithm": "dikin-riemannian", "dikin_norm": "spectral"},
                             {"initial": "gradient", "algorithm": "dikin-euclidean", "max_iterations": 1},

@@ -79,23 +79,29 @@ class ReferenceTest(unittest.TestCase):
     def test_InitialPointMethods_EachReachesTheReferenceOptimum_AndSaysWhichRan(self):
         paper = grasps.reference_case(DATA_DIR, "paper")
         mixed = grasps.reference_case(DATA_DIR, "random_09_k5_mixed")
-        # On the paper's grasp every method finds its point (auto: the centre ray).
-        for initial, ran in (("auto", "centre-ray"), ("centre-ray", "centre-ray"), ("han", "han"),
-                             ("han-blocks", "han-blocks"), ("gradient", "gradient")):
+        # On the paper's grasp every method finds its point (auto: the dual's, HHM's closed form).
+        for initial, ran in (("auto", "dual"), ("dual", "dual"), ("centre-ray", "centre-ray"),
+                             ("han", "han"), ("han-blocks", "han-blocks"), ("gradient", "gradient")):
             with self.subTest(grasp="paper", initial=initial):
                 result = gfo.solve(paper["problem"]["contacts"], paper["problem"]["wrench"], initial=initial)
                 self.assert_matches(result, paper["expected"]["hhm"])
                 self.assertEqual(result.initial_point, ran)
-        # On this one the centre ray leaves a cone: auto goes on to Han's phase I in the block
-        # structure, and the gradient method hands over to the paper's Han (docs/gfo.md);
+        # On this one the centre ray leaves a cone. In HHM auto's dual start gets there; BHM has no
+        # closed-form dual, and there auto goes on from the failed ray to Han's phase I in the
+        # block structure. The gradient method hands over to the paper's Han (docs/gfo.md);
         # initial_point names the method that found the point.
-        for initial, ran in (("auto", "han-blocks"), ("han-blocks", "han-blocks"), ("han", "han"),
-                             ("gradient", "han")):
-            with self.subTest(grasp="random_09_k5_mixed", initial=initial):
-                result = gfo.solve(mixed["problem"]["contacts"], mixed["problem"]["wrench"], initial=initial)
-                self.assert_matches(result, mixed["expected"]["hhm"])
+        for initial, representation, ran in (("auto", "hhm", "dual"), ("dual", "hhm", "dual"),
+                                             ("auto", "bhm", "han-blocks"), ("han-blocks", "hhm", "han-blocks"),
+                                             ("han", "hhm", "han"), ("gradient", "hhm", "han")):
+            with self.subTest(grasp="random_09_k5_mixed", initial=initial, representation=representation):
+                result = gfo.solve(mixed["problem"]["contacts"], mixed["problem"]["wrench"], initial=initial,
+                                   representation=representation)
+                self.assert_matches(result, mixed["expected"][representation])
                 self.assertEqual(result.initial_point, ran)
                 self.assertGreater(result.initial_point_iterations, 0)
+        # The dual start is HHM's: asked for in BHM it is refused, the field named.
+        with self.assertRaisesRegex(ValueError, "^initial: the dual initial point is defined for the HHM"):
+            gfo.solve(mixed["problem"]["contacts"], mixed["problem"]["wrench"], initial="dual", representation="bhm")
         # The centre ray alone: no initial point, so no forces, and the reason says why.
         result = gfo.solve(mixed["problem"]["contacts"], mixed["problem"]["wrench"], initial="centre-ray")
         self.assertEqual(result.status, "max_iterations")

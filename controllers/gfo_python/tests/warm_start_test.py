@@ -93,7 +93,7 @@ class WarmStartTest(unittest.TestCase):
         result = gfo.Solver(grasps.paper_contacts()).solve_warm(grasps.PAPER_WRENCH)
         self.assert_paper_optimum(result, "hhm")
         self.assertFalse(result.warm_started)
-        self.assertEqual(result.initial_point, "centre-ray")
+        self.assertEqual(result.initial_point, "dual")
 
     def test_RefusedUpdate_KeepsTheLastGraspForTheNextWarmStart(self):
         solver = gfo.Solver(grasps.paper_contacts())

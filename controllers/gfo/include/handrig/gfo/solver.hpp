@@ -67,10 +67,16 @@ enum class InitialPointMethod : std::uint8_t {
   /// Newton steps taken in the block structure (one small cone block per contact, the 6x6
   /// Schur complement of the wrench rows): O(k) per iteration.
   han_blocks,
+  /// The dual's optimum, in closed form for HHM blocks: damped Newton on the six multipliers of
+  /// the wrench constraints from zero (each contact's forces the minimizer of its own term of
+  /// the Lagrangian), the forces then moved onto G x = w. O(k) per iteration; HHM and no force
+  /// inequalities only. It fails (and `auto` goes on to the centre ray) where the dual does not
+  /// converge within its budget or its point leaves a cone.
+  dual,
 };
 inline constexpr InitialPointMethod kAllInitialPointMethods[] = {
-    InitialPointMethod::automatic, InitialPointMethod::centre_ray, InitialPointMethod::han_blocks,
-    InitialPointMethod::han, InitialPointMethod::gradient};
+    InitialPointMethod::automatic, InitialPointMethod::dual, InitialPointMethod::centre_ray,
+    InitialPointMethod::han_blocks, InitialPointMethod::han, InitialPointMethod::gradient};
 std::string_view to_string(InitialPointMethod method);
 std::optional<InitialPointMethod> initial_point_from_string(std::string_view name);
 
@@ -149,6 +155,8 @@ enum class SolveReason : std::uint8_t {
   singular_system,            ///< numerical_failure: the Newton system lost positive definiteness
   dual_diverged,              ///< numerical_failure: the dual iterates diverged, neither to an
                              ///< optimum nor to a certificate of infeasibility
+  unsupported_initial_point,  ///< invalid_input: the dual initial point asked for a BHM problem or
+                              ///< one with force inequalities
 };
 std::string_view describe(SolveReason reason);
 
