@@ -353,10 +353,17 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   SolveResult result;
   result.algorithm = Algorithm::dual_newton;
   double dual_value = 0.0;
+  // HHM: every piece in closed form (see prepare_hhm_dual); BHM: the matrix form, with the
+  // structure constraints' multipliers.
+  const bool closed_form = f.representation() == Representation::hhm;
+  if (closed_form) prepare_hhm_dual(f, w);
+  auto evaluate = [&](double& value) {
+    return closed_form ? evaluate_hhm_dual(f, w, value) : evaluate_dual(f, w, value);
+  };
   if (start == DualStart::from_multipliers && w.has_dual_multipliers) {
     // The last cycle's multipliers: the orthonormalized B_i move continuously with the contacts,
     // so they stay dual feasible (C - sum a B > 0) for a small move, and cost no evaluation.
-    result.warm_started = evaluate_dual(f, w, dual_value);
+    result.warm_started = evaluate(dual_value);
   }
   w.has_dual_multipliers = false;
   if (!result.warm_started) {
@@ -378,13 +385,13 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
           block.weight * (block.structure.topLeftCorner(n2, block.structure_count).transpose() * residual.head(n2));
       ++index;
     }
-    result.warm_started = evaluate_dual(f, w, dual_value);
+    result.warm_started = evaluate(dual_value);
     if (!result.warm_started) {
       w.dual_a.setZero();
       w.dual_sigma.setZero();
     }
   }
-  if (!result.warm_started && !evaluate_dual(f, w, dual_value)) {
+  if (!result.warm_started && !evaluate(dual_value)) {
     result.status = SolveStatus::numerical_failure;  // C is not positive definite
     result.reason = SolveReason::singular_system;
     return result;
@@ -422,13 +429,13 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
       // Han found forces: the grasp is feasible and the dual goes on towards its optimum.
       result.status = SolveStatus::numerical_failure;
       result.reason = SolveReason::none;
-      if (!evaluate_dual(f, w, dual_value)) {  // it held at these multipliers before Han ran
+      if (!evaluate(dual_value)) {  // it held at these multipliers before Han ran
         result.reason = SolveReason::dual_diverged;
         return result;
       }
     }
     double decrement2 = 0.0;
-    if (!dual_newton_step(f, w, decrement2)) {
+    if (!(closed_form ? hhm_dual_newton_step(f, w, decrement2) : dual_newton_step(f, w, decrement2))) {
       // Gamma lost its positive definiteness: the iterates ran off towards infinity.
       arbitrate(k);
       return result;
@@ -439,24 +446,31 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
       break;
     }
     // Along the step S moves by dS = -(sum da B + sum dsigma S_struct).
-    int index = 0;
-    for (const ContactBlock& block : f.blocks()) {
-      const int n = block.block_dim;
-      const int n2 = n * n;
-      auto d = w.flat_scratch.segment(block.flat_offset, n2);
-      d.noalias() = -(block.wrench_basis.topRows(n2) * w.dual_da);
-      d.noalias() -= block.structure.topLeftCorner(n2, block.structure_count) *
-                     w.dual_dsigma.segment(6 * index, block.structure_count);
-      with_block_size(n, [&](auto n_const) {
-        constexpr int N = decltype(n_const)::value;
-        generalized_eigenvalues<N>(w.chol_inverse.data() + block.flat_offset,
-                                   Eigen::Map<const Eigen::Matrix<double, N, N>>(d.data()),
-                                   w.eig_values.data() + block.eig_offset);
-      });
-      ++index;
+    if (closed_form) {
+      hhm_dual_step_eigenvalues(f, w);
+    } else {
+      int index = 0;
+      for (const ContactBlock& block : f.blocks()) {
+        const int n = block.block_dim;
+        const int n2 = n * n;
+        auto d = w.flat_scratch.segment(block.flat_offset, n2);
+        d.noalias() = -(block.wrench_basis.topRows(n2) * w.dual_da);
+        d.noalias() -= block.structure.topLeftCorner(n2, block.structure_count) *
+                       w.dual_dsigma.segment(6 * index, block.structure_count);
+        with_block_size(n, [&](auto n_const) {
+          constexpr int N = decltype(n_const)::value;
+          generalized_eigenvalues<N>(w.chol_inverse.data() + block.flat_offset,
+                                     Eigen::Map<const Eigen::Matrix<double, N, N>>(d.data()),
+                                     w.eig_values.data() + block.eig_offset);
+        });
+        ++index;
+      }
     }
     const double slope_linear = -w.dual_da.dot(f.wrench_rhs());
-    line.slope0 = slope_linear - w.eig_weights.head(f.eigen_count()).dot(w.eig_values.head(f.eigen_count()));
+    // HHM: the slope -grad D . da = -decrement^2 as computed, not as the difference of the
+    // linear term and the eigenvalues' sum, which is all rounding near the optimum.
+    line.slope0 = closed_form ? -decrement2
+                              : slope_linear - w.eig_weights.head(f.eigen_count()).dot(w.eig_values.head(f.eigen_count()));
     if (!std::isfinite(line.max_step()) && slope_linear < 0.0) {
       // S + t dS > 0 for every t >= 0 and D grows without bound along the ray.
       report_certificate(f, w.dual_da, k, result);
@@ -468,14 +482,23 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
       report_certificate(f, w.dual_a, k, result);
       return result;
     }
-    double alpha = line.minimize(1e30);
-    w.trial_P = w.P;
+    double alpha = closed_form ? line.minimize_from(1.0, 1e30) : line.minimize(1e30);
+    // Tr((P(k+1) - P(k))^2), for the record and the paper's rule only. In closed form P(a) is
+    // P(x(a)), so its change is that of the forces.
+    const bool track_p = w.record || s.stopping == StoppingRule::paper;
+    if (track_p) {
+      if (closed_form) {
+        w.x_trial = w.x;
+      } else {
+        w.trial_P = w.P;
+      }
+    }
     const double before = dual_value;
     bool accepted = false;
     for (int halving = 0; halving < 60 && !accepted; ++halving) {
       w.dual_a += alpha * w.dual_da;
       w.dual_sigma += alpha * w.dual_dsigma;
-      accepted = evaluate_dual(f, w, dual_value);
+      accepted = evaluate(dual_value);
       if (!accepted) {
         // Rounding put S just outside the cone next to the pole: step back half-way.
         w.dual_a -= alpha * w.dual_da;
@@ -487,8 +510,14 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
       arbitrate(k);
       return result;
     }
-    w.trial_P -= w.P;
-    const double delta_p2 = f.trace_inner(w.trial_P, w.trial_P);
+    double delta_p2 = 0.0;
+    if (track_p && closed_form) {
+      w.x_trial -= w.x;
+      delta_p2 = matrix_norm2(f, w.x_trial);
+    } else if (track_p) {
+      w.trial_P -= w.P;
+      delta_p2 = f.trace_inner(w.trial_P, w.trial_P);
+    }
     w.push_history({before, alpha, delta_p2, decrement});
     if (s.stopping == StoppingRule::paper && delta_p2 < 1.0) {
       converged = true;
@@ -500,7 +529,7 @@ SolveResult run_dual_newton(const Formulation& f, const SolverSettings& s, Works
   // The forces of P(a): P lies in the span of the A_j at the optimum. They meet G x = w only as
   // closely as the dual has converged (loosely under the paper's rule): moved onto it, the
   // forces exert the wrench asked for, and their certificate is about this problem.
-  f.forces_of_matrix(w.P, w.x);
+  if (!closed_form) f.forces_of_matrix(w.P, w.x);  // closed form: w.x holds x(a) already
   project_onto_constraints(f, w.x);
   if (!evaluate_all(f, w, w.x, true) || !compute_newton_direction(f, w)) {
     result.status = SolveStatus::numerical_failure;

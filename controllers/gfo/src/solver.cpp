@@ -542,8 +542,6 @@ void compute_step_eigenvalues(const Formulation& f, Workspace::Data& w,
   }
 }
 
-namespace {
-
 // Tr(D^2) of D = A delta in the weighted trace inner product: delta^T M delta per block.
 double matrix_norm2(const Formulation& f, const Eigen::VectorXd& delta) {
   double sum = 0.0;
@@ -560,8 +558,6 @@ double matrix_norm2(const Formulation& f, const Eigen::VectorXd& delta) {
   }
   return sum;
 }
-
-}  // namespace
 
 double residual_norm(const Formulation& f, const Eigen::VectorXd& x) {
   Wrench exerted;

@@ -410,6 +410,8 @@ inline double estimated_step(double lambda) {
 // Shared pieces of the algorithms (solver.cpp).
 void project_onto_null_space(const Formulation& f, Eigen::VectorXd& v);
 void project_onto_constraints(const Formulation& f, Eigen::VectorXd& x);
+/// Tr((A delta)^2) in the weighted trace inner product: how far P moves with the forces.
+double matrix_norm2(const Formulation& f, const Eigen::VectorXd& delta);
 /// ||G x - w|| [N, N m].
 double residual_norm(const Formulation& f, const Eigen::VectorXd& x);
 /// Records w.x as the solution, with the contact frames it is expressed in.
