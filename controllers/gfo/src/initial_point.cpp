@@ -432,6 +432,7 @@ bool han_method(const Formulation& f, Workspace::Data& w, int budget, bool block
   }
   const double margin = admissibility_margin(f, w, w.x);
   if (margin > 0.0) return true;
+  if (budget <= 0) return false;  // no step to take (the loop below checks after its steps)
   double s = -margin + std::max(1.0, std::abs(margin));
   double t = 1.0 / std::max(1.0, std::abs(margin));
   for (int outer = 0; outer < 60; ++outer) {
@@ -638,7 +639,8 @@ InitialPointOutcome find_initial_point(const Formulation& f, const SolverSetting
   InitialPointOutcome outcome = find_admissible_point(f, s, w);
   if (outcome.found && s.initial_point == InitialPointMethod::automatic) {
     bool touched = false;
-    outcome.iterations += follow_cost_path(f, w, std::max(0, s.max_initial_iterations), touched);
+    // One budget for the whole initial point: what the methods before it left.
+    outcome.iterations += follow_cost_path(f, w, std::max(0, s.max_initial_iterations - outcome.iterations), touched);
     // The centre ray leaves w evaluated at its point (with the Hessian); so does the path where
     // it returns before its first centring. Otherwise the path's last iterate is evaluated here:
     // admissible by construction, checked as every initial point is.
@@ -690,7 +692,7 @@ InitialPointOutcome find_admissible_point(const Formulation& f, const SolverSett
     // (gravity-3contacts-primal-numerical-failure) the two kernels' rounding of Hessians at 1e10 N
     // differ, and only the Cholesky one reaches s < 0 within the budget.
     w.han_closed_form_allowed = true;
-    const int budget = std::max(0, s.max_initial_iterations);
+    const int budget = std::max(0, s.max_initial_iterations - iterations);  // after a dual start's
     outcome.found = han_method(f, w, std::min(budget, kHanClosedFormBudget), true, outcome.iterations, certified);
     if (!outcome.found && !certified && budget > outcome.iterations) {
       w.han_closed_form_allowed = false;

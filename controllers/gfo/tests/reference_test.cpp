@@ -157,6 +157,29 @@ TEST(ReferenceCases, DualStart_IsTheReferenceOptimum_BeforeAnyStep) {
   EXPECT_GE(converged, optimal_cases * 3 / 4) << converged << " of " << optimal_cases;
 }
 
+// max_initial_iterations bounds the whole initial point (the controller's cycle sets 30): the
+// dual start, Han's phase I after it and the cost path share it. On every reference grasp, with
+// budgets that cut some of them short.
+TEST(ReferenceCases, InitialPointBudget_IsOneBudgetForAllTheMethodsAutoTries) {
+  int cut_short = 0;
+  for (const Case& c : cases()) {
+    for (const gfo::Representation representation : {gfo::Representation::hhm, gfo::Representation::bhm}) {
+      gfo::Formulation formulation(gfo_json::models_of(c.problem), representation);
+      if (!formulation.update(c.problem.contacts, c.problem.wrench) || !formulation.wrench_in_range()) continue;
+      gfo::Workspace workspace(formulation);
+      for (const int budget : {3, 8, 30}) {
+        SCOPED_TRACE(c.name + " budget " + std::to_string(budget));
+        gfo::SolverSettings settings;
+        settings.max_initial_iterations = budget;
+        const gfo::SolveResult result = gfo::solve(formulation, settings, workspace);
+        EXPECT_LE(result.initial_point_iterations, budget);
+        cut_short += result.reason == gfo::SolveReason::initial_point_not_found ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(cut_short, 0);  // the small budgets do bind on some grasps
+}
+
 // The dual start is defined for HHM without force inequalities: asked for elsewhere it is
 // refused, with its own reason, before anything runs.
 TEST(ReferenceCases, DualStart_BhmOrForceLimits_Refused) {
