@@ -190,11 +190,14 @@ bool evaluate_hhm_dual(const Formulation& f, Workspace::Data& w, double& dual_va
   return true;
 }
 
-// The dual Newton step da = Gamma^-1 grad D at the evaluated a; its squared decrement.
-bool hhm_dual_newton_step(const Formulation& f, Workspace::Data& w, double& decrement2) {
+// The dual Newton step da = Gamma^-1 grad D at the evaluated a, for the wrench scaled by
+// `wrench_fraction` (the dual start's continuation; 1 for the problem itself); its squared
+// decrement.
+bool hhm_dual_newton_step(const Formulation& f, Workspace::Data& w, double& decrement2,
+                          double wrench_fraction = 1.0) {
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   Matrix6 gamma = Matrix6::Zero();
-  Eigen::Matrix<double, 6, 1> gradient = f.wrench_rhs();
+  Eigen::Matrix<double, 6, 1> gradient = wrench_fraction * f.wrench_rhs();
   int index = 0;
   for (const ContactBlock& block : f.blocks()) {
     with_block_shape(block, [&](auto, auto l_const) {
@@ -298,6 +301,12 @@ bool dual_multipliers_admissible(const Formulation& f, Workspace::Data& w) {
   return evaluate_dual(f, w, value);
 }
 
+namespace {
+// The dual start's first stage: this fraction of the wrench (measured: 0.01, 0.1, 0.2 and 0.3;
+// docs/gfo.md).
+constexpr double kDualStartFirstWrenchFraction = 0.1;
+}  // namespace
+
 bool dual_initial_point(const Formulation& f, Workspace::Data& w, double tolerance, int budget,
                         int stall_iteration, int& iterations) {
   iterations = 0;
@@ -309,12 +318,26 @@ bool dual_initial_point(const Formulation& f, Workspace::Data& w, double toleran
   double value = 0.0;
   if (!evaluate_hhm_dual(f, w, value)) return false;
   LineFunction line{&w.eig_values, &w.eig_weights, f.eigen_count(), 0.0};
+  // A continuation in the wrench: first the dual of the grasp asked for a tenth of it, to a
+  // decrement below 1/2, then the wrench itself from there. (A fraction t of the wrench is the
+  // cost path's weight t of Han's start: min t c.x - log q on G x = w is, with y = t x,
+  // min c.y - log q on G y = t w.) Without it the dual walks to a far-off optimum by a constant
+  // factor per step from a = 0; with it, on gfo bench's random grasps, auto's point came from
+  // the dual on 190, 199 and 200 of 200 at k = 3, 5, 10 instead of 155, 190 and 200 (docs/gfo.md).
+  double wrench_fraction = kDualStartFirstWrenchFraction;
+  int stage_start = 0;
   for (;;) {
     double decrement2 = 0.0;
-    if (!hhm_dual_newton_step(f, w, decrement2)) return false;
-    // Converged; or out of budget, or stalled: the point the dual has reached may still serve.
-    if (decrement2 < tolerance * tolerance || iterations >= budget ||
-        (iterations >= stall_iteration && decrement2 >= 1.0)) {
+    if (!hhm_dual_newton_step(f, w, decrement2, wrench_fraction)) return false;
+    if (wrench_fraction < 1.0) {
+      if (decrement2 < 0.25 || iterations >= budget) {
+        wrench_fraction = std::min(1.0, 10.0 * wrench_fraction);
+        stage_start = iterations;
+        continue;
+      }
+    } else if (decrement2 < tolerance * tolerance || iterations >= budget ||
+               (iterations - stage_start >= stall_iteration && decrement2 >= 1.0)) {
+      // Converged; or out of budget, or stalled: the point the dual has reached may still serve.
       break;
     }
     hhm_dual_step_eigenvalues(f, w);

@@ -472,10 +472,11 @@ SolveResult run_interior_point(const Formulation& f, const SolverSettings& s, Wo
 /// or the multipliers the last dual solve ended with (kept in w).
 enum class DualStart : std::uint8_t { zero, from_forces, from_multipliers };
 /// An initial point from the dual of an HHM formulation (no force inequalities), in closed form:
-/// Newton with an exact line search on the multipliers a from a = 0, until its decrement is
-/// below `tolerance`, or `budget` iterations ran, or it is still above 1 after `stall_iteration`
-/// (the far-off optimum of a grasp whose forces must be huge, which the dual approaches by a
-/// constant factor per step); then x(a) moved onto G x = w. True with w.x strictly admissible
+/// Newton on the multipliers a from a = 0, first for a tenth of the wrench, then for the wrench,
+/// until its decrement is below `tolerance`, or `budget` iterations ran (both stages), or it is
+/// still above 1 `stall_iteration` steps into the second stage (the far-off optimum of a grasp
+/// whose forces must be huge, which the dual approaches by a constant factor per step); then
+/// x(a) moved onto G x = w. True with w.x strictly admissible
 /// and evaluated with its Hessian; false (w.x undefined) where that point leaves a cone or the
 /// dual cannot step.
 bool dual_initial_point(const Formulation& f, Workspace::Data& w, double tolerance, int budget,

@@ -88,8 +88,12 @@ expect no-initial-point 3 "gfo: max_iterations: the initial-point method" -- sol
 if grep -q '"contacts"' "$scratch/out" || ! grep -q '"objective": null' "$scratch/out"; then
   echo "FAIL no-initial-point: forces printed without an initial point"; failures=$((failures + 1))
 fi
-# Auto goes on to Han's phase I in the block structure there, and says so.
-expect han-blocks 0 "" -- solve "$repro/gravity-3contacts-primal-numerical-failure.json"
+# Auto's dual start, with its continuation in the wrench, gets there (its admissible forces are
+# unbounded and the optimum lies far out), and says so; Han's phase I in the block structure,
+# asked for, finds a point too.
+expect dual-start 0 "" -- solve "$repro/gravity-3contacts-primal-numerical-failure.json"
+grep -q '"method": "dual"' "$scratch/out" || { echo "FAIL dual-start: initial_point.method is not dual"; failures=$((failures + 1)); }
+expect han-blocks 0 "" -- solve "$repro/gravity-3contacts-primal-numerical-failure.json" --initial han-blocks
 grep -q '"method": "han-blocks"' "$scratch/out" || { echo "FAIL han-blocks: initial_point.method is not han-blocks"; failures=$((failures + 1)); }
 
 echo "gfo_cli_test: $pass passed, $failures failed"
